@@ -1,0 +1,19 @@
+# The core library (one folder per concern, see DESIGN.md §3) and the plenillum CLI.
+file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER CORE_SOURCES EXCLUDE REGEX "/cli/")
+
+add_library(plenillum_core STATIC ${CORE_SOURCES})
+target_include_directories(plenillum_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(plenillum_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_compile_definitions(plenillum_core PUBLIC
+  PLENILLUM_VERSION="${PROJECT_VERSION}"
+  PLENILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(plenillum_core PUBLIC
+  Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
+  PRIVATE OpenImageIO::OpenImageIO zstd::libzstd_shared ZLIB::ZLIB)
+
+file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(plenillum ${CLI_SOURCES})
+target_compile_options(plenillum PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_link_libraries(plenillum PRIVATE plenillum_core CLI11::CLI11)

@@ -1,0 +1,14 @@
+// The plenillum verbs. Each add_* registers one subcommand on the app; the CLI only parses,
+// calls the core and reports — the math lives in the core library.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace plenillum::cli {
+
+void add_capture_command(CLI::App& app);
+void add_encode_command(CLI::App& app);
+void add_relight_command(CLI::App& app);
+void add_info_command(CLI::App& app);
+
+}  // namespace plenillum::cli

@@ -1,0 +1,75 @@
+// The .pif container (docs/format.md): magic, version, a JSON header, a tile index, and tiles of
+// coefficient maps, each with a CRC-32. A reader can decode one tile without reading the others;
+// unknown versions, absurd sizes and failed checksums are Errors naming the file and section.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "codec/coefficient_maps.h"
+
+namespace plenillum {
+
+constexpr uint32_t kPifVersion = 1;
+
+struct PifTileRect {
+  int x0 = 0, y0 = 0, width = 0, height = 0;
+};
+
+struct PifTileEntry {
+  uint64_t offset = 0;  // from the start of the file
+  uint64_t size = 0;    // bytes of the payload
+  uint32_t crc32 = 0;   // of the payload
+};
+
+struct PifHeader {
+  int width = 0, height = 0, lmax = 0, channels = 3;
+  int tile_size = 64;
+  std::string codec = "raw";
+  nlohmann::json meta = nlohmann::json::object();  // manifest subset: renderer, frame, camera, grid
+  nlohmann::json codec_params = nlohmann::json::object();
+
+  int tiles_x() const { return (width + tile_size - 1) / tile_size; }
+  int tiles_y() const { return (height + tile_size - 1) / tile_size; }
+  int tile_count() const { return tiles_x() * tiles_y(); }
+  PifTileRect tile_rect(int tile) const;
+};
+
+struct PifWriteOptions {
+  int tile_size = 64;
+};
+
+// Writes maps and meta atomically (temporary file + rename).
+void write_pif(const std::filesystem::path& path, const CoefficientMaps& maps,
+               const nlohmann::json& meta, const PifWriteOptions& options = {});
+
+// Random access to a .pif: open reads the header and the tile index only.
+class PifReader {
+ public:
+  explicit PifReader(const std::filesystem::path& path);
+  const PifHeader& header() const { return header_; }
+  const std::vector<PifTileEntry>& index() const { return index_; }
+  uint64_t file_size() const { return file_size_; }
+  // Decodes one tile into `maps` (which must have the header's size), checking its checksum.
+  void decode_tile(int tile, CoefficientMaps& maps);
+  CoefficientMaps read_all();
+
+ private:
+  std::filesystem::path path_;
+  std::ifstream in_;
+  PifHeader header_;
+  std::vector<PifTileEntry> index_;
+  uint64_t file_size_ = 0;
+};
+
+struct PifContents {
+  PifHeader header;
+  CoefficientMaps maps;
+};
+PifContents read_pif(const std::filesystem::path& path);
+
+}  // namespace plenillum

@@ -1,0 +1,31 @@
+// Image files through OpenImageIO. Reading gives linear float; writing picks the format from the
+// extension: .exr is linear float (half or float), .png/.jpg an sRGB-encoded 8-bit view of the
+// linear values. Writes are atomic (temporary file + rename).
+#pragma once
+
+#include <filesystem>
+
+#include "image/image.h"
+
+namespace plenillum {
+
+struct ImageSpecInfo {
+  int width = 0, height = 0, channels = 0;
+  std::string format;  // OpenImageIO's format name, e.g. "openexr"
+};
+
+// Header only: size and channels. Throws Error naming the file if it cannot be opened.
+ImageSpecInfo read_image_spec(const std::filesystem::path& path);
+// The whole image as float. Throws Error naming the file on any failure (missing, truncated...).
+Image read_image(const std::filesystem::path& path);
+// Reads the first `channels` channels (RGB from RGBA); throws if the file has fewer.
+Image read_image_channels(const std::filesystem::path& path, int channels);
+
+enum class ExrPixelType { half, single };
+void write_image(const std::filesystem::path& path, const Image& image,
+                 ExrPixelType exr_type = ExrPixelType::single);
+
+// sRGB transfer of one linear value, clamped to [0, 1].
+float linear_to_srgb(float v);
+
+}  // namespace plenillum

@@ -1,0 +1,126 @@
+// Quadrature and least-squares projectors (see projection.h).
+#include "sh/projection.h"
+
+#include <Eigen/Dense>
+#include <Eigen/SVD>
+#include <sstream>
+
+#include "sh/basis.h"
+#include "util/error.h"
+
+namespace plenillum {
+
+std::string to_string(FitMethod method) {
+  return method == FitMethod::quadrature ? "quadrature" : "lsq";
+}
+
+FitMethod parse_fit_method(const std::string& name, const std::string& field) {
+  if (name == "quadrature") return FitMethod::quadrature;
+  if (name == "lsq" || name == "least_squares") return FitMethod::least_squares;
+  throw Error(field + ": unknown fit method '" + name + "' (expected quadrature or lsq)");
+}
+
+std::string to_string(Regularizer reg) {
+  switch (reg) {
+    case Regularizer::none: return "none";
+    case Regularizer::tikhonov: return "tikhonov";
+    case Regularizer::laplace_beltrami: return "laplace_beltrami";
+  }
+  return "?";
+}
+
+Regularizer parse_regularizer(const std::string& name, const std::string& field) {
+  for (Regularizer r : {Regularizer::none, Regularizer::tikhonov, Regularizer::laplace_beltrami})
+    if (to_string(r) == name) return r;
+  throw Error(field + ": unknown regulariser '" + name +
+              "' (expected none, tikhonov or laplace_beltrami)");
+}
+
+std::string Projector::summary() const {
+  std::ostringstream s;
+  s << "l_max " << options.lmax << ", " << to_string(options.method);
+  if (options.method == FitMethod::least_squares && options.regularizer != Regularizer::none)
+    s << " + " << to_string(options.regularizer) << " λ=" << options.lambda;
+  s << ", condition number " << condition_number;
+  return s.str();
+}
+
+Eigen::MatrixXd design_matrix(const SphereGrid& grid, int lmax) {
+  ShBasis basis(lmax);
+  Eigen::MatrixXd Y(grid.size(), basis.count());
+  std::vector<double> row(basis.count());
+  for (int i = 0; i < grid.size(); ++i) {
+    basis.eval(grid.direction(i), row.data());
+    for (int k = 0; k < basis.count(); ++k) Y(i, k) = row[k];
+  }
+  return Y;
+}
+
+namespace {
+
+double singular_ratio(const Eigen::MatrixXd& A) {
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(A);
+  const auto& s = svd.singularValues();
+  double lo = s(s.size() - 1);
+  return lo > 0 ? s(0) / lo : std::numeric_limits<double>::infinity();
+}
+
+std::string grid_name(const SphereGrid& grid) {
+  return std::to_string(grid.n_theta()) + "x" + std::to_string(grid.n_phi()) + " " +
+         to_string(grid.spec().layout) + " grid";
+}
+
+Projector quadrature_projector(const SphereGrid& grid, const FitOptions& opt) {
+  int supported = grid.max_exact_lmax();
+  if (!grid.covers_sphere())
+    throw Error("the " + grid_name(grid) +
+                " does not cover the sphere, so quadrature cannot project it; use --fit lsq");
+  if (opt.lmax > supported)
+    throw Error("the " + grid_name(grid) + " integrates SH exactly only up to l_max " +
+                std::to_string(supported) + "; asked for " + std::to_string(opt.lmax) +
+                " (use --lmax " + std::to_string(supported) + ", a finer grid, or --fit lsq)");
+  Eigen::MatrixXd Y = design_matrix(grid, opt.lmax);
+  Projector p{opt, Y.transpose(), 1, singular_ratio(Y)};
+  for (int i = 0; i < grid.size(); ++i) p.matrix.col(i) *= grid.weight(i);
+  p.condition_number = 1;  // an exact rule has Gram matrix = identity
+  return p;
+}
+
+Eigen::VectorXd penalty_diagonal(Regularizer reg, int lmax) {
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(sh_count(lmax));
+  for (int l = 0; l <= lmax; ++l)
+    for (int m = -l; m <= l; ++m) {
+      double v = reg == Regularizer::tikhonov ? 1.0 : double(l) * (l + 1);
+      d(sh_index(l, m)) = reg == Regularizer::laplace_beltrami ? v * v : v;
+    }
+  return d;
+}
+
+Projector least_squares_projector(const SphereGrid& grid, const FitOptions& opt) {
+  bool regularised = opt.regularizer != Regularizer::none && opt.lambda > 0;
+  if (!regularised && opt.lmax > grid.max_lsq_lmax())
+    throw Error("the " + grid_name(grid) + " supports a least-squares fit only up to l_max " +
+                std::to_string(grid.max_lsq_lmax()) + "; asked for " + std::to_string(opt.lmax) +
+                " (use a lower --lmax, a finer grid, or a regulariser)");
+  Eigen::MatrixXd Y = design_matrix(grid, opt.lmax);
+  Eigen::MatrixXd normal = Y.transpose() * Y;
+  if (regularised) normal.diagonal() += opt.lambda * penalty_diagonal(opt.regularizer, opt.lmax);
+  Projector p{opt, {}, 0, singular_ratio(Y)};
+  p.condition_number = singular_ratio(normal);
+  if (!regularised && !(p.design_condition < 1e8))
+    throw Error("the least-squares fit at l_max " + std::to_string(opt.lmax) + " on the " +
+                grid_name(grid) + " is ill-conditioned (condition number " +
+                std::to_string(p.design_condition) + "); use a regulariser or a lower --lmax");
+  p.matrix = normal.ldlt().solve(Y.transpose());
+  return p;
+}
+
+}  // namespace
+
+Projector make_projector(const SphereGrid& grid, const FitOptions& options) {
+  if (options.lmax < 0) throw Error("l_max must be ≥ 0, got " + std::to_string(options.lmax));
+  return options.method == FitMethod::quadrature ? quadrature_projector(grid, options)
+                                                 : least_squares_projector(grid, options);
+}
+
+}  // namespace plenillum
