@@ -1,0 +1,153 @@
+"""bpy.ops.plenillum.bake(): render the light grid of the open scene with Cycles and encode it.
+
+With a window the operator is modal: a timer renders one step (one light direction) at a time,
+the progress bar and the status line follow, and Esc cancels. Without a window (`blender -b`)
+it runs the same steps synchronously. Either way the scene is restored at the end.
+"""
+
+import time
+
+import bpy
+from bpy.props import EnumProperty, StringProperty
+
+from . import preview
+from .bake_session import BakeCancelled, BakeSession
+
+STAGES = [('ALL', "Render and Encode", "Render the missing directions, then encode"),
+          ('RENDER', "Render Only", "Render the chosen frames (one share of a render farm job)"),
+          ('ENCODE', "Encode Only", "Gather the rendered frames into the .pif")]
+
+
+class PLENILLUM_OT_bake(bpy.types.Operator):
+    """Render one Cycles image per light direction and encode them into a relightable .pif"""
+    bl_idname = "plenillum.bake"
+    bl_label = "Bake Relightable"
+    bl_options = {'REGISTER'}
+
+    frames: StringProperty(name="Directions", default="",
+                           description="Grid directions to render, e.g. 0-35 (empty: all)")
+    stage: EnumProperty(name="Stage", items=STAGES, default='ALL')
+
+    _timer = None
+    _session = None
+
+    def _begin(self, context):
+        session = BakeSession(context.scene, self.frames, self.stage,
+                              report=lambda msg: self.report({'INFO'}, msg))
+        preview.set_baking(True)
+        try:
+            session.start()
+        except Exception:
+            self._finish(context, session, None)
+            raise
+        return session
+
+    def _finish(self, context, session, outcome):
+        errors = session.close()
+        preview.set_baking(False)
+        for e in errors:
+            self.report({'WARNING'}, "restore: " + e)
+        if outcome == 'FINISHED':
+            secs = time.perf_counter() - session.t_start
+            where = getattr(session, "pif_path", session.capture_dir if hasattr(
+                session, "capture_dir") else "")
+            self.report({'INFO'}, f"plenillum: baked {session.done} steps in {secs:.1f} s → {where}")
+            context.scene.plenillum["last_bake_seconds"] = secs
+
+    def execute(self, context):
+        try:
+            session = self._begin(context)
+        except Exception as e:
+            self.report({'ERROR'}, f"plenillum bake: {e}")
+            return {'CANCELLED'}
+        outcome = 'CANCELLED'
+        try:
+            while session.step():
+                pass
+            outcome = 'FINISHED'
+        except (BakeCancelled, KeyboardInterrupt):
+            self.report({'WARNING'}, "plenillum bake cancelled")
+        except Exception as e:
+            self.report({'ERROR'}, f"plenillum bake failed at {session.describe_next()}: {e}")
+        finally:
+            self._finish(context, session, outcome)
+        return {outcome}
+
+    def invoke(self, context, event):
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        try:
+            self._session = self._begin(context)
+        except Exception as e:
+            self.report({'ERROR'}, f"plenillum bake: {e}")
+            return {'CANCELLED'}
+        wm = context.window_manager
+        wm.progress_begin(0, max(1, self._session.total))
+        self._timer = wm.event_timer_add(0.01, window=context.window)
+        wm.modal_handler_add(self)
+        return {'RUNNING_MODAL'}
+
+    def modal(self, context, event):
+        session = self._session
+        if event.type == 'ESC':
+            return self._end_modal(context, 'CANCELLED', "plenillum bake cancelled")
+        if event.type != 'TIMER':
+            return {'PASS_THROUGH'}
+        try:
+            more = session.step()
+        except Exception as e:
+            return self._end_modal(context, 'CANCELLED',
+                                   f"plenillum bake failed at {session.describe_next()}: {e}")
+        context.window_manager.progress_update(session.done)
+        if context.workspace:
+            context.workspace.status_text_set(
+                f"plenillum: {session.done}/{session.total} · next {session.describe_next()} · Esc "
+                "to cancel")
+        return {'RUNNING_MODAL'} if more else self._end_modal(context, 'FINISHED', None)
+
+    def _end_modal(self, context, outcome, message):
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        wm.progress_end()
+        if context.workspace:
+            context.workspace.status_text_set(None)
+        if message:
+            self.report({'WARNING'} if outcome == 'CANCELLED' else {'INFO'}, message)
+        self._finish(context, self._session, outcome)
+        if outcome == 'FINISHED' and context.scene.plenillum.live_preview:
+            try:
+                preview.update_preview(context.scene)
+            except Exception as e:
+                self.report({'WARNING'}, f"plenillum preview: {e}")
+        return {outcome}
+
+
+class PLENILLUM_OT_render_reference(bpy.types.Operator):
+    """Render the scene as it is lit now with the bake's camera and settings (ground truth)"""
+    bl_idname = "plenillum.render_reference"
+    bl_label = "Render Reference"
+
+    filepath: StringProperty(subtype='FILE_PATH')
+    use_world: bpy.props.BoolProperty(default=False)
+
+    def execute(self, context):
+        from .bake_session import render_reference
+        try:
+            render_reference(context.scene, bpy.path.abspath(self.filepath), self.use_world)
+        except Exception as e:
+            self.report({'ERROR'}, f"plenillum reference: {e}")
+            return {'CANCELLED'}
+        return {'FINISHED'}
+
+
+classes = (PLENILLUM_OT_bake, PLENILLUM_OT_render_reference)
+
+
+def register():
+    for c in classes:
+        bpy.utils.register_class(c)
+
+
+def unregister():
+    for c in reversed(classes):
+        bpy.utils.unregister_class(c)

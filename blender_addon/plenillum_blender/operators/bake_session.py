@@ -1,0 +1,355 @@
+"""One bake as a sequence of small steps over a temporary scene (bpy).
+
+The bake never edits the user's scene settings: it renders a temporary copy of the scene
+(`Scene.copy()` shares the objects and collections and copies the settings), adds its own
+camera, Sun and black world to that copy only, and hides the user's lights through a
+`StateRecord`. `close()` puts every changed value back and removes every temporary datablock,
+whether the bake finished, failed or was cancelled.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from pathlib import Path
+
+import bpy
+import numpy as np
+
+from .. import bake_plan as plan
+from ..core_path import import_plenillum
+from ..light_mapping import sun_euler_for_direction
+from ..scene_state import StateRecord
+
+TEMP_TAG = "plenillum_temp"  # custom property on every datablock a bake creates
+
+
+class BakeCancelled(Exception):
+    pass
+
+
+def _tag(idblock):
+    idblock[TEMP_TAG] = True
+    return idblock
+
+
+class BakeSession:
+    """Create with the user's scene, call start(), step() until it returns False, then close()."""
+
+    def __init__(self, scene, frames: str = "", stage: str = 'ALL', report=print):
+        self.scene = scene
+        self.props = scene.plenillum
+        self.frames_text = frames
+        self.stage = stage
+        self.report = report
+        self.state = StateRecord()
+        self.jobs = []
+        self.done = 0
+        self.timings = {}
+        self.cancelled = False
+
+    # ----- setup -----------------------------------------------------------------------------
+    def start(self):
+        self.core = import_plenillum()
+        p = self.props
+        self.out_dir = Path(bpy.path.abspath(p.output_dir)).resolve()
+        self.capture_dir = self.out_dir / plan.CAPTURE_SUBDIR
+        self.capture_dir.mkdir(parents=True, exist_ok=True)
+        self.layout = plan.grid_layout(p.hemisphere)
+        self.grid = self.core.SphereGrid(p.theta_steps, p.phi_steps, layout=self.layout)
+        self.entries = list(self.core.frame_entries(self.grid, "blender"))
+        indices = plan.parse_frames(self.frames_text, self.grid.size)
+        self.width, self.height = p.resolution_x, p.resolution_y
+        if self.stage in ('ALL', 'RENDER'):
+            self._build_temp_scene()
+            self.jobs += [('direction', i) for i in indices]
+            first = not self.frames_text.strip() or 0 in indices
+            if p.depth and first:
+                self.jobs.append(('depth', None))
+            if p.bake_world and first and self.scene.world is not None:
+                self.jobs.append(('world', None))
+            self.jobs.append(('manifest', None))
+        if self.stage in ('ALL', 'ENCODE'):
+            if self.stage == 'ENCODE':
+                self.jobs.append(('manifest', None))
+            self.jobs.append(('encode', None))
+        self.t_start = time.perf_counter()
+
+    def _build_temp_scene(self, hide_lights=True, add_sun=True):
+        p, rec = self.props, self.state
+        tmp = _tag(self.scene.copy())
+        tmp.name = "plenillum bake"
+        rec.on_teardown("removing the bake scene", lambda: bpy.data.scenes.remove(tmp))
+        self.tmp = tmp
+        self.black_world = _tag(bpy.data.worlds.new("plenillum black"))
+        self.black_world.use_nodes = False
+        self.black_world.color = (0, 0, 0)
+        rec.on_teardown("removing the black world",
+                        lambda: bpy.data.worlds.remove(self.black_world))
+        tmp.world = self.black_world
+        self._configure_render(tmp)
+        for obj in tmp.objects:  # the user's lights are shared objects: hide them, restore later
+            if obj.type == 'LIGHT' and hide_lights:
+                rec.set(obj, "hide_render", True)
+        self._add_camera(tmp)
+        self.sun = None
+        if add_sun:
+            self._add_sun(tmp)
+
+    def _configure_render(self, tmp):
+        p = self.props
+        r = tmp.render
+        r.engine = 'CYCLES'
+        r.resolution_x, r.resolution_y, r.resolution_percentage = p.resolution_x, p.resolution_y, 100
+        r.pixel_aspect_x = r.pixel_aspect_y = 1
+        r.use_border = False
+        r.use_motion_blur = False
+        r.film_transparent = False
+        r.use_compositing = False
+        r.use_sequencer = False
+        r.use_file_extension = False
+        r.use_persistent_data = False
+        r.use_lock_interface = True
+        s = r.image_settings
+        s.file_format, s.color_depth, s.color_mode, s.exr_codec = 'OPEN_EXR', '32', 'RGB', 'ZIP'
+        c = tmp.cycles
+        c.device = 'CPU'
+        c.samples = p.samples
+        c.use_denoising = False
+        c.use_adaptive_sampling = False     # same sample count in every frame
+        c.seed, c.use_animated_seed = 0, False  # deterministic: split bakes encode the same
+        c.sample_clamp_direct = c.sample_clamp_indirect = 0  # clamping breaks linearity
+        c.film_exposure = 1.0
+        tmp.use_nodes = False
+        active = self.scene.view_layers[0].name
+        if bpy.context.view_layer is not None and bpy.context.view_layer.name in tmp.view_layers:
+            active = bpy.context.view_layer.name
+        for vl in tmp.view_layers:
+            vl.use = vl.name == active
+        self.view_layer = tmp.view_layers[active]
+
+    def _add_camera(self, tmp):
+        p, rec = self.props, self.state
+        if p.panorama_source == 'CAMERA':
+            cam = self.scene.camera
+            if cam is None:
+                raise RuntimeError("the scene has no active camera (View: Active Camera)")
+            tmp.camera = cam
+            m = cam.matrix_world
+            self.camera_meta = plan.perspective_camera(
+                m.translation, [-m[r][2] for r in range(3)], [m[r][1] for r in range(3)],
+                plan.horizontal_fov_deg(cam.data.sensor_fit, cam.data.angle_x, cam.data.angle_y,
+                                        p.resolution_x, p.resolution_y))
+            return
+        if p.panorama_source == 'EMPTY':
+            if p.panorama_object is None:
+                raise RuntimeError("choose the panorama centre object (View: Panorama at Empty)")
+            eye = p.panorama_object.matrix_world.translation.copy()
+        else:
+            eye = self.scene.cursor.location.copy()
+        data = _tag(bpy.data.cameras.new("plenillum panorama"))
+        data.type = 'PANO'
+        data.cycles.panorama_type = 'EQUIRECTANGULAR'
+        data.clip_start, data.clip_end = 1e-3, 1e6
+        cam = _tag(bpy.data.objects.new("plenillum panorama", data))
+        rec.on_teardown("removing the bake camera", lambda: (bpy.data.objects.remove(cam),
+                                                             bpy.data.cameras.remove(data)))
+        cam.location = eye
+        cam.rotation_euler = (math.pi / 2, 0.0, -math.pi / 2)  # looks along +X, +Z up
+        tmp.collection.objects.link(cam)
+        tmp.camera = cam
+        self.camera_meta = plan.panorama_camera(eye)
+
+    def _add_sun(self, tmp):
+        rec = self.state
+        data = _tag(bpy.data.lights.new("plenillum sun", 'SUN'))
+        data.energy, data.color, data.angle = 1.0, (1, 1, 1), 0.0
+        sun = _tag(bpy.data.objects.new("plenillum sun", data))
+        tmp.collection.objects.link(sun)
+
+        def remove_sun():
+            action = sun.animation_data.action if sun.animation_data else None
+            bpy.data.objects.remove(sun)
+            bpy.data.lights.remove(data)
+            if action is not None:
+                bpy.data.actions.remove(action)
+        rec.on_teardown("removing the bake sun", remove_sun)
+        for e in self.entries:  # one grid direction per frame, held constant between keys
+            sun.rotation_euler = sun_euler_for_direction(e["direction"])
+            sun.keyframe_insert("rotation_euler", frame=plan.FRAME_OFFSET + int(e["index"]))
+        _tag(sun.animation_data.action)
+        for fc in sun.animation_data.action.fcurves:
+            for k in fc.keyframe_points:
+                k.interpolation = 'CONSTANT'
+        tmp.frame_start = plan.FRAME_OFFSET
+        tmp.frame_end = plan.FRAME_OFFSET + len(self.entries) - 1
+        self.sun = sun
+
+    # ----- steps -----------------------------------------------------------------------------
+    @property
+    def total(self):
+        return len(self.jobs)
+
+    def describe_next(self):
+        if self.done >= len(self.jobs):
+            return "done"
+        kind, i = self.jobs[self.done]
+        return f"light direction {i + 1}/{self.grid.size}" if kind == 'direction' else kind
+
+    def step(self) -> bool:
+        """Runs one job; False when there is nothing left to do."""
+        if self.cancelled:
+            raise BakeCancelled()
+        if self.done >= len(self.jobs):
+            return False
+        kind, arg = self.jobs[self.done]
+        t0 = time.perf_counter()
+        getattr(self, "_job_" + kind)(arg) if arg is not None else getattr(self, "_job_" + kind)()
+        self.timings[kind] = self.timings.get(kind, 0.0) + time.perf_counter() - t0
+        self.done += 1
+        return self.done < len(self.jobs)
+
+    def cancel(self):
+        self.cancelled = True
+
+    def _render(self, path: Path, frame: int, sun_on: bool, world, samples=None, size=None):
+        tmp = self.tmp
+        tmp.frame_set(frame)
+        # The render operator takes its frame from the context's scene, not the one it renders:
+        # move the user's current frame too (restored at the end like everything else).
+        self.state.set(self.scene, "frame_current", frame)
+        if self.sun is not None:
+            self.sun.hide_render = not sun_on
+        tmp.world = world
+        tmp.cycles.samples = samples or self.props.samples
+        w, h = size or (self.width, self.height)
+        tmp.render.resolution_x, tmp.render.resolution_y = w, h
+        partial = plan.partial_file(path)
+        tmp.render.filepath = str(partial)
+        bpy.ops.render.render(write_still=True, scene=tmp.name, layer=self.view_layer.name)
+        if not partial.is_file():
+            raise RuntimeError(f"Cycles wrote no image for {path.name}")
+        os.replace(partial, path)
+
+    def _job_direction(self, i):
+        e = self.entries[i]
+        out = self.capture_dir / e["file"]
+        skip = self.capture_dir / plan.skip_file(e["file"])
+        if out.is_file() or skip.is_file():
+            return  # resumed: this direction is already in the capture
+        frame = plan.FRAME_OFFSET + i
+        if self.props.probe:
+            probe = self.capture_dir / f".probe_{i:04d}.exr"
+            self._render(probe, frame, True, self.black_world, samples=4,
+                         size=plan.probe_size(self.width, self.height))
+            black = plan.probe_is_black(_read_pixels(probe)[..., :3].ravel())
+            probe.unlink()
+            if black:
+                plan.write_skip(self.capture_dir, e["file"],
+                                "probe: the light lights nothing the camera sees")
+                return
+        self._render(out, frame, True, self.black_world)
+
+    def _job_depth(self):
+        out = self.capture_dir / plan.DEPTH_FILE
+        if out.is_file():
+            return
+        tmp = self.tmp
+        self.view_layer.use_pass_z = True
+        tmp.use_nodes = True
+        tree = tmp.node_tree
+        tree.nodes.clear()
+        rl = tree.nodes.new("CompositorNodeRLayers")
+        rl.scene, rl.layer = tmp, self.view_layer.name
+        comp = tree.nodes.new("CompositorNodeComposite")
+        comp.use_alpha = False
+        tree.links.new(rl.outputs["Depth"], comp.inputs["Image"])
+        tmp.render.use_compositing = True
+        tmp.render.image_settings.color_mode = 'BW'
+        try:
+            self._render(out, plan.FRAME_OFFSET, False, self.black_world, samples=1)
+        finally:
+            tmp.render.image_settings.color_mode = 'RGB'
+            tmp.render.use_compositing = False
+            tmp.use_nodes = False
+            self.view_layer.use_pass_z = False
+
+    def _job_world(self):
+        out = self.capture_dir / plan.WORLD_FILE
+        if not out.is_file():
+            self._render(out, plan.FRAME_OFFSET, False, self.scene.world)
+
+    def _job_manifest(self):
+        frames = plan.frame_status(self.capture_dir, self.entries)
+        depth = plan.DEPTH_FILE if (self.capture_dir / plan.DEPTH_FILE).is_file() else None
+        world = plan.WORLD_FILE if (self.capture_dir / plan.WORLD_FILE).is_file() else None
+        p = self.props
+        camera = getattr(self, "camera_meta", None)
+        if camera is None:  # ENCODE stage: the camera is the one the render stage recorded
+            with open(self.capture_dir / "manifest.json", encoding="utf-8") as f:
+                camera = json.load(f)["camera"]
+        sampler = {
+            "name": "plenillum_blender", "engine": "CYCLES", "device": "CPU",
+            "samples": p.samples, "seed": 0, "frame_offset": plan.FRAME_OFFSET,
+            "panorama_source": p.panorama_source, "probe": p.probe,
+            "world_layer": world,
+            "world_name": self.scene.world.name if (world and self.scene.world) else None,
+            "depth_pass": ("Cycles Z pass: distance along the camera ray (panorama) or along the "
+                           "view axis (perspective); 1e10 where no surface") if depth else None,
+            "codec": p.codec.lower(), "quality": p.quality,
+            "blend_file": bpy.data.filepath,
+        }
+        self.manifest = plan.manifest_dict(
+            blender_version=bpy.app.version_string, camera=camera, width=self.width,
+            height=self.height, n_theta=p.theta_steps, n_phi=p.phi_steps, layout=self.layout,
+            frames=frames, depth_file=depth, sampler=sampler)
+        self.core.write_manifest(self.manifest, str(self.capture_dir))
+
+    def _job_encode(self):
+        missing = plan.missing_frames(self.capture_dir, self.entries)
+        if missing:
+            raise RuntimeError(f"cannot encode: {len(missing)} light directions are not rendered "
+                               f"yet (first: {missing[0]}); render them (frames option) first")
+        self.pif_path = self.out_dir / plan.PIF_NAME
+        self.core.encode_capture(str(self.capture_dir), str(self.pif_path), lmax=self.props.lmax,
+                                 fit=plan.fit_for(self.props.fit, self.props.hemisphere),
+                                 progress=lambda *a: not self.cancelled)
+
+    # ----- teardown --------------------------------------------------------------------------
+    def close(self) -> list:
+        for f in self.capture_dir.glob(".*partial*") if hasattr(self, "capture_dir") else []:
+            f.unlink(missing_ok=True)
+        for f in self.capture_dir.glob(".probe_*") if hasattr(self, "capture_dir") else []:
+            f.unlink(missing_ok=True)
+        return self.state.restore()
+
+
+def _read_pixels(path: Path) -> np.ndarray:
+    """(H, W, 4) float32 pixels of an image file, loaded as a temporary datablock."""
+    img = bpy.data.images.load(str(path), check_existing=False)
+    try:
+        w, h = img.size
+        buf = np.empty(w * h * 4, dtype=np.float32)
+        img.pixels.foreach_get(buf)
+        return buf.reshape(h, w, 4)
+    finally:
+        bpy.data.images.remove(img)
+
+
+def render_reference(scene, filepath, use_world=False, samples=None):
+    """Renders `scene` lit by its own lights (and its world if use_world) with the bake's camera
+    and render settings to the EXR `filepath`: the ground truth a relit image is compared with."""
+    s = BakeSession(scene)
+    p = scene.plenillum
+    s.width, s.height = p.resolution_x, p.resolution_y
+    try:
+        s._build_temp_scene(hide_lights=False, add_sun=False)
+        path = Path(filepath)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        s._render(path, scene.frame_current, False, scene.world if use_world else s.black_world,
+                  samples=samples)
+    finally:
+        errors = s.close()
+    return errors

@@ -1,0 +1,78 @@
+"""scene.plenillum: the bake and preview settings, saved with the .blend."""
+
+import bpy
+from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty,
+                       StringProperty)
+
+
+def _toggle_world(self, context):
+    from .operators import preview  # late: operators import this module
+    preview.set_preview_as_world(context.scene, self.preview_as_world)
+
+
+class PlenillumSettings(bpy.types.PropertyGroup):
+    # Light grid
+    theta_steps: IntProperty(name="θ Steps", default=6, min=1, max=512,
+                             description="Rows of the light-direction grid (polar angle)")
+    phi_steps: IntProperty(name="φ Steps", default=12, min=1, max=1024,
+                           description="Columns of the light-direction grid (azimuth)")
+    hemisphere: BoolProperty(name="Upper Hemisphere Only", default=False,
+                             description="Only light directions above the horizon (Blender +Z); "
+                             "fitted by least squares since a hemisphere has no exact quadrature")
+    # Camera
+    panorama_source: EnumProperty(
+        name="View", default='CURSOR',
+        items=[('CURSOR', "Panorama at 3D Cursor", "Equirectangular panorama from the 3D cursor"),
+               ('EMPTY', "Panorama at Empty", "Equirectangular panorama from a chosen object"),
+               ('CAMERA', "Active Camera", "The scene camera's own (perspective) view")])
+    panorama_object: PointerProperty(name="Centre", type=bpy.types.Object,
+                                     description="Object whose location is the panorama centre")
+    # Image
+    resolution_x: IntProperty(name="Width", default=256, min=4, max=16384, subtype='PIXEL')
+    resolution_y: IntProperty(name="Height", default=128, min=2, max=16384, subtype='PIXEL')
+    samples: IntProperty(name="Samples", default=32, min=1, max=65536,
+                         description="Cycles samples per light direction")
+    depth: BoolProperty(name="Depth", default=True,
+                        description="Also render the Depth pass once (for positional lights)")
+    probe: BoolProperty(name="Skip Unlit Directions", default=True,
+                        description="Render each direction small first and skip those that light "
+                        "nothing the camera sees (a light under the floor)")
+    bake_world: BoolProperty(name="World Light Layer", default=True,
+                             description="Render the world's own light once as a static layer "
+                             "that the relighting adds back")
+    # Encoding
+    lmax: IntProperty(name="SH Order (l max)", default=4, min=0, max=64,
+                      description="Highest spherical-harmonic band of the fit")
+    fit: EnumProperty(name="Fit", default='AUTO',
+                      items=[('AUTO', "Auto", "Quadrature on full-sphere grids, least squares on "
+                              "the hemisphere"),
+                             ('QUADRATURE', "Quadrature", ""),
+                             ('LSQ', "Least Squares", "")])
+    codec: EnumProperty(name="Codec", default='RAW',
+                        items=[('RAW', "Uncompressed", "Float coefficient maps"),
+                               ('DCT', "DCT", "8×8 DCT of the coefficient maps (when the core "
+                                "supports it)"),
+                               ('VQ', "VQ", "Vector quantisation (when the core supports it)")])
+    quality: IntProperty(name="Quality", default=90, min=1, max=100, subtype='PERCENTAGE')
+    output_dir: StringProperty(name="Output", default="//plenillum/", subtype='DIR_PATH',
+                               description="Folder for the capture (capture/) and scene.pif")
+    # Preview
+    live_preview: BoolProperty(name="Live", default=True,
+                               description="Relight again whenever a light changes")
+    preview_world_layer: BoolProperty(name="Add World Light", default=True,
+                                      description="Add the baked world layer to the relit image")
+    preview_as_world: BoolProperty(name="Show as World", default=False, update=_toggle_world,
+                                   description="Use the relit panorama as the World background")
+    saved_world: PointerProperty(type=bpy.types.World,
+                                 description="The world replaced by the preview world")
+    last_preview_ms: FloatProperty(name="Last Update", default=0, subtype='TIME_ABSOLUTE')
+
+
+def register():
+    bpy.utils.register_class(PlenillumSettings)
+    bpy.types.Scene.plenillum = PointerProperty(type=PlenillumSettings)
+
+
+def unregister():
+    del bpy.types.Scene.plenillum
+    bpy.utils.unregister_class(PlenillumSettings)

@@ -1,0 +1,185 @@
+"""The add-on's bpy-free logic: save/restore records, light mapping, bake planning, core path.
+
+Runs in plain Python (no Blender): the modules under test import nothing from bpy.
+"""
+
+import json
+import math
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+ADDON = Path(__file__).resolve().parents[2] / "blender_addon"
+sys.path.insert(0, str(ADDON / "plenillum_blender"))
+
+import bake_plan as plan  # noqa: E402
+import core_path  # noqa: E402
+import light_mapping as lm  # noqa: E402
+from scene_state import StateRecord, snapshot  # noqa: E402
+
+
+# ----- scene_state -------------------------------------------------------------------------------
+def test_record_restores_first_value_in_reverse_order():
+    light = SimpleNamespace(hide_render=False, data=SimpleNamespace(energy=3.0))
+    rec = StateRecord()
+    rec.set(light, "hide_render", True)
+    rec.set(light, "data.energy", 1.0)
+    rec.set(light, "data.energy", 0.0)  # second change: the original 3.0 is what is kept
+    assert (light.hide_render, light.data.energy) == (True, 0.0)
+    assert rec.restore() == []
+    assert (light.hide_render, light.data.energy) == (False, 3.0)
+
+
+def test_record_copies_sequences_so_later_edits_do_not_leak():
+    colour = [1.0, 0.5, 0.25]
+    obj = SimpleNamespace(color=colour)
+    rec = StateRecord()
+    rec.set(obj, "color", [0, 0, 0])
+    colour[0] = 9  # the saved value must not alias the live list
+    rec.restore()
+    assert tuple(obj.color) == (1.0, 0.5, 0.25)
+
+
+def test_record_keeps_restoring_after_an_error_and_runs_cleanups_in_reverse():
+    class Sticky:
+        def __setattr__(self, name, value):
+            if name == "locked" and getattr(self, "_armed", False):
+                raise RuntimeError("read-only now")
+            object.__setattr__(self, name, value)
+
+    a, b = Sticky(), SimpleNamespace(x=1)
+    a.locked = 1
+    rec = StateRecord()
+    rec.set(b, "x", 2)
+    rec.set(a, "locked", 5)
+    a._armed = True
+    order = []
+    rec.on_teardown("first", lambda: order.append(1))
+    rec.on_teardown("second", lambda: order.append(2))
+    errors = rec.restore()
+    assert len(errors) == 1 and "locked" in errors[0]
+    assert b.x == 1 and order == [2, 1]
+
+
+def test_snapshot_marks_missing_attributes():
+    snap = snapshot(SimpleNamespace(a=1), ["a", "b"])
+    assert snap["a"] == 1 and snap["b"] is not None and snap["b"] != 1
+
+
+# ----- light mapping -------------------------------------------------------------------------------
+def _euler_xyz_matrix(a, b, c):
+    """Blender's XYZ Euler: R = Rz(c) Ry(b) Rx(a), built independently with numpy."""
+    rx = np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
+    ry = np.array([[math.cos(b), 0, math.sin(b)], [0, 1, 0], [-math.sin(b), 0, math.cos(b)]])
+    rz = np.array([[math.cos(c), -math.sin(c), 0], [math.sin(c), math.cos(c), 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+@pytest.mark.parametrize("d", [(1, 0, 0), (0, 1, 0), (0, 0, 1), (0, 0, -1), (-1, 0, 0),
+                               (0.3, -0.5, 0.8), (-0.7, -0.1, -0.2), (0, -1, 1e-9)])
+def test_sun_euler_points_the_sun_from_the_direction(d):
+    m = _euler_xyz_matrix(*lm.sun_euler_for_direction(d))
+    want = np.array(d) / np.linalg.norm(d)
+    # A Sun shines along local -Z, so local +Z (third column) points towards the light.
+    np.testing.assert_allclose(m[:, 2], want, atol=1e-9)
+    np.testing.assert_allclose(lm.sun_direction_from_matrix(m), want, atol=1e-9)
+
+
+def test_sun_maps_to_a_directional_light_in_blender_coordinates():
+    m = _euler_xyz_matrix(math.radians(30), 0, math.radians(90))
+    d = lm.light_dict("SUN", m, (1, 0.5, 0.25), 2.5)
+    assert d["type"] == "directional" and d["intensity"] == 2.5 and d["color"] == [1, 0.5, 0.25]
+    np.testing.assert_allclose(d["direction"], m[:, 2])
+
+
+def test_hidden_dark_and_unsupported_lights_are_left_out_and_named():
+    eye = np.eye(3)
+    recs = [{"name": "key", "type": "SUN", "matrix_world": eye, "color": (1, 1, 1), "energy": 1},
+            {"name": "off", "type": "SUN", "matrix_world": eye, "color": (1, 1, 1), "energy": 0},
+            {"name": "hidden", "type": "SUN", "matrix_world": eye, "color": (1, 1, 1),
+             "energy": 1, "visible": False},
+            {"name": "bulb", "type": "POINT", "matrix_world": eye, "color": (1, 1, 1),
+             "energy": 100}]
+    lights, ignored = lm.lights_for_relight(recs)
+    assert len(lights) == 1 and ignored == ["bulb"]
+
+
+def test_zero_direction_is_an_error():
+    with pytest.raises(ValueError):
+        lm.sun_euler_for_direction((0, 0, 0))
+
+
+# ----- bake planning -------------------------------------------------------------------------------
+def test_parse_frames():
+    assert plan.parse_frames("", 5) == [0, 1, 2, 3, 4]
+    assert plan.parse_frames("0-1, 3", 5) == [0, 1, 3]
+    assert plan.parse_frames("2-4,3", 5) == [2, 3, 4]
+    for bad in ("4-2", "0-5", "x", "-1"):
+        with pytest.raises(ValueError, match="frames"):
+            plan.parse_frames(bad, 5)
+
+
+def test_fit_and_layout():
+    assert plan.grid_layout(False) == "gauss_legendre"
+    assert plan.grid_layout(True) == "upper_hemisphere"
+    assert plan.fit_for('AUTO', False) == "quadrature" and plan.fit_for('AUTO', True) == "lsq"
+    assert plan.fit_for('LSQ', False) == "lsq"
+
+
+def test_probe_black_means_exactly_zero():
+    assert plan.probe_is_black([0.0, -0.0, 0.0])
+    assert not plan.probe_is_black([0.0, 1e-12])
+    assert plan.probe_is_black([])
+
+
+def test_horizontal_fov():
+    fov = math.radians(50)
+    assert plan.horizontal_fov_deg('AUTO', fov, 0.5, 200, 100) == pytest.approx(50)
+    # portrait with AUTO: the angle is the vertical one, the horizontal is narrower
+    want = math.degrees(2 * math.atan(math.tan(fov / 2) * 0.5))
+    assert plan.horizontal_fov_deg('AUTO', 0.1, fov, 100, 200) == pytest.approx(want)
+    assert plan.horizontal_fov_deg('VERTICAL', 0.1, fov, 100, 200) == pytest.approx(want)
+
+
+def test_frames_join_by_file_name(tmp_path):
+    entries = [{"index": i, "direction": [0, 0, 1], "file": f"frame_{i:04d}.exr"}
+               for i in range(4)]
+    (tmp_path / "frame_0000.exr").write_bytes(b"x")
+    plan.write_skip(tmp_path, "frame_0002.exr", "probe: dark")
+    assert plan.missing_frames(tmp_path, entries) == [1, 3]
+    frames = plan.frame_status(tmp_path, entries)
+    assert frames[2]["skipped"] and frames[2]["skip_reason"] == "probe: dark"
+    assert "skipped" not in frames[0]
+    assert not list(tmp_path.glob(".*partial*"))
+
+
+def test_manifest_dict_has_the_core_fields():
+    m = plan.manifest_dict(blender_version="3.4.1", camera=plan.panorama_camera((1, 2, 3)),
+                           width=64, height=32, n_theta=2, n_phi=3, layout="gauss_legendre",
+                           frames=[], depth_file=None, sampler={"world_layer": None})
+    assert m["format"] == "plenillum-capture" and m["version"] == 1
+    assert m["renderer"] == {"name": "blender", "version": "3.4.1"}
+    assert m["world_frame"] == "blender" and m["image"] == {"width": 64, "height": 32}
+    assert m["camera"]["look_at"] == [2.0, 2.0, 3.0] and m["camera"]["up"] == [0.0, 0.0, 1.0]
+    assert m["unit_light"]["strength"] == 1.0
+    json.dumps(m)
+
+
+# ----- core path -----------------------------------------------------------------------------------
+def test_core_path_order(tmp_path):
+    addon = tmp_path / "addons" / "plenillum_blender"
+    addon.mkdir(parents=True)
+    recorded = tmp_path / "recorded"
+    (recorded / "plenillum").mkdir(parents=True)
+    (recorded / "plenillum" / "__init__.py").write_text("")
+    (addon / core_path.CORE_PATH_FILE).write_text(str(recorded) + "\n")
+    assert core_path.find_core(addon, environ={}) == recorded
+    env = tmp_path / "env"
+    (env / "plenillum").mkdir(parents=True)
+    (env / "plenillum" / "__init__.py").write_text("")
+    assert core_path.find_core(addon, environ={"PLENILLUM_PYTHON_PATH": str(env)}) == env
+    (addon / core_path.CORE_PATH_FILE).unlink()
+    assert core_path.find_core(addon, environ={}) is None
