@@ -1,0 +1,64 @@
+// Shared glue for the binding files: the declare_<concern> functions module.cpp calls, numpy
+// arrays that view or adopt C++ buffers without copying, JSON <-> Python conversion, progress
+// callbacks and world-frame arguments. Nothing here computes what the core computes.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "sphere/world_frame.h"
+#include "util/progress.h"
+
+namespace plenillum::python {
+
+namespace py = pybind11;
+
+void declare_errors(py::module_& m);
+void declare_sphere(py::module_& m);
+void declare_sh(py::module_& m);
+void declare_image(py::module_& m);
+void declare_capture(py::module_& m);
+void declare_pif(py::module_& m);
+void declare_encode(py::module_& m);
+void declare_relight(py::module_& m);
+
+// A numpy array viewing `data` (C order, `shape`), kept alive by `base` (the owning Python object).
+template <typename T>
+py::array_t<T> view_array(T* data, std::vector<py::ssize_t> shape, py::handle base,
+                          bool writeable = true) {
+  py::array_t<T> a(shape, data, base);
+  if (!writeable) a.attr("setflags")(py::arg("write") = false);
+  return a;
+}
+
+// A numpy array that adopts `values` (moved, not copied) through a capsule that frees it.
+template <typename T>
+py::array_t<T> adopt_vector(std::vector<T>&& values, std::vector<py::ssize_t> shape) {
+  auto* owned = new std::vector<T>(std::move(values));
+  py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>(shape, owned->data(), free_when_done);
+}
+
+// JSON values as Python objects (dict, list, str, int, float, bool, None) and back. numpy arrays
+// and scalars are accepted on the way in (through .tolist()).
+py::object json_to_python(const nlohmann::json& j);
+nlohmann::json python_to_json(py::handle obj);
+
+// Wraps a Python callable (done, total, what) -> bool|None as a ProgressFn. The callable is
+// called with the GIL held, from whatever thread the core reports on; None returned means go on.
+// A null callable gives a null ProgressFn. Copies of the result never touch Python refcounts
+// without the GIL, so the core may copy it freely while the GIL is released.
+ProgressFn wrap_progress(const py::object& callable);
+
+// A world frame given as a name ("povray", "blender", "core") or a WorldFrame object.
+WorldFrame world_frame_arg(const py::handle& frame, const std::string& field);
+
+// The renderer frame recorded in a .pif meta or manifest JSON ("world_frame": name or {name}).
+WorldFrame world_frame_of(const nlohmann::json& meta, const std::string& source);
+
+}  // namespace plenillum::python

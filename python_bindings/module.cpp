@@ -1,0 +1,12 @@
+// plenillum._core: the C++ core for Python. Each declare_<concern> lives in its own binding file
+// next to its docstrings; this file only calls them all.
+#include "common.h"
+
+PYBIND11_MODULE(_core, m) {
+  using namespace plenillum::python;
+  m.doc() = "plenillum core: sphere grid, spherical harmonics, captures, .pif files, relighting.";
+  m.attr("__version__") = PLENILLUM_VERSION;
+  declare_errors(m);
+  declare_sphere(m);
+  declare_sh(m);
+}

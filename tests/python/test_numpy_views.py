@@ -1,0 +1,34 @@
+"""numpy arrays view the core's buffers (no copies) where the layout allows."""
+
+import gc
+
+import numpy as np
+
+import plenillum
+
+
+def test_grid_thetas_view_the_grid():
+    grid = plenillum.SphereGrid(6, 12)
+    a, b = grid.thetas, grid.thetas
+    assert np.shares_memory(a, b)
+    assert not a.flags.writeable  # the grid's own rows: read-only
+    del grid
+    gc.collect()
+    assert a[0] > 0  # the view keeps its grid alive
+
+
+def test_projector_matrix_views_the_projector():
+    p = plenillum.Projector(plenillum.SphereGrid(6, 12), 3)
+    a, b = p.matrix, p.matrix
+    assert np.shares_memory(a, b)
+    assert a.base is not None
+    assert not a.flags.writeable
+
+
+def test_computed_arrays_are_owned_by_one_array():
+    grid = plenillum.SphereGrid(6, 12)
+    w = grid.weights
+    assert w.dtype == np.float64 and w.flags.c_contiguous
+    assert not np.shares_memory(w, grid.weights)  # computed per call, adopted not copied
+    y = plenillum.sh_basis(4, np.linspace(0, 3, 10), 0.5)
+    assert y.flags.c_contiguous and y.flags.writeable and y.flags.owndata
