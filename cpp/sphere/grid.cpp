@@ -169,9 +169,12 @@ int SphereGrid::max_exact_lmax() const {
 }
 
 int SphereGrid::max_lsq_lmax() const {
-  // Distinct rows (pole rows collapse to one direction but still pin the m = 0 terms).
+  // Order m = 0 sees every row; orders m >= 1 vanish at the poles, so they see only the rows
+  // off the poles and need l - m + 1 <= that many. m = 1 is the binding case: with both poles
+  // (Clenshaw–Curtis) it sees n_θ − 2 rows, so l_max <= n_θ − 2; one pole leaves n_θ − 1.
   int rows = spec_.n_theta;
-  return std::min(rows - 1, (spec_.n_phi - 1) / 2);
+  int limit = spec_.layout == GridLayout::clenshaw_curtis ? rows - 2 : rows - 1;
+  return std::min(limit, (spec_.n_phi - 1) / 2);
 }
 
 }  // namespace plenillum
