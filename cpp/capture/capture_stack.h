@@ -15,7 +15,8 @@ struct CaptureStack {
   Manifest manifest;
   SphereGrid grid{GridSpec{}};
   int width = 0, height = 0;
-  std::vector<float> samples;  // [direction][y][x][rgb]; skipped directions are exactly zero
+  std::vector<float> samples;     // [direction][y][x][rgb]; skipped directions are exactly zero
+  size_t nonfinite_replaced = 0;  // NaN/Inf values set to 0 (only with allow_nonfinite)
 
   size_t pixels() const { return size_t(width) * height; }
   size_t frame_floats() const { return pixels() * 3; }

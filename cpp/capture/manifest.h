@@ -55,7 +55,13 @@ struct Manifest {
 // The frame entries for every direction of `grid`, named frame_0000.exr… (renderer frame).
 std::vector<FrameEntry> frame_entries_for_grid(const SphereGrid& grid, const WorldFrame& frame);
 
+// "grid direction 7 (row 0, column 7: theta 12 deg, phi 126 deg)", for messages.
+std::string describe_grid_direction(const SphereGrid& grid, int index);
+
 nlohmann::json manifest_to_json(const Manifest& manifest);
+// The manifest without its frame list, plus "skipped": [{index, reason}]: the subset a .pif's
+// header keeps as its "meta" (renderer, world frame, camera, image, grid, unit light).
+nlohmann::json manifest_meta(const Manifest& manifest);
 // Throws Error naming `source` and the field for every missing, mistyped or inconsistent field.
 Manifest manifest_from_json(const nlohmann::json& j, const std::string& source);
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
 #include "image/image.h"
 
@@ -27,5 +28,7 @@ void write_image(const std::filesystem::path& path, const Image& image,
 
 // sRGB transfer of one linear value, clamped to [0, 1].
 float linear_to_srgb(float v);
+// Inverse sRGB transfer (8-bit sRGB files such as PNG are linearised with it on reading).
+float srgb_to_linear(float v);
 
 }  // namespace plenillum
