@@ -14,9 +14,13 @@ import sys
 import bpy
 
 FACE_COLOURS = {(1, 0, 0): (0.8, 0.05, 0.05), (0, 1, 0): (0.05, 0.8, 0.05),
-                (0, 0, 1): (0.05, 0.05, 0.8)}
+                (0, 0, 1): (0.05, 0.05, 0.8), (-1, 0, 0): (0.8, 0.4, 0.05)}
 GREY = (0.5, 0.5, 0.5)
-PANORAMA_CENTRE = (2.5, 2.0, 2.6)  # the 3D cursor: sees the cube's +X, +Y and top faces
+# The 3D cursor, the panorama's centre. The panorama looks along +X, so from here the cube is in
+# the middle of the image, showing its -X (orange), -Y (grey) and top (blue) faces.
+PANORAMA_CENTRE = (-3.0, -2.2, 2.4)
+# From here (looking back at the cube) the panorama shows the +X (red), +Y (green) and top faces.
+FRAME_TEST_CENTRE = (2.5, 2.0, 2.6)
 
 
 def _material(name, colour):
@@ -59,6 +63,12 @@ def build(scene=None, world_strength=1.0):
     sun.rotation_euler = (math.radians(40), 0, math.radians(120))
     sun.location = (0, 0, 6)
     scene.collection.objects.link(sun)
+
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    cam.location = (-6.5, -5.0, 4.2)
+    cam.rotation_euler = (math.radians(64), 0, math.radians(-52))
+    scene.collection.objects.link(cam)
+    scene.camera = cam
 
     world = bpy.data.worlds.new("Sky")
     world.use_nodes = True

@@ -59,7 +59,7 @@ class BakeSession:
         self.capture_dir.mkdir(parents=True, exist_ok=True)
         self.layout = plan.grid_layout(p.hemisphere)
         self.grid = self.core.SphereGrid(p.theta_steps, p.phi_steps, layout=self.layout)
-        self.entries = list(self.core.frame_entries(self.grid, "blender"))
+        self.entries = _frame_entries(self.core, self.grid)
         indices = plan.parse_frames(self.frames_text, self.grid.size)
         self.width, self.height = p.resolution_x, p.resolution_y
         if self.stage in ('ALL', 'RENDER'):
@@ -305,7 +305,7 @@ class BakeSession:
             blender_version=bpy.app.version_string, camera=camera, width=self.width,
             height=self.height, n_theta=p.theta_steps, n_phi=p.phi_steps, layout=self.layout,
             frames=frames, depth_file=depth, sampler=sampler)
-        self.core.write_manifest(self.manifest, str(self.capture_dir))
+        _write_manifest(self.core, self.manifest, self.capture_dir)
 
     def _job_encode(self):
         missing = plan.missing_frames(self.capture_dir, self.entries)
@@ -353,3 +353,24 @@ def render_reference(scene, filepath, use_world=False, samples=None):
     finally:
         errors = s.close()
     return errors
+
+
+def _frame_entries(core, grid):
+    """plenillum.frame_entries(grid, "blender"); before that binding exists, the same list from
+    the grid's core-frame directions and the core's Blender frame (no math of our own)."""
+    if hasattr(core, "frame_entries"):
+        return [dict(e) for e in core.frame_entries(grid, "blender")]
+    dirs = core.world_frame("blender").from_core(np.asarray(grid.directions))
+    return [{"index": i, "direction": [float(c) for c in dirs[i]], "file": f"frame_{i:04d}.exr"}
+            for i in range(grid.size)]
+
+
+def _write_manifest(core, manifest, capture_dir: Path):
+    """plenillum.write_manifest (validating, atomic); a plain atomic JSON write until it exists."""
+    if hasattr(core, "write_manifest"):
+        core.write_manifest(manifest, str(capture_dir))
+        return
+    path = capture_dir / "manifest.json"
+    tmp = plan.partial_file(path)
+    tmp.write_text(json.dumps(manifest, indent=1), encoding="utf-8")
+    os.replace(tmp, path)

@@ -1,0 +1,66 @@
+"""Bake the tiny demo scene, relight it from a Sun off the light grid and compare the preview
+image with Cycles' own render of the scene lit by that Sun. Also times the preview update.
+
+Usage: blender -b --factory-startup --python check_bake_relight.py -- OUT_DIR RESULTS_JSON
+"""
+import math
+import sys
+import time
+from pathlib import Path
+
+import bpy
+import numpy as np
+
+sys.path.insert(0, __file__.rsplit('/', 1)[0])
+import common  # noqa: E402
+
+# Off the 6×12 grid: the nearest grid direction is printed in the results (about 10° away).
+OFF_GRID = (math.cos(math.radians(37)) * math.cos(math.radians(200)),
+            math.cos(math.radians(37)) * math.sin(math.radians(200)), math.sin(math.radians(37)))
+REFERENCE_SAMPLES = 256
+
+
+def run():
+    out, results_path = map(Path, common.args()[:2])
+    common.enable_addon()
+    from plenillum_blender.core_path import import_plenillum
+    from plenillum_blender.operators.bake_session import render_reference
+    plenillum = import_plenillum()
+    scene = common.build_demo(out / "one")
+    t0 = time.perf_counter()
+    assert bpy.ops.plenillum.bake() == {'FINISHED'}
+    results = {"bake_seconds": time.perf_counter() - t0}
+    assert (out / "one" / "scene.pif").is_file()
+
+    grid = plenillum.SphereGrid(6, 12)
+    grid_dirs = plenillum.world_frame("blender").from_core(np.asarray(grid.directions))
+    results["off_grid_nearest_deg"] = math.degrees(math.acos(float(np.max(grid_dirs @ OFF_GRID))))
+
+    common.set_sun(scene, OFF_GRID, energy=3.0, colour=(1.0, 0.9, 0.75))
+    for with_world in (False, True):
+        scene.plenillum.preview_world_layer = with_world
+        assert bpy.ops.plenillum.preview() == {'FINISHED'}
+        relit = common.preview_pixels()
+        ref_path = out / f"reference_world{int(with_world)}.exr"
+        render_reference(scene, ref_path, use_world=with_world, samples=REFERENCE_SAMPLES)
+        ref = common.read_exr(ref_path)
+        key = "world" if with_world else "sun"
+        results[f"psnr_{key}"] = common.psnr(relit, ref)
+        results[f"max_abs_err_{key}"] = float(np.max(np.abs(relit - ref)))
+        results[f"ref_peak_{key}"] = float(ref.max())
+        np.save(out / f"relit_{key}.npy", relit)
+        np.save(out / f"reference_{key}.npy", ref)
+    # The preview image itself: linear float, the capture's size.
+    img = bpy.data.images["plenillum preview"]
+    results["preview_image"] = {"size": list(img.size), "is_float": img.is_float,
+                                "colorspace": img.colorspace_settings.name}
+    # Live: moving the Sun through the depsgraph handler updates the image.
+    before = common.preview_pixels().copy()
+    common.set_sun(scene, (0.2, -0.6, 0.77), energy=3.0)
+    bpy.context.evaluated_depsgraph_get().update()
+    scene.frame_set(scene.frame_current)  # a depsgraph update in background mode
+    results["live_update_changed_image"] = bool(np.abs(common.preview_pixels() - before).max() > 0)
+    common.write_results(results_path, results)
+
+
+common.main_guard(run)

@@ -1,0 +1,91 @@
+"""The user's scene is restored exactly after a bake, a cancelled bake and a failed bake.
+
+Usage: blender -b --factory-startup --python check_restore.py -- OUT_DIR RESULTS_JSON
+"""
+import sys
+from pathlib import Path
+
+import bpy
+
+sys.path.insert(0, __file__.rsplit('/', 1)[0])
+import common  # noqa: E402
+
+
+def diff(a, b):
+    return {k: (a[k], b.get(k)) for k in a if a[k] != b.get(k)}
+
+
+def run():
+    out, results_path = map(Path, common.args()[:2])
+    common.enable_addon()
+    from plenillum_blender.operators.bake_session import BakeCancelled, BakeSession
+    scene = common.build_demo(out / "full", samples=2, depth=True)
+    # Give the user's state some unusual values the bake must not keep.
+    scene.frame_start, scene.frame_end, scene.frame_current = 10, 20, 13
+    scene.render.filepath = "//my_renders/shot_"
+    scene.render.engine = 'BLENDER_EEVEE'
+    scene.render.resolution_x, scene.render.resolution_percentage = 1234, 50
+    scene.render.image_settings.file_format = 'PNG'
+    scene.objects["Sun"].hide_render = False
+    bpy.context.view_layer.update()
+    before = common.scene_snapshot(scene)
+    results = {}
+
+    # 1. A whole bake (render + encode when the core can; render only otherwise).
+    from plenillum_blender.core_path import import_plenillum
+    plenillum = import_plenillum()
+    stage = 'ALL' if hasattr(plenillum, "encode_capture") else 'RENDER'
+    r = bpy.ops.plenillum.bake(stage=stage)
+    assert r == {'FINISHED'}, r
+    results["after_bake"] = diff(before, common.scene_snapshot(scene))
+    frames = sorted(p.name for p in (out / "full" / "capture").glob("frame_*"))
+    results["bake_frames"] = len(frames)
+
+    # 2. A bake cancelled after three steps (what Esc does in the modal operator).
+    scene.plenillum.output_dir = str(out / "cancel")
+    session = BakeSession(scene)
+    session.start()
+    for _ in range(3):
+        session.step()
+    mid = common.scene_snapshot(scene)
+    results["lights_hidden_during_bake"] = all(v[0] for v in mid["lights"].values())
+    session.cancel()
+    try:
+        session.step()
+        results["cancel_raised"] = False
+    except BakeCancelled:
+        results["cancel_raised"] = True
+    errors = session.close()
+    results["cancel_restore_errors"] = errors
+    results["after_cancel"] = diff(before, common.scene_snapshot(scene))
+    results["cancel_frames"] = len(list((out / "cancel" / "capture").glob("frame_*.exr")))
+    results["cancel_partials"] = [p.name for p in (out / "cancel" / "capture").glob(".*")]
+
+    # 3. A bake that fails half way (a job raises): restored as well, and reported.
+    scene.plenillum.output_dir = str(out / "fail")
+    session = BakeSession(scene)
+    session.start()
+    session.step()
+
+    def broken(i):
+        raise OSError("disk full (simulated)")
+    session._job_direction = broken
+    try:
+        session.step()
+    except OSError:
+        pass
+    session.close()
+    results["after_failure"] = diff(before, common.scene_snapshot(scene))
+
+    # 4. The operator with an unusable output folder fails cleanly and changes nothing.
+    scene.plenillum.output_dir = "/proc/plenillum-cannot-write-here/"
+    try:  # an operator that reports an error raises in scripts
+        bpy.ops.plenillum.bake()
+        results["bad_output_error"] = None
+    except RuntimeError as e:
+        results["bad_output_error"] = str(e)
+    results["after_bad_output"] = diff(before, common.scene_snapshot(scene))
+    common.write_results(results_path, results)
+
+
+common.main_guard(run)

@@ -1,0 +1,126 @@
+"""The Blender add-on, headless: runs the scripts in tests/blender/ with `blender -b` and checks
+what they measured. Skips (with the reason) only when Blender itself is not installed.
+
+Figures (measured on the 64×32 demo bake, 6×12 grid, 16 samples, l_max 4, see
+blender_addon/README.md): preview vs Cycles PSNR ≈ PSNR_FLOOR + a few dB.
+"""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+SCRIPTS = REPO / "tests" / "blender"
+BLENDER = shutil.which("blender")
+pytestmark = pytest.mark.skipif(
+    BLENDER is None, reason="Blender is not installed (apt-get install blender): the add-on "
+    "tests need Blender 3.4's own Python")
+
+# Preview vs a 256-sample Cycles render at a Sun ~10° off the 6x12 grid. The error is the SH
+# band limit (l_max 4 blurs the cube's hard shadow edge over a few pixels) plus the bake's
+# 16-sample noise; the floor sits a few dB under the measured value (see README).
+PSNR_FLOOR = 24.0
+
+
+def core_path():
+    for p in os.environ.get("PYTHONPATH", "").split(os.pathsep):
+        if p and (Path(p) / "plenillum" / "__init__.py").is_file():
+            return str(Path(p).resolve())
+    return str(REPO / "build" / "python")
+
+
+def blender_cmd(script, *args):
+    return [BLENDER, "-b", "--factory-startup", "--python-exit-code", "1",
+            "--python", str(SCRIPTS / script), "--", *map(str, args)]
+
+
+def blender_env():
+    return {**os.environ, "PLENILLUM_PYTHON_PATH": core_path()}
+
+
+def run_blender(script, *args, timeout=180):
+    p = subprocess.run(blender_cmd(script, *args), env=blender_env(), capture_output=True,
+                       text=True, timeout=timeout)
+    log = "\n".join(line for line in (p.stdout + p.stderr).splitlines()
+                    if not line.startswith(("Fra:", "Saved:", " Time:")))
+    assert p.returncode == 0, f"{script} failed (exit {p.returncode}):\n{log[-4000:]}"
+    return log
+
+
+def results_of(script, out):
+    res = out / (Path(script).stem + ".json")
+    run_blender(script, out, res)
+    return json.loads(res.read_text())
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    return tmp_path_factory.mktemp("blender")
+
+
+@pytest.fixture(scope="module")
+def baked(out):
+    return results_of("check_bake_relight.py", out)
+
+
+def test_register_unregister():
+    assert "register/unregister: OK" in run_blender("check_register.py")
+
+
+def test_preview_matches_cycles_at_an_off_grid_sun(baked):
+    print(json.dumps(baked, indent=1))
+    assert baked["off_grid_nearest_deg"] > 5, "the test Sun must not sit on the grid"
+    assert baked["preview_image"]["is_float"]
+    assert baked["preview_image"]["size"] == [64, 32]
+    assert baked["psnr_sun"] >= PSNR_FLOOR
+    assert baked["psnr_world"] >= PSNR_FLOOR  # the world layer added back matches Cycles too
+
+
+def test_live_preview_follows_a_moved_light(baked):
+    assert baked["live_update_changed_image"]
+
+
+def test_sun_from_plus_x_lights_the_plus_x_face(out):
+    r = results_of("check_frame.py", out)
+    for source in ("cycles", "relit"):  # Cycles proves the scene, relit proves plenillum's frame
+        t = {k: r[k][source] for k in r}
+        assert t["+X"]["red"] > 4 * max(abs(t["+X"]["green"]), abs(t["+X"]["blue"])), (source, t)
+        assert t["+Y"]["green"] > 4 * max(abs(t["+Y"]["red"]), abs(t["+Y"]["blue"])), (source, t)
+        assert t["+Z"]["blue"] > 4 * max(abs(t["+Z"]["red"]), abs(t["+Z"]["green"])), (source, t)
+        assert t["-X"]["red"] < 0.2 * t["+X"]["red"], (source, t)  # the red face is dark
+
+
+def test_scene_restored_after_bake_cancel_and_failure(out):
+    r = results_of("check_restore.py", out / "restore")
+    assert r["lights_hidden_during_bake"], "the user's lights were not switched off for the bake"
+    assert r["after_bake"] == {}
+    assert r["cancel_raised"] and r["cancel_restore_errors"] == []
+    assert r["after_cancel"] == {}
+    assert r["cancel_frames"] == 3 and r["cancel_partials"] == []
+    assert r["after_failure"] == {}
+    assert r["bad_output_error"] and "plenillum-cannot-write-here" in r["bad_output_error"]
+    assert r["after_bad_output"] == {}
+
+
+def test_split_bake_by_two_processes_encodes_like_one(out, baked):
+    split = out / "split"
+    share = [subprocess.Popen(blender_cmd("check_split.py", split, "RENDER", frames),
+                              env=blender_env(), stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL) for frames in ("0-35", "36-71")]
+    assert [p.wait(timeout=180) for p in share] == [0, 0]
+    run_blender("check_split.py", split, "ENCODE")
+
+    sys.path.insert(0, core_path())
+    import plenillum
+    one = plenillum.load_pif(str(out / "one" / "scene.pif"))
+    two = plenillum.load_pif(str(split / "scene.pif"))
+    for d in ([0.3, -0.4, 0.87], [-0.9, 0.1, 0.4], [0.0, 0.0, 1.0]):
+        lights = [{"type": "directional", "direction": d, "color": [1, 1, 1], "intensity": 1}]
+        a, b = plenillum.relight(one, lights), plenillum.relight(two, lights)
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-6 * float(np.abs(a).max()))
