@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "codec/coefficient_maps.h"
+#include "image/image.h"
 #include "sphere/world_frame.h"
 #include "util/progress.h"
 
@@ -43,6 +45,19 @@ py::array_t<T> adopt_vector(std::vector<T>&& values, std::vector<py::ssize_t> sh
   py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
   return py::array_t<T>(shape, owned->data(), free_when_done);
 }
+
+// An Image handed to numpy without copying its pixels: (H, W, C) float32.
+py::array_t<float> image_to_numpy(Image&& image);
+// An (H, W) or (H, W, C) array as an Image (one copy: an Image owns its pixels).
+Image image_from_numpy(const py::array_t<float, py::array::c_style | py::array::forcecast>& a,
+                       const std::string& what);
+
+// plenillum.CoefficientMaps: the core's maps and the .pif meta that travels with them (the
+// manifest subset: renderer, world frame, camera, grid, fit).
+struct MapsWithMeta {
+  CoefficientMaps maps;
+  nlohmann::json meta = nlohmann::json::object();
+};
 
 // JSON values as Python objects (dict, list, str, int, float, bool, None) and back. numpy arrays
 // and scalars are accepted on the way in (through .tolist()).

@@ -9,4 +9,6 @@ PYBIND11_MODULE(_core, m) {
   declare_errors(m);
   declare_sphere(m);
   declare_sh(m);
+  declare_image(m);
+  declare_capture(m);
 }

@@ -44,3 +44,54 @@ def grid_angles(grid):
 @pytest.fixture
 def rng():
     return np.random.default_rng(20020601)
+
+
+def write_exr(path, array):
+    """Writes a float32 (H, W, C) array as a float EXR with OpenImageIO's own Python module, so
+    fake captures do not depend on plenillum's image writer."""
+    import OpenImageIO as oiio
+
+    array = np.ascontiguousarray(array, dtype=np.float32)
+    h, w, c = array.shape
+    out = oiio.ImageOutput.create(str(path))
+    assert out is not None, oiio.geterror()
+    assert out.open(str(path), oiio.ImageSpec(w, h, c, "float")), out.geterror()
+    assert out.write_image(array), out.geterror()
+    out.close()
+
+
+def manifest_dict(grid, frame, width, height):
+    """A version-1 manifest written out by hand from docs/format.md (not by plenillum)."""
+    to_renderer = {
+        "povray": lambda v: v,
+        "core": lambda v: v,
+        "blender": lambda v: np.array([v[0], -v[2], v[1]]),  # core = (x, z, -y)
+    }[frame]
+    t, p = grid_angles(grid)
+    core = np.stack([np.sin(t) * np.cos(p), np.cos(t), np.sin(t) * np.sin(p)], axis=1)
+    return {
+        "format": "plenillum-capture",
+        "version": 1,
+        "renderer": {"name": "synthetic", "version": "test"},
+        "world_frame": frame,
+        "camera": {"model": "equirect", "eye": [0, 0, 0], "look_at": [0, 0, 1], "up": [0, 1, 0]},
+        "image": {"width": width, "height": height},
+        "grid": {"n_theta": grid.n_theta, "n_phi": grid.n_phi, "layout": grid.layout},
+        "unit_light": {"description": "radiance 1 from the frame's direction", "strength": 1},
+        "frames": [{"index": i, "file": f"frame_{i:04d}.exr",
+                    "direction": to_renderer(core[i]).tolist()} for i in range(grid.size)],
+    }
+
+
+def write_capture(directory, grid, frames, frame="povray"):
+    """A capture folder: frames (grid.size, H, W, 3) as EXRs plus a hand-written manifest."""
+    import json
+
+    directory.mkdir(parents=True, exist_ok=True)
+    n, h, w, _ = frames.shape
+    assert n == grid.size
+    manifest = manifest_dict(grid, frame, w, h)
+    for entry, image in zip(manifest["frames"], frames):
+        write_exr(directory / entry["file"], image)
+    (directory / "manifest.json").write_text(json.dumps(manifest, indent=1))
+    return manifest

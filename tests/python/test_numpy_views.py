@@ -32,3 +32,21 @@ def test_computed_arrays_are_owned_by_one_array():
     assert not np.shares_memory(w, grid.weights)  # computed per call, adopted not copied
     y = plenillum.sh_basis(4, np.linspace(0, 3, 10), 0.5)
     assert y.flags.c_contiguous and y.flags.writeable and y.flags.owndata
+
+
+def test_capture_samples_view_the_capture(tmp_path):
+    from conftest import write_capture
+
+    grid = plenillum.SphereGrid(2, 4)
+    frames = np.arange(grid.size * 2 * 3 * 3, dtype=np.float32).reshape(grid.size, 2, 3, 3)
+    write_capture(tmp_path / "cap", grid, frames)
+    cap = plenillum.load_capture(str(tmp_path / "cap"))
+    a, b = cap.samples, cap.samples
+    assert np.shares_memory(a, b)
+    assert np.shares_memory(a, cap.frame(5))
+    assert a.base is not None and a.flags.c_contiguous and a.dtype == np.float32
+    a[1, 0, 0, 0] = -7.0  # writes reach the capture's own buffer
+    assert cap.samples[1, 0, 0, 0] == -7.0
+    del cap
+    gc.collect()
+    assert a[1, 0, 0, 0] == -7.0 and b[7, 1, 2, 2] == frames[7, 1, 2, 2]  # kept alive by the views

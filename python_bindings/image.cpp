@@ -1,0 +1,71 @@
+// Bindings for cpp/image/: reading and writing images through the core's OpenImageIO layer, as
+// float32 numpy arrays (H, W, C) of linear radiance.
+#include "common.h"
+#include "image/image_io.h"
+#include "util/error.h"
+
+namespace plenillum::python {
+
+namespace {
+
+using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
+
+}  // namespace
+
+// An Image handed to numpy without copying its pixels: (H, W, C) float32.
+py::array_t<float> image_to_numpy(Image&& image) {
+  py::ssize_t h = image.height, w = image.width, c = image.channels;
+  return adopt_vector(std::move(image.pixels), {h, w, c});
+}
+
+// An (H, W, C) or (H, W) float array as an Image (one copy: Image owns its pixels).
+Image image_from_numpy(const FloatArray& a, const std::string& what) {
+  if (a.ndim() != 2 && a.ndim() != 3)
+    throw Error(what + ": expected an (H, W) or (H, W, C) array, got " + std::to_string(a.ndim()) +
+                " dimensions");
+  int c = a.ndim() == 3 ? int(a.shape(2)) : 1;
+  Image image(int(a.shape(1)), int(a.shape(0)), c);
+  std::copy(a.data(), a.data() + a.size(), image.pixels.begin());
+  return image;
+}
+
+void declare_image(py::module_& m) {
+  m.def(
+      "read_image",
+      [](const std::string& path) {
+        Image image;
+        {
+          py::gil_scoped_release nogil;
+          image = read_image(path);
+        }
+        return image_to_numpy(std::move(image));
+      },
+      py::arg("path"),
+      "Reads an image (EXR, PNG, ...) as linear float32 (H, W, C). PlenillumError names the file "
+      "on any failure.");
+  m.def(
+      "read_image_spec",
+      [](const std::string& path) {
+        ImageSpecInfo s = read_image_spec(path);
+        py::dict d;
+        d["width"] = s.width, d["height"] = s.height, d["channels"] = s.channels;
+        d["format"] = s.format;
+        return d;
+      },
+      py::arg("path"), "Size, channels and format of an image file, from its header only.");
+  m.def(
+      "write_image",
+      [](const std::string& path, const FloatArray& array, const std::string& exr_type) {
+        if (exr_type != "single" && exr_type != "half")
+          throw Error("exr_type: expected 'single' or 'half', got '" + exr_type + "'");
+        Image image = image_from_numpy(array, path);
+        py::gil_scoped_release nogil;
+        write_image(path, image, exr_type == "half" ? ExrPixelType::half : ExrPixelType::single);
+      },
+      py::arg("path"), py::arg("array"), py::arg("exr_type") = "single", R"doc(
+Writes an (H, W) or (H, W, C) array of linear radiance, atomically. The extension picks the
+format: .exr keeps linear float (exr_type "single" or "half"); .png/.jpg store an sRGB-encoded
+8-bit view of the linear values.)doc");
+}
+
+}  // namespace plenillum::python
