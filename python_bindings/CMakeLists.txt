@@ -1,6 +1,9 @@
 # The pybind11 module plenillum._core and the pure-Python package around it, laid out in
 # build/python/plenillum/ so that PYTHONPATH=build/python finds it.
 file(GLOB BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(NOT BINDING_SOURCES)
+  return()
+endif()
 pybind11_add_module(_core ${BINDING_SOURCES})
 target_link_libraries(_core PRIVATE plenillum_core)
 set(PY_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/plenillum)

@@ -2,7 +2,9 @@
 #include "sh/projection.h"
 
 #include <Eigen/Dense>
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "sh/basis.h"
@@ -58,11 +60,12 @@ Eigen::MatrixXd design_matrix(const SphereGrid& grid, int lmax) {
 
 namespace {
 
-double singular_ratio(const Eigen::MatrixXd& A) {
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(A);
-  const auto& s = svd.singularValues();
-  double lo = s(s.size() - 1);
-  return lo > 0 ? s(0) / lo : std::numeric_limits<double>::infinity();
+// Condition number of a symmetric positive semi-definite matrix (λ_max / λ_min).
+double spd_condition(const Eigen::MatrixXd& A) {
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A, Eigen::EigenvaluesOnly);
+  const auto& ev = eig.eigenvalues();
+  double lo = ev(0), hi = ev(ev.size() - 1);
+  return lo > 0 ? hi / lo : std::numeric_limits<double>::infinity();
 }
 
 std::string grid_name(const SphereGrid& grid) {
@@ -80,9 +83,9 @@ Projector quadrature_projector(const SphereGrid& grid, const FitOptions& opt) {
                 std::to_string(supported) + "; asked for " + std::to_string(opt.lmax) +
                 " (use --lmax " + std::to_string(supported) + ", a finer grid, or --fit lsq)");
   Eigen::MatrixXd Y = design_matrix(grid, opt.lmax);
-  Projector p{opt, Y.transpose(), 1, singular_ratio(Y)};
+  // An exact rule has Gram matrix = identity: the fit is perfectly conditioned.
+  Projector p{opt, Y.transpose(), 1, 1};
   for (int i = 0; i < grid.size(); ++i) p.matrix.col(i) *= grid.weight(i);
-  p.condition_number = 1;  // an exact rule has Gram matrix = identity
   return p;
 }
 
@@ -105,9 +108,10 @@ Projector least_squares_projector(const SphereGrid& grid, const FitOptions& opt)
   Eigen::MatrixXd Y = design_matrix(grid, opt.lmax);
   Eigen::MatrixXd normal = Y.transpose() * Y;
   if (regularised) normal.diagonal() += opt.lambda * penalty_diagonal(opt.regularizer, opt.lmax);
-  Projector p{opt, {}, 0, singular_ratio(Y)};
-  p.condition_number = singular_ratio(normal);
-  if (!regularised && !(p.design_condition < 1e8))
+  Projector p{opt, {}, 0, 0};
+  p.design_condition = std::sqrt(spd_condition(Y.transpose() * Y));  // σ_max/σ_min of Y
+  p.condition_number = spd_condition(normal);
+  if (!regularised && !(p.design_condition < 1e6))
     throw Error("the least-squares fit at l_max " + std::to_string(opt.lmax) + " on the " +
                 grid_name(grid) + " is ill-conditioned (condition number " +
                 std::to_string(p.design_condition) + "); use a regulariser or a lower --lmax");

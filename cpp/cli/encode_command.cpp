@@ -1,0 +1,70 @@
+// plenillum encode DIR -o FILE.pif: load a capture, project every pixel onto SH, write the .pif.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "capture/capture_stack.h"
+#include "cli/commands.h"
+#include "cli/progress_line.h"
+#include "container/pif.h"
+#include "encode/encoder.h"
+
+namespace plenillum::cli {
+
+namespace {
+
+struct EncodeArgs {
+  std::string capture_dir, output;
+  int lmax = 4;
+  std::string fit = "quadrature", regularizer = "none";
+  double lambda = 0;
+  int tile_size = 64;
+  bool allow_nonfinite = false;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void run_encode(const EncodeArgs& a) {
+  auto t0 = std::chrono::steady_clock::now();
+  FitOptions fit{a.lmax, parse_fit_method(a.fit, "--fit"),
+                 parse_regularizer(a.regularizer, "--regularizer"), a.lambda};
+  LoadOptions load{a.allow_nonfinite, progress_line("loading frames")};
+  CaptureStack capture = load_capture(a.capture_dir, load);
+  double t_load = seconds_since(t0);
+  Projector projector = make_projector(capture.grid, fit);
+  std::fprintf(stderr, "fit: %s\n", projector.summary().c_str());
+  auto t1 = std::chrono::steady_clock::now();
+  CoefficientMaps maps = project_capture(capture, projector, progress_line("encoding"));
+  double t_project = seconds_since(t1);
+  write_pif(a.output, maps, pif_meta(capture.manifest, projector), {a.tile_size});
+  auto bytes = std::filesystem::file_size(a.output);
+  double raw = double(capture.samples.size()) * sizeof(float);
+  std::printf("%s: %dx%d, %d directions, l_max %d (%d coefficients), %llu bytes, "
+              "%.1f:1 against raw float32 samples; load %.2f s, project %.2f s, total %.2f s\n",
+              a.output.c_str(), capture.width, capture.height, capture.grid.size(), maps.lmax,
+              maps.count(), static_cast<unsigned long long>(bytes), raw / double(bytes), t_load,
+              t_project, seconds_since(t0));
+}
+
+}  // namespace
+
+void add_encode_command(CLI::App& app) {
+  auto args = std::make_shared<EncodeArgs>();
+  CLI::App* cmd = app.add_subcommand("encode", "Project a capture onto spherical harmonics (.pif)");
+  cmd->add_option("capture", args->capture_dir, "Capture folder (with manifest.json)")
+      ->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("-o,--output", args->output, "Output .pif file")->required();
+  cmd->add_option("--lmax", args->lmax, "Highest SH band")->check(CLI::Range(0, 64));
+  cmd->add_option("--fit", args->fit, "quadrature | lsq");
+  cmd->add_option("--regularizer", args->regularizer, "none | tikhonov | laplace_beltrami (lsq)");
+  cmd->add_option("--lambda", args->lambda, "Regularisation weight (lsq)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--tile-size", args->tile_size, "Tile edge in pixels")->check(CLI::Range(8, 4096));
+  cmd->add_flag("--allow-nonfinite", args->allow_nonfinite,
+                "Replace NaN/Inf pixels by 0 (and report them) instead of failing");
+  cmd->callback([args] { run_encode(*args); });
+}
+
+}  // namespace plenillum::cli
