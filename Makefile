@@ -31,3 +31,8 @@ bench: build
 
 clean:
 	rm -rf $(BUILD) out
+
+# The Blender add-on for the current user (links it, records build/python, enables it).
+.PHONY: blender-addon
+blender-addon: build
+	@scripts/install-blender-addon.sh $(abspath $(BUILD))/python

@@ -64,8 +64,8 @@ def preview_pixels():
 
 
 def read_exr(path):
-    from plenillum_blender.operators.bake_session import _read_pixels
-    return _read_pixels(Path(path))[::-1, :, :3]
+    from plenillum_blender.core_path import import_plenillum
+    return np.asarray(import_plenillum().read_image(str(path)))[..., :3]
 
 
 def psnr(test, ref):

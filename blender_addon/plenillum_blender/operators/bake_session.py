@@ -244,7 +244,7 @@ class BakeSession:
             probe = self.capture_dir / f".probe_{i:04d}.exr"
             self._render(probe, frame, True, self.black_world, samples=4,
                          size=plan.probe_size(self.width, self.height))
-            black = plan.probe_is_black(_read_pixels(probe)[..., :3].ravel())
+            black = plan.probe_is_black(self.core.read_image(str(probe))[..., :3].ravel())
             probe.unlink()
             if black:
                 plan.write_skip(self.capture_dir, e["file"],
@@ -324,35 +324,6 @@ class BakeSession:
         for f in self.capture_dir.glob(".probe_*") if hasattr(self, "capture_dir") else []:
             f.unlink(missing_ok=True)
         return self.state.restore()
-
-
-def _read_pixels(path: Path) -> np.ndarray:
-    """(H, W, 4) float32 pixels of an image file, loaded as a temporary datablock."""
-    img = bpy.data.images.load(str(path), check_existing=False)
-    try:
-        w, h = img.size
-        buf = np.empty(w * h * 4, dtype=np.float32)
-        img.pixels.foreach_get(buf)
-        return buf.reshape(h, w, 4)
-    finally:
-        bpy.data.images.remove(img)
-
-
-def render_reference(scene, filepath, use_world=False, samples=None):
-    """Renders `scene` lit by its own lights (and its world if use_world) with the bake's camera
-    and render settings to the EXR `filepath`: the ground truth a relit image is compared with."""
-    s = BakeSession(scene)
-    p = scene.plenillum
-    s.width, s.height = p.resolution_x, p.resolution_y
-    try:
-        s._build_temp_scene(hide_lights=False, add_sun=False)
-        path = Path(filepath)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        s._render(path, scene.frame_current, False, scene.world if use_world else s.black_world,
-                  samples=samples)
-    finally:
-        errors = s.close()
-    return errors
 
 
 def _frame_entries(core, grid):

@@ -19,7 +19,7 @@ import numpy as np
 from .. import bake_plan as plan
 from ..core_path import import_plenillum
 from ..light_mapping import lights_for_relight
-from .bake_session import TEMP_TAG, _read_pixels
+from .bake_session import TEMP_TAG
 
 IMAGE_NAME = "plenillum preview"
 WORLD_NAME = "plenillum preview"
@@ -44,7 +44,7 @@ def _load_maps(core, path: Path):
     return _cache["maps"]
 
 
-def _world_layer(maps, path: Path):
+def _world_layer(core, maps, path: Path):
     """The baked world layer (H, W, 3) top row first, or None if the bake has none."""
     meta = maps.meta
     sampler = meta.get("sampler", {}) if hasattr(meta, "get") else {}
@@ -57,8 +57,8 @@ def _world_layer(maps, path: Path):
     st = file.stat()
     key = (str(file), st.st_mtime_ns)
     if _cache["world_key"] != key:
-        px = _read_pixels(file)[::-1, :, :3]  # Blender rows are bottom-up
-        _cache["world"], _cache["world_key"] = np.ascontiguousarray(px), key
+        px = np.asarray(core.read_image(str(file)))[..., :3]
+        _cache["world"], _cache["world_key"] = np.ascontiguousarray(px, dtype=np.float32), key
     return _cache["world"]
 
 
@@ -84,7 +84,7 @@ def relight_scene(scene):
     lights, ignored = lights_for_relight(scene_light_records(scene))
     rgb = np.asarray(core.relight(maps, lights), dtype=np.float32)
     if scene.plenillum.preview_world_layer:
-        world = _world_layer(maps, path)
+        world = _world_layer(core, maps, path)
         if world is not None:
             rgb = rgb + world
     return rgb, lights, ignored
