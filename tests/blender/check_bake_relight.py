@@ -60,7 +60,38 @@ def run():
     bpy.context.evaluated_depsgraph_get().update()
     scene.frame_set(scene.frame_current)  # a depsgraph update in background mode
     results["live_update_changed_image"] = bool(np.abs(common.preview_pixels() - before).max() > 0)
+    # Show as World: the preview world shows the relit panorama in the scene's own orientation.
+    user_world = scene.world
+    scene.plenillum.preview_as_world = True
+    results["world_swapped"] = scene.world != user_world and scene.world.name == "plenillum preview"
+    seen = render_world_panorama(scene.world, scene.cursor.location, out / "as_world.exr")
+    results["as_world_mean_abs_err"] = float(np.mean(np.abs(seen - common.preview_pixels())))
+    results["as_world_mean"] = float(np.mean(common.preview_pixels()))
+    scene.plenillum.preview_as_world = False
+    results["world_restored"] = scene.world == user_world and scene.plenillum.saved_world is None
     common.write_results(results_path, results)
+
+
+def render_world_panorama(world, eye, path):
+    """Cycles' view of `world` alone from an equirectangular camera like the bake's."""
+    s = bpy.data.scenes.new("world check")
+    s.render.engine, s.cycles.samples, s.cycles.use_denoising = 'CYCLES', 4, False
+    s.render.resolution_x, s.render.resolution_y, s.render.resolution_percentage = 64, 32, 100
+    s.cycles.pixel_filter_type, s.cycles.filter_width = 'BOX', 0.01  # one ray per pixel centre
+    s.render.image_settings.file_format, s.render.image_settings.color_depth = 'OPEN_EXR', '32'
+    s.render.filepath = str(path)
+    s.world = world
+    data = bpy.data.cameras.new("world check")
+    data.type, data.cycles.panorama_type = 'PANO', 'EQUIRECTANGULAR'
+    cam = bpy.data.objects.new("world check", data)
+    cam.location, cam.rotation_euler = eye, (math.pi / 2, 0, -math.pi / 2)
+    s.collection.objects.link(cam)
+    s.camera = cam
+    bpy.ops.render.render(write_still=True, scene=s.name)
+    bpy.data.objects.remove(cam)
+    bpy.data.cameras.remove(data)
+    bpy.data.scenes.remove(s)
+    return common.read_exr(path)
 
 
 common.main_guard(run)

@@ -86,6 +86,13 @@ def test_live_preview_follows_a_moved_light(baked):
     assert baked["live_update_changed_image"]
 
 
+def test_preview_as_world_background_lines_up_and_gives_the_world_back(baked):
+    assert baked["world_swapped"] and baked["world_restored"]
+    # Cycles looking at the preview world from the bake's camera sees the preview pixel for
+    # pixel (box filter at pixel centres): only interpolation at texel edges differs.
+    assert baked["as_world_mean_abs_err"] < 0.01 * baked["as_world_mean"]
+
+
 def test_sun_from_plus_x_lights_the_plus_x_face(out):
     r = results_of("check_frame.py", out)
     for source in ("cycles", "relit"):  # Cycles proves the scene, relit proves plenillum's frame

@@ -141,10 +141,10 @@ def set_preview_as_world(scene, on: bool):
         if img is None:
             img = write_image(relight_scene(scene)[0])
         world = _preview_world(img)
-        if scene.world is not world:
+        if scene.world != world:
             props.saved_world = scene.world
             scene.world = world
-    elif preview_world is not None and scene.world is preview_world:
+    elif preview_world is not None and scene.world == preview_world:
         scene.world = props.saved_world
         props.saved_world = None
 

@@ -1,0 +1,43 @@
+"""Measures (not a test): bake time of the demo and the live preview's update time at 1024×512.
+
+Usage: blender -b --factory-startup --python measure_preview.py -- OUT_DIR [WIDTH HEIGHT SAMPLES]
+Prints the bake time, then the time of each preview update driven by moving the Sun (through
+the depsgraph handler, as when an artist drags it), split into relight and image upload.
+"""
+import math
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import bpy
+
+sys.path.insert(0, __file__.rsplit('/', 1)[0])
+import common  # noqa: E402
+
+
+def run():
+    a = common.args()
+    out = Path(a[0])
+    w, h, samples = (int(x) for x in (a[1:4] if len(a) >= 4 else (1024, 512, 4)))
+    common.enable_addon()
+    from plenillum_blender.operators import preview
+    scene = common.build_demo(out, resolution_x=w, resolution_y=h, samples=samples)
+    t0 = time.perf_counter()
+    assert bpy.ops.plenillum.bake() == {'FINISHED'}
+    bake = time.perf_counter() - t0
+    print(f"MEASURE bake {w}x{h}, 6x12 grid, {samples} samples: {bake:.2f} s")
+    bpy.ops.plenillum.preview()
+    relight_ms, total_ms = [], []
+    for k in range(20):
+        az = math.radians(10 + 17 * k)
+        common.set_sun(scene, (math.cos(az) * 0.7, math.sin(az) * 0.7, 0.71))  # fires the handler
+        total_ms.append(scene.plenillum.last_preview_ms)
+        t = time.perf_counter()
+        preview.relight_scene(scene)
+        relight_ms.append((time.perf_counter() - t) * 1000)
+    print(f"MEASURE preview update {w}x{h}: median {statistics.median(total_ms):.1f} ms "
+          f"(relight alone {statistics.median(relight_ms):.1f} ms, the rest is the image upload)")
+
+
+common.main_guard(run)
