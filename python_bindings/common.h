@@ -25,6 +25,7 @@ void declare_sphere(py::module_& m);
 void declare_sh(py::module_& m);
 void declare_image(py::module_& m);
 void declare_capture(py::module_& m);
+void declare_maps(py::module_& m);
 void declare_pif(py::module_& m);
 void declare_encode(py::module_& m);
 void declare_relight(py::module_& m);

@@ -11,4 +11,7 @@ PYBIND11_MODULE(_core, m) {
   declare_sh(m);
   declare_image(m);
   declare_capture(m);
+  declare_maps(m);
+  declare_encode(m);
+  declare_relight(m);
 }

@@ -1,0 +1,197 @@
+// Bindings for cpp/relight/: lights (JSON dicts in a renderer's frame, or Light objects in the
+// core frame), relighting from SH coefficient maps, and the seed's Fig. 4 interpolation of the
+// raw samples for comparison.
+#include <pybind11/stl.h>
+
+#include <optional>
+
+#include "capture/capture_stack.h"
+#include "common.h"
+#include "relight/interpolate.h"
+#include "relight/lights.h"
+#include "relight/relight.h"
+#include "util/error.h"
+
+namespace plenillum::python {
+
+namespace {
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+Vec3 vec3_arg(const DoubleArray& v, const std::string& what) {
+  if (v.size() != 3) throw Error(what + ": expected 3 components, got " + std::to_string(v.size()));
+  return {v.data()[0], v.data()[1], v.data()[2]};
+}
+
+py::tuple tuple_of(Vec3 v) { return py::make_tuple(v.x, v.y, v.z); }
+
+// `lights`: a list (or one) of dicts in the JSON form, given in the renderer frame `frame()`, or
+// Light objects, already in the core frame. frame() is only asked for when a dict needs it.
+template <typename FrameFn>
+std::vector<Light> lights_arg(const py::handle& lights, FrameFn frame) {
+  if (py::isinstance<py::dict>(lights) && lights.contains("lights"))  // {"frame", "lights"}
+    return parse_lights(python_to_json(lights), frame(), "lights");
+  py::list items;
+  if (py::isinstance<py::dict>(lights) || py::isinstance<Light>(lights))
+    items.append(lights);
+  else
+    for (auto item : lights) items.append(item);
+  std::vector<Light> out;
+  nlohmann::json dicts = nlohmann::json::array();
+  for (auto item : items) {
+    if (py::isinstance<Light>(item))
+      out.push_back(item.cast<Light>());
+    else
+      dicts.push_back(python_to_json(item));
+  }
+  if (!dicts.empty()) {
+    std::vector<Light> parsed = parse_lights(dicts, frame(), "lights");
+    out.insert(out.end(), parsed.begin(), parsed.end());
+  }
+  return out;
+}
+
+Light light_from_kwargs(py::kwargs kwargs) {
+  WorldFrame frame;  // core
+  if (kwargs.contains("frame")) {
+    frame = world_frame_arg(kwargs["frame"], "frame");
+    PyDict_DelItemString(kwargs.ptr(), "frame");
+  }
+  if (!kwargs.contains("type")) kwargs["type"] = "directional";
+  nlohmann::json list = nlohmann::json::array({python_to_json(kwargs)});
+  return parse_lights(list, frame, "Light").at(0);
+}
+
+py::dict light_to_dict(const Light& l, const py::object& frame_arg) {
+  WorldFrame frame = world_frame_arg(frame_arg, "frame");
+  py::dict d;
+  d["type"] = to_string(l.type);
+  if (l.type == LightType::directional) {
+    d["direction"] = tuple_of(frame.from_core(l.direction));
+  } else {
+    d["position"] = tuple_of(frame.from_core(l.position));
+    d["direction"] = tuple_of(frame.from_core(l.direction));
+  }
+  d["color"] = py::make_tuple(l.color[0], l.color[1], l.color[2]);
+  d["intensity"] = l.intensity;
+  return d;
+}
+
+void declare_lights(py::module_& m) {
+  py::class_<Light>(m, "Light", R"doc(
+A light in the core frame. Light(type="directional", direction=[x, y, z], color=[r, g, b],
+intensity=1, frame="core", ...) takes the fields of the lights JSON form, with positions and
+directions in `frame`'s coordinates ("povray", "blender", "core"), and converts them to the
+core frame. A direction points from the scene towards the light; colour is linear RGB.)doc")
+      .def(py::init(&light_from_kwargs))
+      .def_property_readonly("type", [](const Light& l) { return to_string(l.type); })
+      .def_property_readonly("direction", [](const Light& l) { return tuple_of(l.direction); },
+                             "Unit direction towards the light, core frame.")
+      .def_property_readonly("position", [](const Light& l) { return tuple_of(l.position); },
+                             "Position, core frame (positional lights).")
+      .def_readonly("color", &Light::color)
+      .def_readonly("intensity", &Light::intensity)
+      .def_property_readonly("radiance", &Light::radiance, "colour x intensity per channel.")
+      .def("to_dict", &light_to_dict, py::arg("frame") = "core",
+           "The light in the JSON form, in `frame`'s coordinates.")
+      .def("__repr__", [](const Light& l) {
+        return "<Light " + to_string(l.type) + " towards (" + std::to_string(l.direction.x) +
+               ", " + std::to_string(l.direction.y) + ", " + std::to_string(l.direction.z) + ")>";
+      });
+
+  m.def(
+      "parse_lights",
+      [](const py::object& lights, const py::object& frame) {
+        return lights_arg(lights, [&] { return world_frame_arg(frame, "frame"); });
+      },
+      py::arg("lights"), py::arg("frame"),
+      "Light objects (core frame) from a list of JSON-form dicts in `frame`'s coordinates.");
+  m.def(
+      "read_lights_file",
+      [](const std::string& path, const py::object& frame) {
+        return read_lights_file(path, world_frame_arg(frame, "frame"));
+      },
+      py::arg("path"), py::arg("frame"), "Reads a lights JSON file given in `frame`'s coordinates.");
+  m.def(
+      "directional_light",
+      [](const DoubleArray& direction, const DoubleArray& color, double intensity,
+         const py::object& frame) {
+        Vec3 c = vec3_arg(color, "color");
+        return directional_light(world_frame_arg(frame, "frame"), vec3_arg(direction, "direction"),
+                                 {float(c.x), float(c.y), float(c.z)}, intensity);
+      },
+      py::arg("direction"), py::arg("color") = std::vector<double>{1, 1, 1},
+      py::arg("intensity") = 1.0, py::arg("frame") = "core",
+      "A directional Light towards `direction` (in `frame`'s coordinates).");
+}
+
+void declare_relighting(py::module_& m) {
+  m.def(
+      "fold_lights",
+      [](const py::object& lights, int lmax, const py::object& frame) {
+        ChannelWeights w = fold_directional_lights(
+            lights_arg(lights, [&] { return world_frame_arg(frame, "frame"); }), lmax);
+        std::vector<float> flat;
+        for (const auto& c : w.w) flat.insert(flat.end(), c.begin(), c.end());
+        return adopt_vector(std::move(flat), {3, py::ssize_t(sh_count(lmax))});
+      },
+      py::arg("lights"), py::arg("lmax"), py::arg("frame") = "core",
+      "The per-channel SH weights (3, K) that the lights fold into: w_c[k] = sum_i L_i,c Y_k(L_i).");
+  m.def(
+      "relight",
+      [](const MapsWithMeta& maps, const py::object& lights, const py::object& frame) {
+        std::vector<Light> ls = lights_arg(lights, [&] {
+          return frame.is_none() ? world_frame_of(maps.meta, "maps.meta")
+                                 : world_frame_arg(frame, "frame");
+        });
+        Image out;
+        {
+          py::gil_scoped_release nogil;
+          out = relight(maps.maps, ls);
+        }
+        return image_to_numpy(std::move(out));
+      },
+      py::arg("maps"), py::arg("lights"), py::arg("frame") = py::none(), R"doc(
+Relights coefficient maps (the seed's eq. 5): returns linear float32 (H, W, 3).
+
+lights: a list of dicts {"type": "directional", "direction": [x, y, z], "color": [r, g, b],
+"intensity": 1} in the capture's renderer frame (maps.meta's world frame unless frame= names
+another), and/or Light objects (core frame). A unit light is the capture's own unit light.)doc");
+  m.def(
+      "relight_samples",
+      [](const CaptureStack& capture, const py::object& lights, const std::string& interp,
+         const py::object& frame) {
+        Interp how = parse_interp(interp, "interp");
+        std::vector<Light> ls = lights_arg(lights, [&] {
+          return frame.is_none() ? capture.manifest.world_frame : world_frame_arg(frame, "frame");
+        });
+        Image out;
+        {
+          py::gil_scoped_release nogil;
+          out = relight_samples(capture, ls, how);
+        }
+        return image_to_numpy(std::move(out));
+      },
+      py::arg("capture"), py::arg("lights"), py::arg("interp") = "bilinear",
+      py::arg("frame") = py::none(),
+      "Relights straight from a Capture's raw samples by 'nearest', 'bilinear' or 'bicubic' "
+      "interpolation over the grid (the seed's Fig. 4): linear float32 (H, W, 3).");
+  m.def(
+      "interpolation_weights",
+      [](const SphereGrid& grid, const DoubleArray& direction, const std::string& interp) {
+        std::vector<double> w =
+            interpolation_weights(grid, vec3_arg(direction, "direction"), parse_interp(interp, "interp"));
+        return adopt_vector(std::move(w), {grid.size()});
+      },
+      py::arg("grid"), py::arg("direction"), py::arg("interp") = "bilinear",
+      "Weight of each grid sample for a unit light towards `direction` (core frame).");
+}
+
+}  // namespace
+
+void declare_relight(py::module_& m) {
+  declare_lights(m);
+  declare_relighting(m);
+}
+
+}  // namespace plenillum::python
