@@ -1,0 +1,198 @@
+// Block-DCT tile codec (see dct_codec.h). Stream layout before zstd, per plane with a non-zero
+// step and per block in raster order: varint(n_nonzero), then n_nonzero pairs
+// (varint zero-run, zigzag-varint level) in zigzag order; the DC level is coded as its
+// difference from the previous block's DC in the same plane.
+#include "codec/dct_codec.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "codec/dct8x8.h"
+#include "codec/zstd_buffer.h"
+#include "util/error.h"
+
+namespace plenillum {
+
+namespace {
+
+void put_varint(std::vector<uint8_t>& out, uint64_t v) {
+  while (v >= 0x80) {
+    out.push_back(uint8_t(v) | 0x80);
+    v >>= 7;
+  }
+  out.push_back(uint8_t(v));
+}
+
+uint64_t zigzag(int64_t v) { return (uint64_t(v) << 1) ^ uint64_t(v >> 63); }
+int64_t unzigzag(uint64_t v) { return int64_t(v >> 1) ^ -int64_t(v & 1); }
+
+class StreamReader {
+ public:
+  StreamReader(const std::vector<uint8_t>& buf, const std::string& where) : b_(buf), where_(where) {}
+  uint64_t varint() {
+    uint64_t v = 0;
+    for (int shift = 0; shift < 64; shift += 7) {
+      if (pos_ >= b_.size()) throw Error(where_ + ": DCT stream ends early");
+      uint8_t byte = b_[pos_++];
+      v |= uint64_t(byte & 0x7f) << shift;
+      if (!(byte & 0x80)) return v;
+    }
+    throw Error(where_ + ": DCT stream has an overlong number");
+  }
+  bool done() const { return pos_ == b_.size(); }
+
+ private:
+  const std::vector<uint8_t>& b_;
+  size_t pos_ = 0;
+  const std::string& where_;
+};
+
+int blocks_along(int n) { return (n + 7) / 8; }
+
+void load_block(const float* plane, int width, int height, int bx, int by, Block8& out) {
+  for (int y = 0; y < 8; ++y) {
+    int sy = std::min(by * 8 + y, height - 1);
+    for (int x = 0; x < 8; ++x) out[y * 8 + x] = plane[size_t(sy) * width + std::min(bx * 8 + x, width - 1)];
+  }
+}
+
+}  // namespace
+
+const std::array<float, 64>& quant_matrix(QuantMatrix m) {
+  static const std::array<float, 64> flat = [] {
+    std::array<float, 64> a;
+    a.fill(1.f);
+    return a;
+  }();
+  // The JPEG luminance table (ITU T.81 Annex K) relative to its DC entry.
+  static const std::array<float, 64> jpeg = [] {
+    const int t[64] = {16, 11, 10, 16, 24,  40,  51,  61,  12, 12, 14, 19, 26,  58,  60,  55,
+                       14, 13, 16, 24, 40,  57,  69,  56,  14, 17, 22, 29, 51,  87,  80,  62,
+                       18, 22, 37, 56, 68,  109, 103, 77,  24, 35, 55, 64, 81,  104, 113, 92,
+                       49, 64, 78, 87, 103, 121, 120, 101, 72, 92, 95, 98, 112, 100, 103, 99};
+    std::array<float, 64> a;
+    for (int i = 0; i < 64; ++i) a[i] = t[i] / 16.f;
+    return a;
+  }();
+  return m == QuantMatrix::jpeg ? jpeg : flat;
+}
+
+std::vector<uint8_t> dct_encode_planes(const float* planes, int n_planes, int width, int height,
+                                       const DctSettings& s) {
+  const auto& qm = quant_matrix(s.matrix);
+  const int bw = blocks_along(width), bh = blocks_along(height);
+  std::vector<uint8_t> stream;
+  Block8 pix, freq;
+  for (int p = 0; p < n_planes; ++p) {
+    const float step = s.plane_steps.at(p);
+    if (!(step > 0)) continue;
+    const float* plane = planes + size_t(p) * width * height;
+    int64_t prev_dc = 0;
+    for (int by = 0; by < bh; ++by)
+      for (int bx = 0; bx < bw; ++bx) {
+        load_block(plane, width, height, bx, by, pix);
+        dct8x8_forward(pix, freq);
+        int64_t levels[64];
+        int nnz = 0;
+        for (int i = 0; i < 64; ++i) {
+          int pos = kZigzag[i];
+          levels[i] = std::llround(double(freq[pos]) / (double(step) * qm[pos]));
+          if (i == 0) {
+            int64_t dc = levels[0];
+            levels[0] = dc - prev_dc;
+            prev_dc = dc;
+          }
+          nnz += levels[i] != 0;
+        }
+        put_varint(stream, nnz);
+        for (int i = 0, run = 0; i < 64; ++i) {
+          if (levels[i] == 0) {
+            ++run;
+            continue;
+          }
+          put_varint(stream, run);
+          put_varint(stream, zigzag(levels[i]));
+          run = 0;
+        }
+      }
+  }
+  std::vector<uint8_t> out;
+  uint64_t raw = stream.size();
+  for (int i = 0; i < 8; ++i) out.push_back(uint8_t(raw >> (8 * i)));
+  auto packed = zstd_compress(stream.data(), stream.size(), s.zstd_level);
+  out.insert(out.end(), packed.begin(), packed.end());
+  return out;
+}
+
+void dct_visit_blocks(const uint8_t* data, size_t size, int n_planes, int width, int height,
+                      const DctSettings& s, DctBlockVisitor& visitor, const std::string& where) {
+  if (size < 8) throw Error(where + ": DCT payload too short");
+  uint64_t raw = 0;
+  for (int i = 0; i < 8; ++i) raw |= uint64_t(data[i]) << (8 * i);
+  // Each block costs at least one byte; anything larger than that bound is corrupt.
+  const uint64_t max_raw = uint64_t(n_planes) * blocks_along(width) * blocks_along(height) * 64 * 20;
+  if (raw > max_raw) throw Error(where + ": DCT payload claims an impossible size");
+  auto stream = zstd_decompress(data + 8, size - 8, raw, where);
+  StreamReader in(stream, where);
+  const auto& qm = quant_matrix(s.matrix);
+  const int bw = blocks_along(width), bh = blocks_along(height);
+  std::array<float, 64> coeffs;
+  for (int p = 0; p < n_planes; ++p) {
+    const float step = s.plane_steps.at(p);
+    if (!(step > 0)) continue;
+    int64_t prev_dc = 0;
+    for (int by = 0; by < bh; ++by)
+      for (int bx = 0; bx < bw; ++bx) {
+        uint64_t nnz = in.varint();
+        if (nnz > 64) throw Error(where + ": DCT block with more than 64 levels");
+        coeffs.fill(0.f);
+        int i = -1;
+        int64_t dc_delta = 0;
+        for (uint64_t n = 0; n < nnz; ++n) {
+          i += int(in.varint()) + 1;
+          if (i < 0 || i >= 64) throw Error(where + ": DCT block runs past 64 coefficients");
+          int64_t level = unzigzag(in.varint());
+          if (i == 0) {
+            dc_delta = level;
+            continue;
+          }
+          coeffs[kZigzag[i]] = float(level) * step * qm[kZigzag[i]];
+        }
+        prev_dc += dc_delta;
+        coeffs[0] = float(prev_dc) * step * qm[0];
+        if (nnz > 0 || prev_dc != 0) visitor.block(p, bx, by, coeffs);
+      }
+  }
+  if (!in.done()) throw Error(where + ": DCT stream has trailing bytes");
+}
+
+namespace {
+
+// Inverse-transforms each visited block into its place in the planes.
+class PlaneWriter : public DctBlockVisitor {
+ public:
+  PlaneWriter(float* planes, int width, int height) : planes_(planes), w_(width), h_(height) {}
+  void block(int plane, int bx, int by, const std::array<float, 64>& coeffs) override {
+    Block8 pix;
+    dct8x8_inverse(coeffs, pix);
+    float* dst = planes_ + size_t(plane) * w_ * h_;
+    for (int y = 0; y < 8 && by * 8 + y < h_; ++y)
+      for (int x = 0; x < 8 && bx * 8 + x < w_; ++x)
+        dst[size_t(by * 8 + y) * w_ + bx * 8 + x] = pix[y * 8 + x];
+  }
+
+ private:
+  float* planes_;
+  int w_, h_;
+};
+
+}  // namespace
+
+void dct_decode_planes(const uint8_t* data, size_t size, int n_planes, int width, int height,
+                       const DctSettings& s, float* planes, const std::string& where) {
+  std::fill(planes, planes + size_t(n_planes) * width * height, 0.f);
+  PlaneWriter writer(planes, width, height);
+  dct_visit_blocks(data, size, n_planes, width, height, s, writer, where);
+}
+
+}  // namespace plenillum
