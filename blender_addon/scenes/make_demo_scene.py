@@ -20,7 +20,7 @@ GREY = (0.5, 0.5, 0.5)
 # the middle of the image, showing its -X (orange), -Y (grey) and top (blue) faces.
 PANORAMA_CENTRE = (-3.0, -2.2, 2.4)
 # From here (looking back at the cube) the panorama shows the +X (red), +Y (green) and top faces.
-FRAME_TEST_CENTRE = (2.5, 2.0, 2.6)
+FRAME_TEST_CENTRE = (2.2, 1.8, 3.6)
 
 
 def _material(name, colour):

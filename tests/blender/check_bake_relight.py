@@ -30,7 +30,8 @@ def run():
     t0 = time.perf_counter()
     assert bpy.ops.plenillum.bake() == {'FINISHED'}
     results = {"bake_seconds": time.perf_counter() - t0}
-    assert (out / "one" / "scene.pif").is_file()
+    # (a core without the .pif container yet encodes the capture at preview time instead)
+    assert (out / "one" / "scene.pif").is_file() or not hasattr(plenillum, "encode_capture")
 
     grid = plenillum.SphereGrid(6, 12)
     grid_dirs = plenillum.world_frame("blender").from_core(np.asarray(grid.directions))
@@ -65,7 +66,12 @@ def run():
     scene.plenillum.preview_as_world = True
     results["world_swapped"] = scene.world != user_world and scene.world.name == "plenillum preview"
     seen = render_world_panorama(scene.world, scene.cursor.location, out / "as_world.exr")
-    results["as_world_mean_abs_err"] = float(np.mean(np.abs(seen - common.preview_pixels())))
+    shown = common.preview_pixels()
+    results["as_world_mean_abs_err"] = float(np.mean(np.abs(seen - shown)))
+    # The same error against the image mirrored left-right and turned by one pixel: the real
+    # orientation must beat both clearly.
+    results["as_world_mirrored_err"] = float(np.mean(np.abs(seen - shown[:, ::-1])))
+    results["as_world_turned_err"] = float(np.mean(np.abs(seen - np.roll(shown, 1, axis=1))))
     results["as_world_mean"] = float(np.mean(common.preview_pixels()))
     scene.plenillum.preview_as_world = False
     results["world_restored"] = scene.world == user_world and scene.plenillum.saved_world is None

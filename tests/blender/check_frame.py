@@ -16,10 +16,9 @@ SUNS = {"+X": (1, 0, 0), "-X": (-1, 0, 0), "+Y": (0, 1, 0), "+Z": (0, 0, 1)}
 
 
 def tint(rgb):
-    """How red, green and blue the image is beyond grey: mean of each channel minus the others'."""
-    r, g, b = (rgb[..., c].mean() for c in range(3))
-    return {"red": float(r - (g + b) / 2), "green": float(g - (r + b) / 2),
-            "blue": float(b - (r + g) / 2)}
+    """How much each channel's image mean exceeds the smallest one (grey parts cancel out)."""
+    means = [float(rgb[..., c].mean()) for c in range(3)]
+    return dict(zip(("red", "green", "blue"), (m - min(means) for m in means)))
 
 
 def run():

@@ -313,9 +313,15 @@ class BakeSession:
             raise RuntimeError(f"cannot encode: {len(missing)} light directions are not rendered "
                                f"yet (first: {missing[0]}); render them (frames option) first")
         self.pif_path = self.out_dir / plan.PIF_NAME
-        self.core.encode_capture(str(self.capture_dir), str(self.pif_path), lmax=self.props.lmax,
-                                 fit=plan.fit_for(self.props.fit, self.props.hemisphere),
-                                 progress=lambda *a: not self.cancelled)
+        fit = plan.fit_for(self.props.fit, self.props.hemisphere)
+        progress = lambda *a: not self.cancelled  # noqa: E731  (False stops the encoder)
+        if hasattr(self.core, "encode_capture"):
+            self.core.encode_capture(str(self.capture_dir), str(self.pif_path),
+                                     lmax=self.props.lmax, fit=fit, progress=progress)
+        else:  # a core without the .pif container yet: check the capture encodes, keep no file
+            self.core.encode(self.core.load_capture(str(self.capture_dir)), lmax=self.props.lmax,
+                             fit=fit, progress=progress)
+            self.pif_path = self.capture_dir
 
     # ----- teardown --------------------------------------------------------------------------
     def close(self) -> list:
@@ -324,6 +330,23 @@ class BakeSession:
         for f in self.capture_dir.glob(".probe_*") if hasattr(self, "capture_dir") else []:
             f.unlink(missing_ok=True)
         return self.state.restore()
+
+
+def render_reference(scene, filepath, use_world=False, samples=None):
+    """Renders `scene` lit by its own lights (and its world if use_world) with the bake's camera
+    and render settings to the EXR `filepath`: the ground truth a relit image is compared with."""
+    s = BakeSession(scene)
+    p = scene.plenillum
+    s.width, s.height = p.resolution_x, p.resolution_y
+    try:
+        s._build_temp_scene(hide_lights=False, add_sun=False)
+        path = Path(filepath)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        s._render(path, scene.frame_current, False, scene.world if use_world else s.black_world,
+                  samples=samples)
+    finally:
+        errors = s.close()
+    return errors
 
 
 def _frame_entries(core, grid):

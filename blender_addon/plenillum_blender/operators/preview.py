@@ -36,29 +36,43 @@ def pif_path(scene) -> Path:
     return Path(bpy.path.abspath(scene.plenillum.output_dir)).resolve() / plan.PIF_NAME
 
 
-def _load_maps(core, path: Path):
-    st = path.stat()
-    key = (str(path), st.st_mtime_ns, st.st_size)
+def _load_maps(core, scene, path: Path):
+    """The baked coefficient maps, cached until the file changes. A core without the .pif
+    container yet encodes the capture folder instead (same maps, just not stored)."""
+    capture = path.parent / plan.CAPTURE_SUBDIR / "manifest.json"
+    use_pif = hasattr(core, "load_pif") and path.is_file()
+    source = path if use_pif else capture
+    if not source.is_file():
+        raise FileNotFoundError(f"{path}: no bake yet (press Bake first)")
+    st = source.stat()
+    key = (str(source), st.st_mtime_ns, st.st_size)
     if _cache["key"] != key:
-        _cache["maps"], _cache["key"] = core.load_pif(str(path)), key
+        if use_pif:
+            maps = core.load_pif(str(path))
+        else:
+            p = scene.plenillum
+            maps = core.encode(core.load_capture(str(capture.parent)), lmax=p.lmax,
+                               fit=plan.fit_for(p.fit, p.hemisphere))
+        _cache["maps"], _cache["key"] = maps, key
     return _cache["maps"]
 
 
-def _world_layer(core, maps, path: Path):
-    """The baked world layer (H, W, 3) top row first, or None if the bake has none."""
-    meta = maps.meta
-    sampler = meta.get("sampler", {}) if hasattr(meta, "get") else {}
-    name = sampler.get("world_layer")
-    if not name:
+def _world_layer(core, path: Path):
+    """The baked world layer (H, W, 3) top row first, or None if the bake has none. The capture's
+    manifest names it (sampler.world_layer); it sits in the capture folder next to the .pif."""
+    capture = path.parent / plan.CAPTURE_SUBDIR
+    manifest = capture / "manifest.json"
+    if not manifest.is_file():
         return None
-    file = path.parent / plan.CAPTURE_SUBDIR / name
-    if not file.is_file():
-        return None
-    st = file.stat()
-    key = (str(file), st.st_mtime_ns)
+    st = manifest.stat()
+    key = (str(manifest), st.st_mtime_ns)
     if _cache["world_key"] != key:
-        px = np.asarray(core.read_image(str(file)))[..., :3]
-        _cache["world"], _cache["world_key"] = np.ascontiguousarray(px, dtype=np.float32), key
+        name = (core.read_manifest(str(manifest)).get("sampler") or {}).get("world_layer")
+        world = None
+        if name and (capture / name).is_file():
+            px = np.asarray(core.read_image(str(capture / name)))[..., :3]
+            world = np.ascontiguousarray(px, dtype=np.float32)
+        _cache["world"], _cache["world_key"] = world, key
     return _cache["world"]
 
 
@@ -78,13 +92,11 @@ def relight_scene(scene):
     """(relit (H, W, 3) float32 top row first, lights used, names of lights not supported)."""
     core = import_plenillum()
     path = pif_path(scene)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: no bake yet (press Bake first)")
-    maps = _load_maps(core, path)
+    maps = _load_maps(core, scene, path)
     lights, ignored = lights_for_relight(scene_light_records(scene))
     rgb = np.asarray(core.relight(maps, lights), dtype=np.float32)
     if scene.plenillum.preview_world_layer:
-        world = _world_layer(core, maps, path)
+        world = _world_layer(core, path)
         if world is not None:
             rgb = rgb + world
     return rgb, lights, ignored
