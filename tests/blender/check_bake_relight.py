@@ -35,7 +35,8 @@ def run():
 
     grid = plenillum.SphereGrid(6, 12)
     grid_dirs = plenillum.world_frame("blender").from_core(np.asarray(grid.directions))
-    results["off_grid_nearest_deg"] = math.degrees(math.acos(float(np.max(grid_dirs @ OFF_GRID))))
+    nearest = int(np.argmax(grid_dirs @ OFF_GRID))
+    results["off_grid_nearest_deg"] = math.degrees(math.acos(float(grid_dirs[nearest] @ OFF_GRID)))
 
     common.set_sun(scene, OFF_GRID, energy=3.0, colour=(1.0, 0.9, 0.75))
     for with_world in (False, True):
@@ -51,6 +52,21 @@ def run():
         results[f"ref_peak_{key}"] = float(ref.max())
         np.save(out / f"relit_{key}.npy", relit)
         np.save(out / f"reference_{key}.npy", ref)
+    # For scale: the nearest grid direction's own frame, coloured like the Sun (no interpolation).
+    frame = out / "one" / "capture" / f"frame_{nearest:04d}.exr"
+    if frame.is_file():
+        near = common.read_exr(frame) * 3.0 * np.array([1.0, 0.9, 0.75], dtype=np.float32)
+        results["psnr_nearest_grid_frame"] = common.psnr(near, np.load(out / "reference_sun.npy"))
+    # Control: the same comparison with the Sun's azimuth turned by 30° must score far lower,
+    # so the floor tells a right relighting from a plausible wrong one.
+    scene.plenillum.preview_world_layer = False
+    az = math.radians(230)
+    common.set_sun(scene, (math.cos(math.radians(37)) * math.cos(az),
+                           math.cos(math.radians(37)) * math.sin(az), math.sin(math.radians(37))),
+                   energy=3.0, colour=(1.0, 0.9, 0.75))
+    bpy.ops.plenillum.preview()
+    results["psnr_sun_turned_30deg"] = common.psnr(common.preview_pixels(),
+                                                   np.load(out / "reference_sun.npy"))
     # The preview image itself: linear float, the capture's size.
     img = bpy.data.images["plenillum preview"]
     results["preview_image"] = {"size": list(img.size), "is_float": img.is_float,

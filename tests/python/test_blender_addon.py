@@ -22,10 +22,14 @@ pytestmark = pytest.mark.skipif(
     BLENDER is None, reason="Blender is not installed (apt-get install blender): the add-on "
     "tests need Blender 3.4's own Python")
 
-# Preview vs a 256-sample Cycles render at a Sun ~10° off the 6x12 grid. The error is the SH
-# band limit (l_max 4 blurs the cube's hard shadow edge over a few pixels) plus the bake's
-# 16-sample noise; the floor sits a few dB under the measured value (see README).
-PSNR_FLOOR = 24.0
+# Preview vs a 256-sample Cycles render at a Sun 8.9° from the nearest 6x12 grid direction.
+# Measured 36.0 dB (Sun alone) and 36.5 dB (Sun + world layer). The error is the SH band limit
+# (l_max 4 blurs the cube's hard shadow edge over a few pixels; max error 0.19 of a 0.77 peak,
+# on that edge) plus the bake's 16-sample noise. Cycles on the CPU with a fixed seed renders the
+# same pixels run after run, so the 2 dB margin only absorbs other CPUs' floating-point
+# differences. For scale: the nearest grid frame alone scores 32.0 dB and the relit image
+# with the Sun turned 30° in azimuth 32.5 dB, both under the floor.
+PSNR_FLOOR = 34.0
 
 
 def core_path():
@@ -80,6 +84,7 @@ def test_preview_matches_cycles_at_an_off_grid_sun(baked):
     assert baked["preview_image"]["size"] == [64, 32]
     assert baked["psnr_sun"] >= PSNR_FLOOR
     assert baked["psnr_world"] >= PSNR_FLOOR  # the world layer added back matches Cycles too
+    assert baked["psnr_sun_turned_30deg"] < PSNR_FLOOR  # the comparison can tell
 
 
 def test_live_preview_follows_a_moved_light(baked):
