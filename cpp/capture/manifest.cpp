@@ -201,7 +201,7 @@ std::vector<FrameEntry> frame_entries_for_grid(const SphereGrid& grid, const Wor
 
 json manifest_meta(const Manifest& m) {
   json j = manifest_to_json(m);
-  j.erase("frames");
+  for (const char* key : {"format", "version", "frames"}) j.erase(key);
   json skipped = json::array();
   for (const FrameEntry& e : m.frames)
     if (e.skipped) skipped.push_back({{"index", e.index}, {"reason", e.skip_reason}});

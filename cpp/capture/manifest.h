@@ -59,8 +59,9 @@ std::vector<FrameEntry> frame_entries_for_grid(const SphereGrid& grid, const Wor
 std::string describe_grid_direction(const SphereGrid& grid, int index);
 
 nlohmann::json manifest_to_json(const Manifest& manifest);
-// The manifest without its frame list, plus "skipped": [{index, reason}]: the subset a .pif's
-// header keeps as its "meta" (renderer, world frame, camera, image, grid, unit light).
+// The manifest without its format, version and frame list, plus "skipped": [{index, reason}]:
+// the subset a .pif's header keeps as its "meta" (renderer, world frame, camera, image, grid,
+// unit light, sampler).
 nlohmann::json manifest_meta(const Manifest& manifest);
 // Throws Error naming `source` and the field for every missing, mistyped or inconsistent field.
 Manifest manifest_from_json(const nlohmann::json& j, const std::string& source);

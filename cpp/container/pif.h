@@ -24,6 +24,7 @@ struct PifTileEntry {
   uint64_t offset = 0;  // from the start of the file
   uint64_t size = 0;    // bytes of the payload
   uint32_t crc32 = 0;   // of the payload
+  uint32_t flags = 0;   // reserved, 0 in version 1
 };
 
 struct PifHeader {
@@ -54,6 +55,7 @@ class PifReader {
   const PifHeader& header() const { return header_; }
   const std::vector<PifTileEntry>& index() const { return index_; }
   uint64_t file_size() const { return file_size_; }
+  uint64_t payload_start() const { return payload_start_; }  // first byte after the index
   // Decodes one tile into `maps` (which must have the header's size), checking its checksum.
   void decode_tile(int tile, CoefficientMaps& maps);
   CoefficientMaps read_all();
@@ -64,6 +66,7 @@ class PifReader {
   PifHeader header_;
   std::vector<PifTileEntry> index_;
   uint64_t file_size_ = 0;
+  uint64_t payload_start_ = 0;
 };
 
 struct PifContents {
@@ -71,5 +74,9 @@ struct PifContents {
   CoefficientMaps maps;
 };
 PifContents read_pif(const std::filesystem::path& path);
+
+// What `plenillum info` shows, as JSON: file and section sizes, header fields, tile grid, bytes
+// per tile (min/median/max), and the meta. Reads the header and index only.
+nlohmann::json describe_pif(const PifReader& reader);
 
 }  // namespace plenillum

@@ -93,7 +93,7 @@ TEST(Manifest, FrameDirectionsAreInTheRendererFrame) {
   auto blender = frame_entries_for_grid(grid, blender_frame());
   for (int i = 0; i < grid.size(); ++i) {
     double t = (i / 6 + 0.5) * M_PI / 4, p = 2 * M_PI * (i % 6) / 6;
-    // Core (sinθcosφ, cosθ, sinθsinφ); Blender has core = (x, z, −y), so blender = (x, −z, y).
+    // Core (sinθcosφ, cosθ, sinθsinφ); Blender: core = (x, z, −y), so blender = (x, −z, y).
     EXPECT_NEAR(blender[i].direction.x, std::sin(t) * std::cos(p), 1e-12);
     EXPECT_NEAR(blender[i].direction.y, -std::sin(t) * std::sin(p), 1e-12);
     EXPECT_NEAR(blender[i].direction.z, std::cos(t), 1e-12);

@@ -1,0 +1,59 @@
+// Internals of the .pif byte layout shared by its writer and reader (docs/format.md §2):
+// the magic, little-endian integer packing, CRC-32 (zlib), and the tile payloads — an 8-byte
+// tile header (codec id, stored coefficient count) followed by the codec's data.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "container/pif.h"
+
+namespace plenillum::pif {
+
+inline constexpr char kMagic[8] = {'\x89', 'P', 'I', 'F', '\r', '\n', '\x1a', '\n'};
+inline constexpr uint64_t kFixedHeaderBytes = 16;  // magic, version, header length
+inline constexpr uint64_t kIndexEntryBytes = 24;   // offset, size, crc32, flags
+inline constexpr uint64_t kTileHeaderBytes = 8;    // codec id, stored coefficient count
+
+// Codec ids in a tile header. Version 1 defines raw only; later codecs add ids here.
+enum class TileCodecId : uint32_t { raw = 0 };
+
+// Sanity limits on header values, checked before anything is allocated.
+inline constexpr int kMaxSide = 1 << 20;
+inline constexpr int kMaxLmax = 255;
+inline constexpr int kMaxChannels = 16;
+inline constexpr int kMaxTileSize = 1 << 16;
+
+inline void put_u32(std::vector<uint8_t>& out, uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(uint8_t(v >> (8 * i)));
+}
+inline void put_u64(std::vector<uint8_t>& out, uint64_t v) {
+  for (int i = 0; i < 8; ++i) out.push_back(uint8_t(v >> (8 * i)));
+}
+inline uint32_t get_u32(const uint8_t* p) {
+  return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+inline uint64_t get_u64(const uint8_t* p) {
+  return uint64_t(get_u32(p)) | uint64_t(get_u32(p + 4)) << 32;
+}
+
+uint32_t crc32_of(const uint8_t* data, size_t size);
+inline uint32_t crc32_of(const std::vector<uint8_t>& bytes) {
+  return crc32_of(bytes.data(), bytes.size());
+}
+
+// Bytes of a raw tile payload holding `coefficients` coefficients of every channel.
+uint64_t raw_tile_bytes(const PifTileRect& rect, int channels, int coefficients);
+
+// The payload of one tile: tile header, then for each channel and coefficient the tile's
+// float32 values row by row.
+std::vector<uint8_t> encode_raw_tile(const CoefficientMaps& maps, const PifTileRect& rect);
+
+// Decodes a (checksum-verified) payload into its rectangle of `maps`. `where` names the tile and
+// file for errors.
+void decode_tile_payload(const uint8_t* data, size_t size, const PifTileRect& rect,
+                         CoefficientMaps& maps, const std::string& where);
+
+}  // namespace plenillum::pif

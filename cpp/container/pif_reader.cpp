@@ -1,0 +1,165 @@
+// PifReader (see pif.h, docs/format.md §2): validates magic, version, every length against the
+// file size before allocating, the header/index/tile checksums, and decodes tiles one at a time.
+#include <algorithm>
+#include <limits>
+
+#include "container/pif_format.h"
+#include "util/error.h"
+
+namespace plenillum {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+int header_int(const json& j, const char* key, int lo, int hi, const std::string& file) {
+  if (!j.contains(key) || !j.at(key).is_number_integer() || j.at(key).get<long long>() < lo ||
+      j.at(key).get<long long>() > hi)
+    throw Error(file + ": header field \"" + key + "\" must be an integer in " +
+                std::to_string(lo) + ".." + std::to_string(hi) + " (corrupt or foreign .pif)");
+  return int(j.at(key).get<long long>());
+}
+
+PifHeader parse_header(const std::string& text, const std::string& file) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw Error(file + ": header is not valid JSON: " + e.what());
+  }
+  if (!j.is_object()) throw Error(file + ": header is not a JSON object");
+  PifHeader h;
+  h.width = header_int(j, "width", 1, pif::kMaxSide, file);
+  h.height = header_int(j, "height", 1, pif::kMaxSide, file);
+  h.lmax = header_int(j, "lmax", 0, pif::kMaxLmax, file);
+  h.channels = header_int(j, "channels", 1, pif::kMaxChannels, file);
+  h.tile_size = header_int(j, "tile_size", 1, pif::kMaxTileSize, file);
+  if (!j.contains("codec") || !j["codec"].is_string())
+    throw Error(file + ": header field \"codec\" must be a string");
+  h.codec = j["codec"].get<std::string>();
+  if (h.codec != "raw")
+    throw Error(file + ": codec '" + h.codec + "' is not supported by this build (it reads raw)");
+  if (j.contains("codec_params")) h.codec_params = j["codec_params"];
+  if (j.contains("meta")) h.meta = j["meta"];
+  if (!h.codec_params.is_object() || !h.meta.is_object())
+    throw Error(file + ": header fields \"codec_params\" and \"meta\" must be JSON objects");
+  return h;
+}
+
+}  // namespace
+
+PifReader::PifReader(const fs::path& path) : path_(path) {
+  const std::string file = path.string();
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw Error(file + ": no such .pif file");
+  file_size_ = fs::file_size(path, ec);
+  if (ec) throw Error(file + ": cannot read its size: " + ec.message());
+  in_.open(path, std::ios::binary);
+  if (!in_) throw Error(file + ": cannot open");
+
+  auto read_exact = [&](uint64_t at, uint64_t n, const std::string& what) {
+    if (at > file_size_ || n > file_size_ - at)
+      throw Error(file + ": truncated .pif: the " + what + " needs bytes " + std::to_string(at) +
+                  ".." + std::to_string(at + n) + " but the file has " +
+                  std::to_string(file_size_));
+    std::vector<uint8_t> bytes(n);
+    in_.seekg(std::streamoff(at));
+    if (!in_.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(n)))
+      throw Error(file + ": cannot read the " + what);
+    return bytes;
+  };
+
+  if (file_size_ < 8) throw Error(file + ": not a .pif file (too short for the magic number)");
+  std::vector<uint8_t> fixed = read_exact(0, 8, "magic");
+  if (!std::equal(fixed.begin(), fixed.end(), reinterpret_cast<const uint8_t*>(pif::kMagic)))
+    throw Error(file + ": not a .pif file (wrong magic number)");
+  fixed = read_exact(8, 8, "version and header length");
+  uint32_t version = pif::get_u32(fixed.data()), header_len = pif::get_u32(fixed.data() + 4);
+  if (version != kPifVersion)
+    throw Error(file + ": unsupported .pif version " + std::to_string(version) +
+                " (this build reads " + std::to_string(kPifVersion) + ")");
+
+  uint64_t at = pif::kFixedHeaderBytes;
+  std::vector<uint8_t> text = read_exact(at, uint64_t(header_len) + 4, "JSON header");
+  if (pif::crc32_of(text.data(), header_len) != pif::get_u32(text.data() + header_len))
+    throw Error(file + ": the header failed its checksum: the file is corrupt");
+  header_ = parse_header(std::string(text.begin(), text.begin() + header_len), file);
+  at += uint64_t(header_len) + 4;
+
+  std::vector<uint8_t> count_bytes = read_exact(at, 8, "tile count");
+  uint64_t count = pif::get_u64(count_bytes.data());
+  if (count > (file_size_ - at - 8) / pif::kIndexEntryBytes || count > uint64_t(INT32_MAX))
+    throw Error(file + ": the tile index claims " + std::to_string(count) +
+                " tiles, more than the file's " + std::to_string(file_size_) +
+                " bytes can hold (truncated or corrupt file)");
+  std::vector<uint8_t> index = read_exact(at + 8, count * pif::kIndexEntryBytes + 4, "tile index");
+  index.insert(index.begin(), count_bytes.begin(), count_bytes.end());
+  const size_t covered = index.size() - 4;
+  if (pif::crc32_of(index.data(), covered) != pif::get_u32(index.data() + covered))
+    throw Error(file + ": the tile index failed its checksum: the file is corrupt");
+  uint64_t expected = uint64_t(header_.tiles_x()) * uint64_t(header_.tiles_y());
+  if (count != expected)
+    throw Error(file + ": the tile index lists " + std::to_string(count) + " tiles but a " +
+                std::to_string(header_.width) + "x" + std::to_string(header_.height) +
+                " image in tiles of " + std::to_string(header_.tile_size) + " has " +
+                std::to_string(expected) + " (the file is corrupt)");
+  payload_start_ = at + 8 + count * pif::kIndexEntryBytes + 4;
+
+  index_.resize(count);
+  for (uint64_t t = 0; t < count; ++t) {
+    const uint8_t* e = index.data() + 8 + t * pif::kIndexEntryBytes;
+    PifTileEntry& entry = index_[t];
+    entry = {pif::get_u64(e), pif::get_u64(e + 8), pif::get_u32(e + 16), pif::get_u32(e + 20)};
+    std::string tile = "tile " + std::to_string(t) + " of " + file;
+    if (entry.flags != 0)
+      throw Error(tile + ": unknown flags " + std::to_string(entry.flags) + " in the index");
+    if (entry.offset < payload_start_ || entry.offset > file_size_ ||
+        entry.size > file_size_ - entry.offset)
+      throw Error(tile + " lies at bytes " + std::to_string(entry.offset) + " + " +
+                  std::to_string(entry.size) + ", outside the file's payload area " +
+                  std::to_string(payload_start_) + ".." + std::to_string(file_size_) +
+                  " (truncated or corrupt file)");
+    // Raw tiles have an exact size; checking it here bounds every later allocation by the file.
+    uint64_t want =
+        pif::raw_tile_bytes(header_.tile_rect(int(t)), header_.channels, sh_count(header_.lmax));
+    if (entry.size != want)
+      throw Error(tile + ": the index gives " + std::to_string(entry.size) +
+                  " bytes, a raw tile of this size has " + std::to_string(want));
+  }
+}
+
+void PifReader::decode_tile(int tile, CoefficientMaps& maps) {
+  const std::string file = path_.string();
+  if (tile < 0 || tile >= int(index_.size()))
+    throw Error(file + ": tile " + std::to_string(tile) + " does not exist (the file has " +
+                std::to_string(index_.size()) + ")");
+  if (maps.width != header_.width || maps.height != header_.height || maps.lmax != header_.lmax ||
+      maps.channels != header_.channels ||
+      maps.data.size() != size_t(maps.channels) * maps.count() * maps.pixels())
+    throw Error(file + ": decode_tile needs coefficient maps of the file's size");
+  const PifTileEntry& entry = index_[tile];
+  const std::string where = "tile " + std::to_string(tile) + " of " + file;
+  std::vector<uint8_t> payload(entry.size);
+  in_.clear();
+  in_.seekg(std::streamoff(entry.offset));
+  if (!in_.read(reinterpret_cast<char*>(payload.data()), std::streamsize(entry.size)))
+    throw Error(where + ": cannot read its payload (was the file truncated?)");
+  if (pif::crc32_of(payload) != entry.crc32)
+    throw Error(where + " failed its checksum: the file is corrupt");
+  pif::decode_tile_payload(payload.data(), payload.size(), header_.tile_rect(tile), maps, where);
+}
+
+CoefficientMaps PifReader::read_all() {
+  CoefficientMaps maps(header_.width, header_.height, header_.lmax, header_.channels);
+  for (int t = 0; t < int(index_.size()); ++t) decode_tile(t, maps);
+  return maps;
+}
+
+PifContents read_pif(const fs::path& path) {
+  PifReader reader(path);
+  PifContents contents{reader.header(), reader.read_all()};
+  return contents;
+}
+
+}  // namespace plenillum

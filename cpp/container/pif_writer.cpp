@@ -1,0 +1,107 @@
+// write_pif (see pif.h, docs/format.md §2): streams the tiles after a placeholder index, then
+// seeks back to fill in the index, so the maps are never held twice in memory.
+#include <fstream>
+
+#include "container/pif_format.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+namespace plenillum {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+void check_writable(const fs::path& path, const CoefficientMaps& maps, const json& meta,
+                    int tile_size) {
+  std::string where = path.string() + ": cannot write .pif: ";
+  if (maps.width < 1 || maps.height < 1 || maps.width > pif::kMaxSide ||
+      maps.height > pif::kMaxSide)
+    throw Error(where + "image size " + std::to_string(maps.width) + "x" +
+                std::to_string(maps.height) + " is outside 1.." + std::to_string(pif::kMaxSide));
+  if (maps.lmax < 0 || maps.lmax > pif::kMaxLmax)
+    throw Error(where + "l_max " + std::to_string(maps.lmax) + " is outside 0.." +
+                std::to_string(pif::kMaxLmax));
+  if (maps.channels < 1 || maps.channels > pif::kMaxChannels)
+    throw Error(where + std::to_string(maps.channels) + " channels (1.." +
+                std::to_string(pif::kMaxChannels) + " allowed)");
+  if (maps.data.size() != size_t(maps.channels) * maps.count() * maps.pixels())
+    throw Error(where + "coefficient maps hold " + std::to_string(maps.data.size()) +
+                " values, their size says " +
+                std::to_string(size_t(maps.channels) * maps.count() * maps.pixels()));
+  if (tile_size < 1 || tile_size > pif::kMaxTileSize)
+    throw Error(where + "tile size " + std::to_string(tile_size) + " is outside 1.." +
+                std::to_string(pif::kMaxTileSize));
+  if (!meta.is_object()) throw Error(where + "meta must be a JSON object");
+}
+
+json header_json(const PifHeader& h) {
+  return {{"format", "plenillum-pif"},
+          {"width", h.width},
+          {"height", h.height},
+          {"lmax", h.lmax},
+          {"coefficients", sh_count(h.lmax)},
+          {"channels", h.channels},
+          {"tile_size", h.tile_size},
+          {"codec", h.codec},
+          {"codec_params", h.codec_params},
+          {"sh_basis", "real, orthonormal, Condon-Shortley phase, index l*l+l+m"},
+          {"meta", h.meta}};
+}
+
+void write_bytes(std::ofstream& out, const std::vector<uint8_t>& bytes) {
+  out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+}  // namespace
+
+void write_pif(const fs::path& path, const CoefficientMaps& maps, const json& meta,
+               const PifWriteOptions& options) {
+  check_writable(path, maps, meta, options.tile_size);
+  PifHeader h;
+  h.width = maps.width;
+  h.height = maps.height;
+  h.lmax = maps.lmax;
+  h.channels = maps.channels;
+  h.tile_size = options.tile_size;
+  h.codec = "raw";
+  h.meta = meta;
+  std::string text = header_json(h).dump();
+  const int tiles = h.tile_count();
+
+  std::vector<uint8_t> head(pif::kMagic, pif::kMagic + 8);
+  pif::put_u32(head, kPifVersion);
+  pif::put_u32(head, uint32_t(text.size()));
+  head.insert(head.end(), text.begin(), text.end());
+  pif::put_u32(head, pif::crc32_of(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
+  const uint64_t count_at = head.size();
+  pif::put_u64(head, uint64_t(tiles));
+  const uint64_t index_bytes = pif::kIndexEntryBytes * tiles;
+
+  write_atomically(path, [&](const fs::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw Error(path.string() + ": cannot create file");
+    write_bytes(out, head);
+    write_bytes(out, std::vector<uint8_t>(index_bytes + 4, 0));  // filled in below
+
+    std::vector<uint8_t> index(head.begin() + count_at, head.end());  // the count, then entries
+    uint64_t offset = head.size() + index_bytes + 4;
+    for (int t = 0; t < tiles; ++t) {
+      std::vector<uint8_t> payload = pif::encode_raw_tile(maps, h.tile_rect(t));
+      pif::put_u64(index, offset);
+      pif::put_u64(index, payload.size());
+      pif::put_u32(index, pif::crc32_of(payload));
+      pif::put_u32(index, 0);  // flags, reserved
+      write_bytes(out, payload);
+      offset += payload.size();
+    }
+    pif::put_u32(index, pif::crc32_of(index));
+    out.seekp(std::streamoff(count_at));
+    write_bytes(out, index);
+    out.close();
+    if (!out) throw Error(path.string() + ": write failed (disk full?)");
+  });
+}
+
+}  // namespace plenillum
