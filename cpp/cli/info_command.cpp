@@ -62,11 +62,15 @@ void print_meta(const json& meta) {
     const json& g = meta["grid"];
     std::string text = g.value("n_theta", json()).dump() + " x " + g.value("n_phi", json()).dump();
     if (g.contains("layout")) text += " " + g["layout"].get<std::string>();
-    if (meta.contains("skipped") && meta["skipped"].is_array() && !meta["skipped"].empty())
-      text += ", " + std::to_string(meta["skipped"].size()) + " skipped by the probe";
+    size_t skipped = 0;
+    if (meta.contains("skipped") && meta["skipped"].is_array()) skipped = meta["skipped"].size();
+    if (meta.contains("skipped_directions") && meta["skipped_directions"].is_number_unsigned())
+      skipped = meta["skipped_directions"].get<size_t>();
+    if (skipped) text += ", " + std::to_string(skipped) + " skipped by the probe";
     std::printf("  light grid  %s\n", text.c_str());
     rest.erase("grid");
     rest.erase("skipped");
+    rest.erase("skipped_directions");
   }
   if (meta.contains("camera") && meta["camera"].is_object()) {
     const json& c = meta["camera"];
