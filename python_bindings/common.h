@@ -6,6 +6,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -13,6 +14,7 @@
 
 #include "codec/coefficient_maps.h"
 #include "image/image.h"
+#include "relight/lights.h"
 #include "sphere/world_frame.h"
 #include "util/progress.h"
 
@@ -29,6 +31,7 @@ void declare_maps(py::module_& m);
 void declare_pif(py::module_& m);
 void declare_encode(py::module_& m);
 void declare_relight(py::module_& m);
+void declare_povray(py::module_& m);
 
 // A numpy array viewing `data` (C order, `shape`), kept alive by `base` (the owning Python object).
 template <typename T>
@@ -70,6 +73,12 @@ nlohmann::json python_to_json(py::handle obj);
 // A null callable gives a null ProgressFn. Copies of the result never touch Python refcounts
 // without the GIL, so the core may copy it freely while the GIL is released.
 ProgressFn wrap_progress(const py::object& callable);
+
+// Lights from Python: a list (or one) of dicts in the JSON form, given in the renderer frame
+// `frame()`, or Light objects (already core frame); {"frame": name, "lights": [...]} too. frame()
+// is only called when a dict needs it.
+std::vector<Light> lights_from_python(const py::handle& lights,
+                                      const std::function<WorldFrame()>& frame);
 
 // A world frame given as a name ("povray", "blender", "core") or a WorldFrame object.
 WorldFrame world_frame_arg(const py::handle& frame, const std::string& field);

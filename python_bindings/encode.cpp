@@ -1,15 +1,23 @@
-// Bindings for cpp/encode/: a loaded capture -> SH coefficient maps.
+// Bindings for cpp/encode/: a loaded capture -> SH coefficient maps, and the one call
+// load -> project -> write .pif that the CLI's encode verb also makes.
+#include <chrono>
+#include <filesystem>
 #include <memory>
 
 #include "capture/capture_stack.h"
 #include "capture/manifest.h"
 #include "common.h"
+#include "container/pif.h"
 #include "encode/encoder.h"
 #include "sh/projection.h"
 
 namespace plenillum::python {
 
 namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 FitOptions fit_options(int lmax, const std::string& fit, const std::string& regularizer,
                        double lam) {
@@ -31,6 +39,44 @@ std::shared_ptr<MapsWithMeta> encode(const CaptureStack& capture, int lmax, cons
   return out;
 }
 
+py::dict encode_capture(const std::string& capture_dir, const std::string& pif_path, int lmax,
+                        const std::string& fit, const std::string& regularizer, double lam,
+                        const py::object& progress, int tile_size, bool allow_nonfinite) {
+  FitOptions options = fit_options(lmax, fit, regularizer, lam);
+  ProgressFn report = wrap_progress(progress);
+  Projector projector;
+  double load_s = 0, project_s = 0, write_s = 0;
+  int width = 0, height = 0, directions = 0;
+  uintmax_t bytes = 0;
+  {
+    py::gil_scoped_release nogil;
+    // Refuse an unsupported l_max from the manifest alone, before loading any frame.
+    projector = make_projector(SphereGrid(read_manifest(capture_dir).grid), options);
+    auto t0 = std::chrono::steady_clock::now();
+    CaptureStack capture = load_capture(capture_dir, LoadOptions{allow_nonfinite, report});
+    load_s = seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    CoefficientMaps maps = project_capture(capture, projector, report);
+    project_s = seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    write_pif(pif_path, maps, pif_meta(capture.manifest, projector), PifWriteOptions{tile_size});
+    write_s = seconds_since(t0);
+    bytes = std::filesystem::file_size(pif_path);
+    width = capture.width, height = capture.height, directions = capture.grid.size();
+  }
+  py::dict r;
+  r["path"] = pif_path;
+  r["bytes"] = bytes;
+  r["lmax"] = lmax;
+  r["fit"] = to_string(options.method);
+  r["condition_number"] = projector.condition_number;
+  r["design_condition"] = projector.design_condition;
+  r["width"] = width, r["height"] = height, r["directions"] = directions;
+  r["load_seconds"] = load_s, r["project_seconds"] = project_s, r["write_seconds"] = write_s;
+  r["seconds"] = load_s + project_s + write_s;
+  return r;
+}
+
 }  // namespace
 
 void declare_encode(py::module_& m) {
@@ -43,6 +89,13 @@ fit is "quadrature" (exact up to capture.grid.max_exact_lmax) or "lsq" (optional
 regularizer "tikhonov" or "laplace_beltrami" with weight lam). Returns CoefficientMaps whose
 .meta is what a .pif keeps. Raises PlenillumError, naming the largest supported l_max, when the
 grid cannot support lmax.)doc");
+  m.def("encode_capture", &encode_capture, py::arg("capture_dir"), py::arg("pif_path"),
+        py::arg("lmax") = 4, py::arg("fit") = "quadrature", py::arg("regularizer") = "none",
+        py::arg("lam") = 0.0, py::arg("progress") = py::none(), py::arg("tile_size") = 64,
+        py::arg("allow_nonfinite") = false, R"doc(
+Loads a capture folder, encodes it and writes the .pif, all with the GIL released. Returns a
+report: {"path", "bytes", "lmax", "fit", "condition_number", "design_condition", "width",
+"height", "directions", "load_seconds", "project_seconds", "write_seconds", "seconds"}.)doc");
 }
 
 }  // namespace plenillum::python

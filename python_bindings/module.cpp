@@ -12,6 +12,7 @@ PYBIND11_MODULE(_core, m) {
   declare_image(m);
   declare_capture(m);
   declare_maps(m);
+  declare_pif(m);
   declare_encode(m);
   declare_relight(m);
 }

@@ -3,6 +3,7 @@
 // raw samples for comparison.
 #include <pybind11/stl.h>
 
+#include <functional>
 #include <optional>
 
 #include "capture/capture_stack.h"
@@ -25,12 +26,14 @@ Vec3 vec3_arg(const DoubleArray& v, const std::string& what) {
 
 py::tuple tuple_of(Vec3 v) { return py::make_tuple(v.x, v.y, v.z); }
 
-// `lights`: a list (or one) of dicts in the JSON form, given in the renderer frame `frame()`, or
-// Light objects, already in the core frame. frame() is only asked for when a dict needs it.
-template <typename FrameFn>
-std::vector<Light> lights_arg(const py::handle& lights, FrameFn frame) {
-  if (py::isinstance<py::dict>(lights) && lights.contains("lights"))  // {"frame", "lights"}
-    return parse_lights(python_to_json(lights), frame(), "lights");
+}  // namespace
+
+std::vector<Light> lights_from_python(const py::handle& lights,
+                                      const std::function<WorldFrame()>& frame) {
+  if (py::isinstance<py::dict>(lights) && lights.contains("lights")) {  // {"frame", "lights"}
+    bool named = lights.contains("frame");  // then the dict's own frame wins
+    return parse_lights(python_to_json(lights), named ? WorldFrame{} : frame(), "lights");
+  }
   py::list items;
   if (py::isinstance<py::dict>(lights) || py::isinstance<Light>(lights))
     items.append(lights);
@@ -50,6 +53,8 @@ std::vector<Light> lights_arg(const py::handle& lights, FrameFn frame) {
   }
   return out;
 }
+
+namespace {
 
 Light light_from_kwargs(py::kwargs kwargs) {
   WorldFrame frame;  // core
@@ -102,7 +107,7 @@ core frame. A direction points from the scene towards the light; colour is linea
   m.def(
       "parse_lights",
       [](const py::object& lights, const py::object& frame) {
-        return lights_arg(lights, [&] { return world_frame_arg(frame, "frame"); });
+        return lights_from_python(lights, [&] { return world_frame_arg(frame, "frame"); });
       },
       py::arg("lights"), py::arg("frame"),
       "Light objects (core frame) from a list of JSON-form dicts in `frame`'s coordinates.");
@@ -130,7 +135,7 @@ void declare_relighting(py::module_& m) {
       "fold_lights",
       [](const py::object& lights, int lmax, const py::object& frame) {
         ChannelWeights w = fold_directional_lights(
-            lights_arg(lights, [&] { return world_frame_arg(frame, "frame"); }), lmax);
+            lights_from_python(lights, [&] { return world_frame_arg(frame, "frame"); }), lmax);
         std::vector<float> flat;
         for (const auto& c : w.w) flat.insert(flat.end(), c.begin(), c.end());
         return adopt_vector(std::move(flat), {3, py::ssize_t(sh_count(lmax))});
@@ -140,7 +145,7 @@ void declare_relighting(py::module_& m) {
   m.def(
       "relight",
       [](const MapsWithMeta& maps, const py::object& lights, const py::object& frame) {
-        std::vector<Light> ls = lights_arg(lights, [&] {
+        std::vector<Light> ls = lights_from_python(lights, [&] {
           return frame.is_none() ? world_frame_of(maps.meta, "maps.meta")
                                  : world_frame_arg(frame, "frame");
         });
@@ -162,7 +167,7 @@ another), and/or Light objects (core frame). A unit light is the capture's own u
       [](const CaptureStack& capture, const py::object& lights, const std::string& interp,
          const py::object& frame) {
         Interp how = parse_interp(interp, "interp");
-        std::vector<Light> ls = lights_arg(lights, [&] {
+        std::vector<Light> ls = lights_from_python(lights, [&] {
           return frame.is_none() ? capture.manifest.world_frame : world_frame_arg(frame, "frame");
         });
         Image out;
