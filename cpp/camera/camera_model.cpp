@@ -1,0 +1,115 @@
+// Pixel ↔ ray mappings of the camera models, as POV-Ray 3.7 renders them (see camera_model.h).
+// Each formula follows POV-Ray's own construction from its camera vectors; the mappings were
+// confirmed against renders of a direction-coded sphere (tests/cpp/camera_model_test.cpp).
+#include "camera/camera_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "util/error.h"
+
+namespace plenillum {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+double radians(double deg) { return deg * kPi / 180; }
+
+bool is_finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// Longitude of a direction around `up`, 0 at forward, positive towards right.
+double longitude(const CameraBasis& b, Vec3 d) { return std::atan2(dot(d, b.right), dot(d, b.forward)); }
+
+}  // namespace
+
+void validate_camera_model(const CameraModel& camera, const std::string& source) {
+  const std::string& m = camera.model;
+  if (m != "equirect" && m != "cylindrical" && m != "perspective") {
+    throw Error(source + ": camera model '" + m +
+                "' is not supported (expected equirect, cylindrical or perspective)");
+  }
+  if (!is_finite(camera.eye) || !is_finite(camera.look_at) || !is_finite(camera.up)) {
+    throw Error(source + ": camera eye, look_at and up must be finite");
+  }
+  Vec3 f = camera.look_at - camera.eye;
+  if (length(f) < 1e-12) throw Error(source + ": camera look_at equals the eye position");
+  if (length(camera.up) < 1e-12 || length(cross(camera.up, normalize(f))) < 1e-9 * length(camera.up)) {
+    throw Error(source + ": camera up is parallel to the view direction (eye → look_at)");
+  }
+  if (m == "perspective" && !(camera.fov_deg > 0 && camera.fov_deg < 180)) {
+    throw Error(source + ": perspective fov must lie in (0, 180) degrees, got " +
+                std::to_string(camera.fov_deg));
+  }
+  if (m == "cylindrical" && !(camera.vertical_fov_deg > 0 && camera.vertical_fov_deg < 180)) {
+    throw Error(source + ": cylindrical vertical_fov must lie in (0, 180) degrees, got " +
+                std::to_string(camera.vertical_fov_deg));
+  }
+}
+
+CameraBasis camera_basis(const CameraModel& camera) {
+  CameraBasis b;
+  b.forward = normalize(camera.look_at - camera.eye);
+  b.right = normalize(cross(camera.up, b.forward));
+  b.up = cross(b.forward, b.right);
+  return b;
+}
+
+CameraVectors camera_vectors(const CameraModel& camera, int width, int height) {
+  CameraBasis b = camera_basis(camera);
+  if (camera.model == "cylindrical") {
+    return {b.forward, b.right, b.up * (2 * std::tan(radians(camera.vertical_fov_deg) / 2))};
+  }
+  if (camera.model == "perspective") {
+    double aspect = double(width) / height;
+    double dir_length = 0.5 * aspect / std::tan(radians(camera.fov_deg) / 2);
+    return {b.forward * dir_length, b.right * aspect, b.up};
+  }
+  return {b.forward, b.right, b.up};  // equirect
+}
+
+Vec3 ray_direction(const CameraModel& camera, int width, int height, double px, double py) {
+  CameraVectors v = camera_vectors(camera, width, height);
+  double x0 = px / width - 0.5;   // POV-Ray's screen coordinates in [−½, ½]
+  double y0 = 0.5 - py / height;  // (y up)
+  if (camera.model == "equirect") {
+    double lon = 2 * kPi * x0, lat = kPi * y0;
+    return (v.right * std::sin(lon) + v.direction * std::cos(lon)) * std::cos(lat) +
+           v.up * std::sin(lat);
+  }
+  if (camera.model == "cylindrical") {
+    double lon = 2 * kPi * x0, h = length(v.up);
+    return normalize(normalize(v.right) * std::sin(lon) + normalize(v.up) * (h * y0) +
+                     normalize(v.direction) * std::cos(lon));
+  }
+  return normalize(v.direction + v.right * x0 + v.up * y0);  // perspective
+}
+
+std::optional<PixelPosition> pixel_position(const CameraModel& camera, int width, int height,
+                                            Vec3 direction) {
+  CameraBasis b = camera_basis(camera);
+  Vec3 d = normalize(direction);
+  if (camera.model == "equirect") {
+    double lat = std::asin(std::clamp(dot(d, b.up), -1.0, 1.0));
+    return PixelPosition{(longitude(b, d) / (2 * kPi) + 0.5) * width, (0.5 - lat / kPi) * height};
+  }
+  if (camera.model == "cylindrical") {
+    double radial = std::hypot(dot(d, b.right), dot(d, b.forward));
+    double h = 2 * std::tan(radians(camera.vertical_fov_deg) / 2);
+    if (radial < 1e-15) return std::nullopt;
+    double y0 = dot(d, b.up) / radial / h;
+    if (std::abs(y0) > 0.5) return std::nullopt;
+    return PixelPosition{(longitude(b, d) / (2 * kPi) + 0.5) * width, (0.5 - y0) * height};
+  }
+  double z = dot(d, b.forward);  // perspective
+  if (z <= 0) return std::nullopt;
+  CameraVectors v = camera_vectors(camera, width, height);
+  double dir_length = length(v.direction), aspect = double(width) / height;
+  double x0 = dot(d, b.right) / z * dir_length / aspect;  // right has length aspect
+  double y0 = dot(d, b.up) / z * dir_length;
+  if (std::abs(x0) > 0.5 || std::abs(y0) > 0.5) return std::nullopt;  // outside the frame
+  return PixelPosition{(x0 + 0.5) * width, (0.5 - y0) * height};
+}
+
+}  // namespace plenillum

@@ -1,0 +1,184 @@
+// plenillum capture povray SCENE.pov …: render the light grid with POV-Ray (or, with
+// --reference, one image under a lights file). Parses flags and calls the sampler library.
+#include <cstdio>
+#include <memory>
+#include <regex>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "cli/progress_line.h"
+#include "relight/lights.h"
+#include "sampler/povray_driver.h"
+#include "util/error.h"
+
+namespace plenillum::cli {
+
+namespace {
+
+struct CaptureArgs {
+  std::string scene, output, grid = "10x20", layout = "gauss_legendre", camera = "equirect";
+  std::string size = "512x256", eye, look_at, up = "0,1,0", frames, reference, povray = "povray";
+  double fov = 0;  // 0: the model's default
+  int jobs = 2, frames_per_run = 0;
+  bool probe = false;
+  std::vector<std::string> declares;
+};
+
+bool parse_vec3(const std::string& text, Vec3& v) {
+  static const std::regex pattern(R"(\s*([^,\s]+)\s*,\s*([^,\s]+)\s*,\s*([^,\s]+)\s*)");
+  std::smatch m;
+  if (!std::regex_match(text, m, pattern)) return false;
+  try {
+    size_t n0, n1, n2;
+    v = {std::stod(m[1], &n0), std::stod(m[2], &n1), std::stod(m[3], &n2)};
+    return long(n0) == m[1].length() && long(n1) == m[2].length() && long(n2) == m[3].length();
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+bool parse_pair(const std::string& text, int& a, int& b) {
+  static const std::regex pattern(R"((\d{1,6})[xX](\d{1,6}))");
+  std::smatch m;
+  if (!std::regex_match(text, m, pattern)) return false;
+  a = std::stoi(m[1]);
+  b = std::stoi(m[2]);
+  return a > 0 && b > 0;
+}
+
+CLI::Validator vec3_check() {
+  return CLI::Validator(
+      [](std::string& s) {
+        Vec3 v;
+        return parse_vec3(s, v) ? std::string() : "'" + s + "' is not X,Y,Z";
+      },
+      "X,Y,Z");
+}
+
+CLI::Validator pair_check(const std::string& what) {
+  return CLI::Validator(
+      [what](std::string& s) {
+        int a, b;
+        return parse_pair(s, a, b) ? std::string() : "'" + s + "' is not " + what;
+      },
+      what);
+}
+
+PovraySettings settings_from(const CaptureArgs& a) {
+  PovraySettings s;
+  s.scene = a.scene;
+  s.povray = a.povray;
+  s.declares = a.declares;
+  parse_pair(a.size, s.width, s.height);
+  CameraModel& c = s.camera;
+  c.model = a.camera;
+  parse_vec3(a.eye, c.eye);
+  c.look_at = c.eye + Vec3{0, 0, 1};
+  if (!a.look_at.empty()) parse_vec3(a.look_at, c.look_at);
+  parse_vec3(a.up, c.up);
+  if (a.fov > 0 && c.model == "perspective") c.fov_deg = a.fov;
+  if (a.fov > 0 && c.model == "cylindrical") c.vertical_fov_deg = a.fov;
+  return s;
+}
+
+std::string index_list(const std::vector<int>& v) {
+  std::ostringstream out;
+  for (size_t i = 0; i < v.size(); ++i) {
+    size_t j = i;
+    while (j + 1 < v.size() && v[j + 1] == v[j] + 1) ++j;
+    out << (i ? ", " : "") << v[i];
+    if (j > i) out << "-" << v[j];
+    i = j;
+  }
+  return out.str();
+}
+
+void run_reference(const CaptureArgs& a) {
+  PovrayReferenceOptions o;
+  o.povray = settings_from(a);
+  o.output = a.output;
+  o.threads = a.jobs;
+  o.progress = progress_line("povray reference");
+  std::vector<Light> lights = read_lights_file(a.reference, povray_frame());
+  render_povray_reference(o, lights);
+  std::printf("%s: %dx%d %s reference render of %s under %zu light(s)\n", a.output.c_str(),
+              o.povray.width, o.povray.height, o.povray.camera.model.c_str(), a.scene.c_str(),
+              lights.size());
+}
+
+void run_capture(const CaptureArgs& a) {
+  PovrayCaptureOptions o;
+  o.povray = settings_from(a);
+  parse_pair(a.grid, o.grid.n_theta, o.grid.n_phi);
+  o.grid.layout = parse_grid_layout(a.layout, "--layout");
+  o.output_dir = a.output;
+  if (!a.frames.empty()) o.frames = parse_frame_range(a.frames, "--frames");
+  o.jobs = a.jobs;
+  o.probe = a.probe;
+  o.frames_per_run = a.frames_per_run;
+  o.progress = progress_line("povray");
+  o.log = [](const std::string& m) { std::fprintf(stderr, "note: %s\n", m.c_str()); };
+  PovrayCaptureReport r = capture_povray(o);
+  std::printf("%s: %zu rendered, %d already present, %d skipped (probe: black), %d skipped "
+              "earlier, of %d requested (grid %s %s: %d directions); %d POV-Ray runs, %.2f s; %s\n",
+              a.output.c_str(), r.rendered.size(), r.already_present, r.skipped_black,
+              r.already_skipped, r.requested, a.grid.c_str(), a.layout.c_str(), r.grid_frames,
+              r.povray_runs, r.seconds, r.renderer_version.c_str());
+  if (!r.rendered.empty()) std::printf("rendered frames: %s\n", index_list(r.rendered).c_str());
+}
+
+}  // namespace
+
+void add_capture_command(CLI::App& app) {
+  CLI::App* capture = app.add_subcommand("capture", "Render a scene once per light direction");
+  capture->require_subcommand(1);
+  auto a = std::make_shared<CaptureArgs>();
+  CLI::App* cmd = capture->add_subcommand(
+      "povray", "Render a geometry-only POV-Ray scene under each light of a sphere grid");
+  cmd->add_option("scene", a->scene, "Geometry-only .pov scene (declares no light)")->required();
+  cmd->add_option("-o,--output", a->output,
+                  "Capture folder (or, with --reference, the output image .exr/.png)")
+      ->required();
+  cmd->add_option("--grid", a->grid, "Light grid n_theta x n_phi")
+      ->check(pair_check("N_THETAxN_PHI"))->capture_default_str();
+  cmd->add_option("--layout", a->layout,
+                  "Grid rows: gauss_legendre | fejer | clenshaw_curtis | driscoll_healy | "
+                  "upper_hemisphere")
+      ->check(CLI::IsMember({"gauss_legendre", "fejer", "clenshaw_curtis", "driscoll_healy",
+                             "upper_hemisphere"}))
+      ->capture_default_str();
+  cmd->add_option("--camera", a->camera, "equirect | cylindrical | perspective")
+      ->check(CLI::IsMember({"equirect", "cylindrical", "perspective"}))->capture_default_str();
+  cmd->add_option("--size", a->size, "Image size WxH")->check(pair_check("WxH"))
+      ->capture_default_str();
+  cmd->add_option("--eye", a->eye, "Camera position X,Y,Z (POV-Ray coordinates)")
+      ->required()->check(vec3_check());
+  cmd->add_option("--look-at", a->look_at, "Point the camera faces (default: eye + z)")
+      ->check(vec3_check());
+  cmd->add_option("--up", a->up, "Camera up vector X,Y,Z")->check(vec3_check())
+      ->capture_default_str();
+  cmd->add_option("--fov", a->fov,
+                  "Degrees: perspective horizontal field of view (default 60); cylindrical "
+                  "vertical extent (default 90)")
+      ->check(CLI::Range(0.001, 179.999));
+  cmd->add_option("--frames", a->frames, "Render only grid indices A-B (inclusive)");
+  cmd->add_option("--jobs", a->jobs, "POV-Ray processes at once (one thread each)")
+      ->check(CLI::Range(1, 256))->capture_default_str();
+  cmd->add_option("--frames-per-run", a->frames_per_run,
+                  "Frames per POV-Ray process (default: automatic)")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_flag("--probe", a->probe,
+                "Render each direction small first; skip directions whose probe is black");
+  cmd->add_option("--declare", a->declares, "NAME=VALUE passed to the scene (POV-Ray Declare=)");
+  cmd->add_option("--povray", a->povray, "POV-Ray executable")->capture_default_str();
+  cmd->add_option("--reference", a->reference,
+                  "Render one image under this lights file instead of the grid")
+      ->check(CLI::ExistingFile);
+  cmd->callback([a] {
+    if (!std::filesystem::exists(a->scene)) throw Error(a->scene + ": scene file not found");
+    if (!a->frames.empty()) parse_frame_range(a->frames, "--frames");
+    a->reference.empty() ? run_capture(*a) : run_reference(*a);
+  });
+}
+
+}  // namespace plenillum::cli

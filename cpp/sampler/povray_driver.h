@@ -1,0 +1,93 @@
+// The POV-Ray sampler as a library call: renders a geometry-only scene once per light direction
+// of a sphere grid (povray_templates/plenillum.inc adds the light and the camera), resumably and
+// with several POV-Ray processes at once, and writes the capture manifest. Also renders
+// reference images of the same scene under a list of lights, for accuracy tests and the demo.
+// docs/povray.md is the user's guide.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "capture/manifest.h"
+#include "relight/lights.h"
+#include "sphere/grid.h"
+#include "util/progress.h"
+
+namespace plenillum {
+
+using LogFn = std::function<void(const std::string& message)>;
+
+struct FrameRange {
+  int first = 0, last = 0;  // grid indices, inclusive
+};
+// Parses "A-B" (or "A"); throws Error naming `field`.
+FrameRange parse_frame_range(const std::string& text, const std::string& field);
+
+// What every POV-Ray run of a capture or reference render shares.
+struct PovraySettings {
+  std::filesystem::path scene;            // a geometry-only .pov file
+  CameraModel camera;                     // renderer (POV-Ray) coordinates
+  int width = 512, height = 256;
+  std::string povray = "povray";          // executable: a path, or a name looked up on PATH
+  std::filesystem::path templates_dir;    // empty: $PLENILLUM_POVRAY_TEMPLATES or the source tree's
+  std::vector<std::string> declares;      // NAME=VALUE, passed to POV-Ray as Declare=NAME=VALUE
+  double light_distance = 1e5;            // see kDefaultPovrayLightDistance
+};
+
+struct PovrayCaptureOptions {
+  PovraySettings povray;
+  GridSpec grid;
+  std::filesystem::path output_dir;
+  std::optional<FrameRange> frames;  // render only these grid indices (a render-farm share)
+  int jobs = 2;                      // POV-Ray processes at once, each with one thread
+  bool probe = false;                // skip directions whose low-resolution probe is black
+  int probe_divisor = 8;             // probe size = size / divisor (at least 4 × 2)
+  double probe_black_level = 1e-6;   // a probe whose largest value is below this is black
+  int frames_per_run = 0;            // frames per POV-Ray process (animation); 0: automatic
+  ProgressFn progress;
+  LogFn log;  // notes such as "frame_0003.exr is truncated: rendering it again"
+};
+
+struct PovrayCaptureReport {
+  int grid_frames = 0;        // directions in the grid
+  int requested = 0;          // directions in the requested range
+  int already_present = 0;    // valid frames found and kept
+  int already_skipped = 0;    // directions a previous probe found black
+  int probed = 0;             // probes rendered in this run
+  int skipped_black = 0;      // of those, found black (not rendered at full size)
+  std::vector<int> rendered;  // grid indices rendered at full size in this run
+  int povray_runs = 0;        // POV-Ray processes started
+  double seconds = 0;
+  std::string renderer_version;
+  Manifest manifest;  // as written
+};
+
+// Renders every missing frame of the requested range and (re)writes <output_dir>/manifest.json.
+// Frames already there, readable and of the right size, are kept. Throws Error when POV-Ray is
+// missing or fails (with the tail of its output), when the scene does not exist, or when the
+// folder holds a capture made with different settings; Cancelled when progress asks to stop
+// (its POV-Ray processes are killed and their temporaries removed; finished frames stay).
+PovrayCaptureReport capture_povray(const PovrayCaptureOptions& options);
+
+struct PovrayReferenceOptions {
+  PovraySettings povray;
+  std::filesystem::path output;  // .exr keeps POV-Ray's linear half-float output as it is
+  int threads = 2;               // POV-Ray's +WT
+  ProgressFn progress;
+};
+
+// Renders the scene with the same camera and settings as a capture, lit by `lights` (core
+// frame; directional only for now: each becomes a parallel light of colour × intensity).
+// Writes `output` atomically.
+void render_povray_reference(const PovrayReferenceOptions& options, const std::vector<Light>& lights);
+
+// "POV-Ray 3.7.0.10.unofficial", from `povray --version`; throws Error if it cannot run.
+std::string povray_version(const std::string& povray);
+
+// The folder holding plenillum.inc for these settings (checked to exist).
+std::filesystem::path povray_templates_dir(const PovraySettings& settings);
+
+}  // namespace plenillum

@@ -1,0 +1,45 @@
+// The POV-Ray scene-language text the driver generates: the per-capture include with the camera
+// vectors and the light grid's directions (computed here in C++, never re-derived in SDL), the
+// include for a reference render under a list of lights, and the small wrapper scene that puts
+// a geometry-only scene between them and povray_templates/plenillum.inc.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "capture/manifest.h"
+#include "relight/lights.h"
+#include "sphere/grid.h"
+
+namespace plenillum {
+
+// Distance of the parallel lights' location from the origin: POV-Ray's parallel lights only
+// shadow with objects between the light's location plane and the surface, so it must exceed the
+// scene's extent.
+constexpr double kDefaultPovrayLightDistance = 1e5;
+
+// "<x, y, z>" with every digit a double holds.
+std::string povray_vector(Vec3 v);
+// A POV-Ray string literal for a path; throws Error for paths POV-Ray cannot quote (", \).
+std::string povray_path_literal(const std::filesystem::path& path);
+
+// #declare lines for the camera: PL_Camera_Type, PL_Camera_Location/Direction/Right/Up.
+std::string povray_camera_declarations(const CameraModel& camera, int width, int height);
+
+// The capture's include: camera, PL_Light_Distance, PL_Mode = "grid" and PL_Grid_Directions,
+// the renderer-frame direction towards the light of every grid index (frame_number picks one).
+std::string povray_grid_include(const CameraModel& camera, int width, int height,
+                                const SphereGrid& grid, double light_distance);
+
+// A reference render's include: PL_Mode = "lights" with each light's renderer-frame direction
+// and colour × intensity. Only directional lights for now; others throw Error naming the light.
+std::string povray_lights_include(const CameraModel& camera, int width, int height,
+                                  const std::vector<Light>& lights, double light_distance);
+
+// The wrapper scene: declares PLENILLUM, includes `setup_include`, then the scene, then
+// plenillum.inc (found on POV-Ray's library path), whose camera and settings come last and win.
+std::string povray_wrapper_scene(const std::filesystem::path& setup_include,
+                                 const std::filesystem::path& scene, const std::string& purpose);
+
+}  // namespace plenillum

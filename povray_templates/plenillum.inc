@@ -1,0 +1,27 @@
+// plenillum.inc: turns a geometry-only scene into one frame of the light-grid render (or a
+// reference render under a list of lights). Included LAST by the wrapper scene the driver writes
+// (plenillum_capture.pov), after the driver's include (plenillum_grid.inc) and the scene, so its
+// camera, background and global settings win over anything the scene declares.
+//
+// The driver's include declares (POV-Ray coordinates; all the math was done in C++):
+//   PL_Camera_Type        "equirect" | "cylindrical" | "perspective"
+//   PL_Camera_Location, PL_Camera_Direction, PL_Camera_Right, PL_Camera_Up
+//   PL_Light_Distance     how far out the parallel lights sit (must exceed the scene)
+//   PL_Mode               "grid":   one unit light towards PL_Grid_Directions[frame_number]
+//                         "lights": PL_Light_Count lights, PL_Light_Directions / PL_Light_Colors
+// A scene declares no light of its own, or guards it with #ifndef (PLENILLUM).
+#local PL_Scene_Version = version;
+#version 3.7;
+
+// Radiance must be linear and lit by our light alone: no ambient term, no gamma, a black
+// background (a constant background would not scale with the light and cannot be relit).
+global_settings {
+  assumed_gamma 1
+  ambient_light rgb 0
+}
+background { color rgb 0 }
+
+#include "plenillum_camera.inc"
+#include "plenillum_lights.inc"
+
+#version PL_Scene_Version;

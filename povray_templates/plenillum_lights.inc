@@ -1,0 +1,22 @@
+// plenillum_lights.inc: the frame's light. In "grid" mode one parallel light of colour rgb 1 (the
+// capture's unit light) towards PL_Grid_Directions[frame_number]; in "lights" mode every light
+// of a reference render. Directions point from the scene towards the light.
+#macro PL_Parallel_Light(Direction, Colour)
+  light_source { vnormalize(Direction) * PL_Light_Distance
+    color Colour
+    parallel point_at <0, 0, 0> }
+#end
+
+#if (strcmp(PL_Mode, "grid") = 0)
+  #if (frame_number < 0 | frame_number >= PL_Grid_Size)
+    #error concat("plenillum_lights.inc: frame_number ", str(frame_number, 0, 0),
+                  " is outside the light grid (0 to ", str(PL_Grid_Size - 1, 0, 0), ")")
+  #end
+  PL_Parallel_Light(PL_Grid_Directions[frame_number], rgb 1)
+#elseif (strcmp(PL_Mode, "lights") = 0)
+  #for (PL_I, 0, PL_Light_Count - 1)
+    PL_Parallel_Light(PL_Light_Directions[PL_I], rgb PL_Light_Colors[PL_I])
+  #end
+#else
+  #error concat("plenillum_lights.inc: unknown PL_Mode \"", PL_Mode, "\"")
+#end
