@@ -20,7 +20,9 @@ double radians(double deg) { return deg * kPi / 180; }
 bool is_finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 // Longitude of a direction around `up`, 0 at forward, positive towards right.
-double longitude(const CameraBasis& b, Vec3 d) { return std::atan2(dot(d, b.right), dot(d, b.forward)); }
+double longitude(const CameraBasis& b, Vec3 d) {
+  return std::atan2(dot(d, b.right), dot(d, b.forward));
+}
 
 }  // namespace
 
@@ -35,7 +37,8 @@ void validate_camera_model(const CameraModel& camera, const std::string& source)
   }
   Vec3 f = camera.look_at - camera.eye;
   if (length(f) < 1e-12) throw Error(source + ": camera look_at equals the eye position");
-  if (length(camera.up) < 1e-12 || length(cross(camera.up, normalize(f))) < 1e-9 * length(camera.up)) {
+  if (length(camera.up) < 1e-12 ||
+      length(cross(camera.up, normalize(f))) < 1e-9 * length(camera.up)) {
     throw Error(source + ": camera up is parallel to the view direction (eye → look_at)");
   }
   if (m == "perspective" && !(camera.fov_deg > 0 && camera.fov_deg < 180)) {

@@ -119,11 +119,12 @@ void run_capture(const CaptureArgs& a) {
   o.progress = progress_line("povray");
   o.log = [](const std::string& m) { std::fprintf(stderr, "note: %s\n", m.c_str()); };
   PovrayCaptureReport r = capture_povray(o);
-  std::printf("%s: %zu rendered, %d already present, %d skipped (probe: black), %d skipped "
-              "earlier, of %d requested (grid %s %s: %d directions); %d POV-Ray runs, %.2f s; %s\n",
-              a.output.c_str(), r.rendered.size(), r.already_present, r.skipped_black,
-              r.already_skipped, r.requested, a.grid.c_str(), a.layout.c_str(), r.grid_frames,
-              r.povray_runs, r.seconds, r.renderer_version.c_str());
+  std::printf(
+      "%s: %zu rendered, %d already present, %d skipped (probe: black), %d skipped "
+      "earlier, of %d requested (grid %s %s: %d directions); %d POV-Ray runs, %.2f s; %s\n",
+      a.output.c_str(), r.rendered.size(), r.already_present, r.skipped_black, r.already_skipped,
+      r.requested, a.grid.c_str(), a.layout.c_str(), r.grid_frames, r.povray_runs, r.seconds,
+      r.renderer_version.c_str());
   if (!r.rendered.empty()) std::printf("rendered frames: %s\n", index_list(r.rendered).c_str());
 }
 
@@ -140,22 +141,27 @@ void add_capture_command(CLI::App& app) {
                   "Capture folder (or, with --reference, the output image .exr/.png)")
       ->required();
   cmd->add_option("--grid", a->grid, "Light grid n_theta x n_phi")
-      ->check(pair_check("N_THETAxN_PHI"))->capture_default_str();
+      ->check(pair_check("N_THETAxN_PHI"))
+      ->capture_default_str();
   cmd->add_option("--layout", a->layout,
                   "Grid rows: gauss_legendre | fejer | clenshaw_curtis | driscoll_healy | "
                   "upper_hemisphere")
-      ->check(CLI::IsMember({"gauss_legendre", "fejer", "clenshaw_curtis", "driscoll_healy",
-                             "upper_hemisphere"}))
+      ->check(CLI::IsMember(
+          {"gauss_legendre", "fejer", "clenshaw_curtis", "driscoll_healy", "upper_hemisphere"}))
       ->capture_default_str();
   cmd->add_option("--camera", a->camera, "equirect | cylindrical | perspective")
-      ->check(CLI::IsMember({"equirect", "cylindrical", "perspective"}))->capture_default_str();
-  cmd->add_option("--size", a->size, "Image size WxH")->check(pair_check("WxH"))
+      ->check(CLI::IsMember({"equirect", "cylindrical", "perspective"}))
+      ->capture_default_str();
+  cmd->add_option("--size", a->size, "Image size WxH")
+      ->check(pair_check("WxH"))
       ->capture_default_str();
   cmd->add_option("--eye", a->eye, "Camera position X,Y,Z (POV-Ray coordinates)")
-      ->required()->check(vec3_check());
+      ->required()
+      ->check(vec3_check());
   cmd->add_option("--look-at", a->look_at, "Point the camera faces (default: eye + z)")
       ->check(vec3_check());
-  cmd->add_option("--up", a->up, "Camera up vector X,Y,Z")->check(vec3_check())
+  cmd->add_option("--up", a->up, "Camera up vector X,Y,Z")
+      ->check(vec3_check())
       ->capture_default_str();
   cmd->add_option("--fov", a->fov,
                   "Degrees: perspective horizontal field of view (default 60); cylindrical "
@@ -163,7 +169,8 @@ void add_capture_command(CLI::App& app) {
       ->check(CLI::Range(0.001, 179.999));
   cmd->add_option("--frames", a->frames, "Render only grid indices A-B (inclusive)");
   cmd->add_option("--jobs", a->jobs, "POV-Ray processes at once (one thread each)")
-      ->check(CLI::Range(1, 256))->capture_default_str();
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   cmd->add_option("--frames-per-run", a->frames_per_run,
                   "Frames per POV-Ray process (default: automatic)")
       ->check(CLI::Range(1, 100000));

@@ -70,7 +70,8 @@ ChildProcess::ChildProcess(const ChildSpec& spec) {
   }
   pid_t parent = ::getpid();
   pid_t pid = ::fork();
-  if (pid == 0) exec_child(parent, cwd.empty() ? nullptr : cwd.c_str(), fd, exe.c_str(), argv.data());
+  if (pid == 0)
+    exec_child(parent, cwd.empty() ? nullptr : cwd.c_str(), fd, exe.c_str(), argv.data());
   int fork_errno = errno;
   ::close(fd);
   if (pid < 0) throw Error(exe + ": cannot start: fork failed: " + std::strerror(fork_errno));
@@ -110,7 +111,8 @@ int ChildProcess::wait() {
 void ChildProcess::kill() {
   if (!running()) return;
   ::kill(-pid_, SIGTERM);
-  for (int i = 0; i < 40 && running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  for (int i = 0; i < 40 && running(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
   if (running()) {
     ::kill(-pid_, SIGKILL);
     wait();
@@ -177,8 +179,8 @@ std::string run_and_capture(const fs::path& executable, const std::vector<std::s
   while (::waitpid(pid, &raw, 0) < 0 && errno == EINTR) {
   }
   if (!WIFEXITED(raw) || WEXITSTATUS(raw) != 0) {
-    throw Error(what + ": " + exe + " failed (status " + std::to_string(WEXITSTATUS(raw)) +
-                "):\n" + out);
+    throw Error(what + ": " + exe + " failed (status " + std::to_string(WEXITSTATUS(raw)) + "):\n" +
+                out);
   }
   return out;
 }

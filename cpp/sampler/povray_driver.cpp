@@ -1,23 +1,17 @@
-// `capture povray`: settings checks, resume scan, probe and full-size passes, manifest (see
+// `capture povray`: the resume scan, the probe and full-size passes, the manifest (see
 // povray_driver.h). The POV-Ray processes themselves are run by PovrayPool.
 #include "sampler/povray_driver.h"
-
-#include <signal.h>
-#include <unistd.h>
-
-#include <cerrno>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <regex>
 #include <system_error>
 
 #include "camera/camera_model.h"
 #include "image/image_io.h"
-#include "sampler/child_process.h"
+#include "sampler/povray_internal.h"
 #include "sampler/povray_pool.h"
 #include "sampler/povray_sdl.h"
 #include "util/atomic_file.h"
@@ -26,6 +20,7 @@
 namespace plenillum {
 
 namespace fs = std::filesystem;
+using namespace povray_detail;
 
 namespace {
 
@@ -37,101 +32,15 @@ void note(const LogFn& log, const std::string& message) {
   if (log) log(message);
 }
 
-void write_text_atomically(const fs::path& path, const std::string& text) {
-  write_atomically(path, [&](const fs::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    out.close();
-    if (!out) throw Error(path.string() + ": cannot write");
-  });
-}
-
-std::string host_name() {
-  char buf[256] = {};
-  if (::gethostname(buf, sizeof buf - 1) != 0) return "host";
-  return buf;
-}
-
-// A temporary folder inside `parent`, named by host and process so several machines sharing one
-// capture folder never clash; removed on destruction.
-class TempDir {
- public:
-  explicit TempDir(const fs::path& parent) {
-    static int counter = 0;
-    path_ = parent / (".plenillum-tmp-" + host_name() + "-" + std::to_string(::getpid()) + "-" +
-                      std::to_string(counter++));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-// Removes temporaries of this host's runs that died without cleaning up (a SIGKILL).
-void remove_stale_temporaries(const fs::path& dir) {
-  static const std::regex name(R"(\.plenillum-tmp-(.+)-(\d+)-\d+)");
-  std::string host = host_name();
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    std::smatch m;
-    std::string file = e.path().filename().string();
-    if (!std::regex_match(file, m, name) || m[1] != host) continue;
-    pid_t pid = pid_t(std::stol(m[2]));
-    if (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
-  }
-}
-
-fs::path resolve_povray(const std::string& povray) {
-  auto exe = find_executable(povray);
-  if (exe) return *exe;
-  if (povray.find('/') != std::string::npos) {
-    throw Error(povray + ": POV-Ray executable not found (or not executable); check --povray");
-  }
-  throw Error("povray: POV-Ray not found on PATH; install it (Debian: apt-get install povray) "
-              "or give its path with --povray");
-}
-
-void check_settings(const PovraySettings& s) {
-  if (s.scene.empty()) throw Error("scene: no POV-Ray scene file given");
-  if (!fs::is_regular_file(s.scene)) throw Error(s.scene.string() + ": scene file not found");
-  if (s.width < 1 || s.height < 1) {
-    throw Error("size: image size must be positive, got " + std::to_string(s.width) + "x" +
-                std::to_string(s.height));
-  }
-  validate_camera_model(s.camera, "camera");
-  for (const auto& d : s.declares) {
-    if (d.find('=') == std::string::npos || d.front() == '=') {
-      throw Error("declare: '" + d + "' is not NAME=VALUE");
-    }
-  }
-  if (!(s.light_distance > 0)) throw Error("light_distance: must be positive");
-}
-
-PovrayInvocation invocation_for(const PovraySettings& s, const fs::path& exe, const fs::path& wrapper,
-                                int threads) {
-  PovrayInvocation inv;
-  inv.executable = exe;
-  inv.scene = wrapper;
-  inv.library_paths = {povray_templates_dir(s), fs::absolute(s.scene).parent_path()};
-  inv.declares = s.declares;
-  inv.source_scene = s.scene.string();
-  inv.threads = threads;
-  return inv;
-}
-
 bool same(Vec3 a, Vec3 b) { return length(a - b) <= 1e-9 * (1 + length(a)); }
 
 // A folder already holding a capture must hold this one: frames join by file name alone, so
 // frames of different settings must never mix.
 void check_existing_manifest(const Manifest& old, const Manifest& now, const fs::path& file) {
   auto mismatch = [&](const std::string& field, const std::string& was, const std::string& is) {
-    throw Error(file.string() + ": " + field + " is " + was + " in the capture already there, but " +
-                is + " in this run; use another output folder or the same settings");
+    throw Error(file.string() + ": " + field + " is " + was +
+                " in the capture already there, but " + is +
+                " in this run; use another output folder or the same settings");
   };
   auto grid_text = [](const GridSpec& g) {
     return std::to_string(g.n_theta) + "x" + std::to_string(g.n_phi) + " " + to_string(g.layout);
@@ -147,9 +56,9 @@ void check_existing_manifest(const Manifest& old, const Manifest& now, const fs:
   }
   const CameraModel &a = old.camera, &b = now.camera;
   if (a.model != b.model) mismatch("camera", a.model, b.model);
-  bool fov_differs = (a.model == "perspective" && std::abs(a.fov_deg - b.fov_deg) > 1e-9) ||
-                     (a.model == "cylindrical" &&
-                      std::abs(a.vertical_fov_deg - b.vertical_fov_deg) > 1e-9);
+  bool fov_differs =
+      (a.model == "perspective" && std::abs(a.fov_deg - b.fov_deg) > 1e-9) ||
+      (a.model == "cylindrical" && std::abs(a.vertical_fov_deg - b.vertical_fov_deg) > 1e-9);
   if (!same(a.eye, b.eye) || !same(a.look_at, b.look_at) || !same(a.up, b.up) || fov_differs) {
     mismatch("camera placement (eye, look_at, up, fov)", "one setting", "another");
   }
@@ -191,13 +100,14 @@ Manifest manifest_for(const PovrayCaptureOptions& o, const SphereGrid& grid,
   m.grid = o.grid;
   m.frames = frame_entries_for_grid(grid, m.world_frame);
   m.unit_light = UnitLight{};
-  m.sampler = {{"scene", fs::absolute(o.povray.scene).lexically_normal().string()},
-               {"templates", templates.string()},
-               {"declares", o.povray.declares},
-               {"light_distance", o.povray.light_distance},
-               {"capture_scene", kCaptureScene},
-               {"probe", {{"enabled", o.probe}, {"divisor", o.probe_divisor},
-                          {"black_level", o.probe_black_level}}}};
+  m.sampler = {
+      {"scene", fs::absolute(o.povray.scene).lexically_normal().string()},
+      {"templates", templates.string()},
+      {"declares", o.povray.declares},
+      {"light_distance", o.povray.light_distance},
+      {"capture_scene", kCaptureScene},
+      {"probe",
+       {{"enabled", o.probe}, {"divisor", o.probe_divisor}, {"black_level", o.probe_black_level}}}};
   return m;
 }
 
@@ -218,31 +128,6 @@ FrameRange parse_frame_range(const std::string& text, const std::string& field) 
   r.last = m[2].matched ? std::stoi(m[2]) : r.first;
   if (r.last < r.first) throw Error(field + ": range '" + text + "' ends before it starts");
   return r;
-}
-
-fs::path povray_templates_dir(const PovraySettings& settings) {
-  fs::path dir = settings.templates_dir;
-  if (dir.empty()) {
-    const char* env = std::getenv("PLENILLUM_POVRAY_TEMPLATES");
-    dir = env && *env ? fs::path(env) : fs::path(PLENILLUM_SOURCE_DIR) / "povray_templates";
-  }
-  if (!fs::is_regular_file(dir / "plenillum.inc")) {
-    throw Error((dir / "plenillum.inc").string() +
-                ": POV-Ray template not found (set PLENILLUM_POVRAY_TEMPLATES to the folder "
-                "holding plenillum.inc)");
-  }
-  return fs::absolute(dir);
-}
-
-std::string povray_version(const std::string& povray) {
-  fs::path exe = resolve_povray(povray);
-  std::string out = run_and_capture(exe, {"--version"}, "povray --version");
-  std::smatch m;
-  static const std::regex version(R"(POV-Ray\s+([0-9][^\s]*))");
-  if (!std::regex_search(out, m, version)) {
-    throw Error(exe.string() + ": `--version` does not name a POV-Ray version");
-  }
-  return "POV-Ray " + m[1].str();
 }
 
 PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
@@ -279,8 +164,8 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
       }
     }
   }
-  write_text_atomically(dir / kGridInclude, povray_grid_include(s.camera, s.width, s.height, grid,
-                                                                s.light_distance));
+  write_text_atomically(dir / kGridInclude,
+                        povray_grid_include(s.camera, s.width, s.height, grid, s.light_distance));
   write_text_atomically(dir / kCaptureScene,
                         povray_wrapper_scene(dir / kGridInclude, fs::absolute(s.scene),
                                              "one light-grid frame per frame_number (+KFI/+KFF)"));
@@ -316,7 +201,8 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
 
   TempDir work(dir);
   PovrayInvocation inv = invocation_for(s, exe, dir / kCaptureScene, 1);
-  int per_run = o.frames_per_run > 0 ? o.frames_per_run : automatic_frames_per_run(int(todo.size()), o.jobs);
+  int per_run =
+      o.frames_per_run > 0 ? o.frames_per_run : automatic_frames_per_run(int(todo.size()), o.jobs);
 
   if (o.probe && !todo.empty()) {
     int pw = std::max(4, s.width / std::max(1, o.probe_divisor));
@@ -324,20 +210,21 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
     PovrayPool pool(inv, work.path() / "probe", o.jobs);
     std::vector<int> lit;
     long done = 0, total = long(todo.size());
-    pool.run(split_into_runs(todo, per_run, pw, ph),
-             [&](int i, const fs::path& file) {
-               const FrameEntry& f = manifest.frames[size_t(i)];
-               float m = max_value(read_image(file));
-               if (m < o.probe_black_level) {
-                 write_text_atomically(dir / (f.file + kSkipSuffix), "probe: black\n");
-                 ++report.skipped_black;
-               } else {
-                 lit.push_back(i);
-               }
-               ++done;
-               ++report.probed;
-             },
-             [&] { report_progress(o.progress, done, total, "probing"); });
+    pool.run(
+        split_into_runs(todo, per_run, pw, ph),
+        [&](int i, const fs::path& file) {
+          const FrameEntry& f = manifest.frames[size_t(i)];
+          float m = max_value(read_image(file));
+          if (m < o.probe_black_level) {
+            write_text_atomically(dir / (f.file + kSkipSuffix), "probe: black\n");
+            ++report.skipped_black;
+          } else {
+            lit.push_back(i);
+          }
+          ++done;
+          ++report.probed;
+        },
+        [&] { report_progress(o.progress, done, total, "probing"); });
     report.povray_runs += pool.processes_started();
     std::sort(lit.begin(), lit.end());
     todo = lit;
@@ -349,19 +236,20 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
     PovrayPool pool(inv, work.path() / "render", o.jobs);
     long done = 0, total = long(todo.size());
     std::string last_file;
-    pool.run(split_into_runs(todo, per_run, s.width, s.height),
-             [&](int i, const fs::path& file) {
-               const FrameEntry& f = manifest.frames[size_t(i)];
-               std::string why;
-               if (!frame_is_valid(file, s.width, s.height, why)) {
-                 throw Error(s.scene.string() + ": POV-Ray's frame " + std::to_string(i) + " " + why);
-               }
-               fs::rename(file, dir / f.file);
-               report.rendered.push_back(i);
-               last_file = f.file;
-               ++done;
-             },
-             [&] { report_progress(o.progress, done, total, last_file); });
+    pool.run(
+        split_into_runs(todo, per_run, s.width, s.height),
+        [&](int i, const fs::path& file) {
+          const FrameEntry& f = manifest.frames[size_t(i)];
+          std::string why;
+          if (!frame_is_valid(file, s.width, s.height, why)) {
+            throw Error(s.scene.string() + ": POV-Ray's frame " + std::to_string(i) + " " + why);
+          }
+          fs::rename(file, dir / f.file);
+          report.rendered.push_back(i);
+          last_file = f.file;
+          ++done;
+        },
+        [&] { report_progress(o.progress, done, total, last_file); });
     report.povray_runs += pool.processes_started();
     std::sort(report.rendered.begin(), report.rendered.end());
   }
@@ -370,34 +258,6 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
   report.manifest = manifest;
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
-}
-
-void render_povray_reference(const PovrayReferenceOptions& o, const std::vector<Light>& lights) {
-  const PovraySettings& s = o.povray;
-  check_settings(s);
-  if (o.output.empty()) throw Error("output: no output image given");
-  fs::path exe = resolve_povray(s.povray);
-  fs::path out = fs::absolute(o.output);
-  fs::create_directories(out.parent_path());
-  TempDir work(out.parent_path());
-  fs::path setup = work.path() / "plenillum_lights.inc", wrapper = work.path() / "reference.pov";
-  write_text_atomically(setup, povray_lights_include(s.camera, s.width, s.height, lights,
-                                                     s.light_distance));
-  write_text_atomically(wrapper, povray_wrapper_scene(setup, fs::absolute(s.scene),
-                                                      "a reference render under a list of lights"));
-  PovrayPool pool(invocation_for(s, exe, wrapper, std::max(1, o.threads)), work.path(), 1);
-  bool written = false;
-  pool.run({PovrayRun{0, 0, s.width, s.height}},
-           [&](int, const fs::path& file) {
-             if (out.extension() == ".exr") {
-               fs::rename(file, out);
-             } else {
-               write_image(out, read_image_channels(file, 3));
-             }
-             written = true;
-           },
-           [&] { report_progress(o.progress, written ? 1 : 0, 1, out.filename().string()); });
-  if (!written) throw Error(s.scene.string() + ": POV-Ray wrote no image");
 }
 
 }  // namespace plenillum

@@ -28,13 +28,13 @@ FrameRange parse_frame_range(const std::string& text, const std::string& field);
 
 // What every POV-Ray run of a capture or reference render shares.
 struct PovraySettings {
-  std::filesystem::path scene;            // a geometry-only .pov file
-  CameraModel camera;                     // renderer (POV-Ray) coordinates
+  std::filesystem::path scene;  // a geometry-only .pov file
+  CameraModel camera;           // renderer (POV-Ray) coordinates
   int width = 512, height = 256;
-  std::string povray = "povray";          // executable: a path, or a name looked up on PATH
-  std::filesystem::path templates_dir;    // empty: $PLENILLUM_POVRAY_TEMPLATES or the source tree's
-  std::vector<std::string> declares;      // NAME=VALUE, passed to POV-Ray as Declare=NAME=VALUE
-  double light_distance = 1e5;            // see kDefaultPovrayLightDistance
+  std::string povray = "povray";        // executable: a path, or a name looked up on PATH
+  std::filesystem::path templates_dir;  // empty: $PLENILLUM_POVRAY_TEMPLATES or the source tree's
+  std::vector<std::string> declares;    // NAME=VALUE, passed to POV-Ray as Declare=NAME=VALUE
+  double light_distance = 1e5;          // see kDefaultPovrayLightDistance
 };
 
 struct PovrayCaptureOptions {
@@ -82,7 +82,8 @@ struct PovrayReferenceOptions {
 // Renders the scene with the same camera and settings as a capture, lit by `lights` (core
 // frame; directional only for now: each becomes a parallel light of colour × intensity).
 // Writes `output` atomically.
-void render_povray_reference(const PovrayReferenceOptions& options, const std::vector<Light>& lights);
+void render_povray_reference(const PovrayReferenceOptions& options,
+                             const std::vector<Light>& lights);
 
 // "POV-Ray 3.7.0.10.unofficial", from `povray --version`; throws Error if it cannot run.
 std::string povray_version(const std::string& povray);

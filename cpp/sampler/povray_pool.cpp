@@ -27,12 +27,19 @@ struct Running {
 
 std::vector<std::string> povray_args(const PovrayInvocation& inv, const PovrayRun& run,
                                      const fs::path& dir) {
-  std::vector<std::string> a = {
-      "+I" + inv.scene.string(), "+O" + (dir / "f_.exr").string(), "+FE",
-      "+W" + std::to_string(run.width), "+H" + std::to_string(run.height),
-      "-D", "-A", "-P", "-X", "-V",  // no display, anti-aliasing, pause, key abort, progress
-      "+WT" + std::to_string(inv.threads),
-      "+KFI" + std::to_string(run.first), "+KFF" + std::to_string(run.last)};
+  std::vector<std::string> a = {"+I" + inv.scene.string(),
+                                "+O" + (dir / "f_.exr").string(),
+                                "+FE",
+                                "+W" + std::to_string(run.width),
+                                "+H" + std::to_string(run.height),
+                                "-D",
+                                "-A",
+                                "-P",
+                                "-X",
+                                "-V",  // no display, anti-aliasing, pause, key abort, progress
+                                "+WT" + std::to_string(inv.threads),
+                                "+KFI" + std::to_string(run.first),
+                                "+KFF" + std::to_string(run.last)};
   for (const auto& lib : inv.library_paths) a.push_back("+L" + lib.string());
   for (const auto& d : inv.declares) a.push_back("Declare=" + d);
   return a;
@@ -71,14 +78,14 @@ void collect(Running& r, bool exited_ok,
 }
 
 std::string failure_message(const PovrayInvocation& inv, const Running& r) {
-  std::string frames = r.run.first == r.run.last
-                           ? "frame " + std::to_string(r.run.first)
-                           : "frames " + std::to_string(r.run.first) + "-" + std::to_string(r.run.last);
+  std::string frames = r.run.first == r.run.last ? "frame " + std::to_string(r.run.first)
+                                                 : "frames " + std::to_string(r.run.first) + "-" +
+                                                       std::to_string(r.run.last);
   std::string why = r.child->exit_status() == 0
                         ? "exited without writing frame " + std::to_string(r.next)
                         : "failed (exit status " + std::to_string(r.child->exit_status()) + ")";
-  return inv.source_scene + ": POV-Ray " + why + " rendering " + frames + ". The end of its output:\n" +
-         tail_of_file(r.log, 12);
+  return inv.source_scene + ": POV-Ray " + why + " rendering " + frames +
+         ". The end of its output:\n" + tail_of_file(r.log, 12);
 }
 
 }  // namespace
@@ -87,7 +94,8 @@ std::vector<PovrayRun> split_into_runs(const std::vector<int>& indices, int max_
                                        int height) {
   std::vector<PovrayRun> runs;
   for (int i : indices) {
-    if (!runs.empty() && runs.back().last == i - 1 && runs.back().last - runs.back().first + 1 < max_frames) {
+    if (!runs.empty() && runs.back().last == i - 1 &&
+        runs.back().last - runs.back().first + 1 < max_frames) {
       runs.back().last = i;
     } else {
       runs.push_back({i, i, width, height});
@@ -97,7 +105,8 @@ std::vector<PovrayRun> split_into_runs(const std::vector<int>& indices, int max_
 }
 
 PovrayPool::PovrayPool(PovrayInvocation invocation, fs::path work_dir, int max_processes)
-    : invocation_(std::move(invocation)), work_dir_(std::move(work_dir)),
+    : invocation_(std::move(invocation)),
+      work_dir_(std::move(work_dir)),
       max_processes_(std::max(1, max_processes)) {}
 
 void PovrayPool::run(const std::vector<PovrayRun>& runs,
@@ -132,7 +141,8 @@ void PovrayPool::run(const std::vector<PovrayRun>& runs,
           ++k;
           continue;
         }
-        if (!r.child->succeeded() || r.next <= r.run.last) throw Error(failure_message(invocation_, r));
+        if (!r.child->succeeded() || r.next <= r.run.last)
+          throw Error(failure_message(invocation_, r));
         remove_dir(r.dir);
         running.erase(running.begin() + long(k));
       }

@@ -1,15 +1,15 @@
 // Camera models: ray_direction against what POV-Ray really traces (a direction-coded sphere
 // around the eye, every pixel) and where POV-Ray really draws markers at known directions;
 // pixel_position as the inverse of ray_direction.
-#include <gtest/gtest.h>
+#include "camera/camera_model.h"
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
-#include "camera/camera_model.h"
 #include "image/image_io.h"
 #include "sampler/povray_driver.h"
 #include "util/error.h"
@@ -53,9 +53,7 @@ Image render(const CameraModel& camera, int w, int h, const fs::path& scene, con
   return read_image_channels(out, 3);
 }
 
-double angle_between(Vec3 a, Vec3 b) {
-  return std::atan2(length(cross(a, b)), dot(a, b));
-}
+double angle_between(Vec3 a, Vec3 b) { return std::atan2(length(cross(a, b)), dot(a, b)); }
 
 class CameraModelTest : public ::testing::TestWithParam<std::string> {};
 
@@ -83,15 +81,16 @@ TEST_P(CameraModelTest, MarkersLandWherePixelPositionPredicts) {
   // Two in front (any model sees them), one behind and above (panoramas only).
   CameraBasis b = camera_basis(cam);
   const Vec3 dirs[3] = {b.forward + b.right * 0.3 + b.up * 0.1,
-                        b.forward - b.right * 0.4 - b.up * 0.15, b.up * 0.5 + b.right * 0.6 - b.forward};
+                        b.forward - b.right * 0.4 - b.up * 0.15,
+                        b.up * 0.5 + b.right * 0.6 - b.forward};
   fs::path scene = tmp.path / "markers.pov";
   {
     std::ofstream s(scene);
     const char* colours[3] = {"<1,0,0>", "<0,1,0>", "<0,0,1>"};
     for (int k = 0; k < 3; ++k) {
       Vec3 p = cam.eye + normalize(dirs[k]) * 10.0;
-      s << "sphere { <" << p.x << "," << p.y << "," << p.z << ">, 0.8 pigment { rgb "
-        << colours[k] << " } finish { emission 1 diffuse 0 ambient 0 } }\n";
+      s << "sphere { <" << p.x << "," << p.y << "," << p.z << ">, 0.8 pigment { rgb " << colours[k]
+        << " } finish { emission 1 diffuse 0 ambient 0 } }\n";
     }
   }
   Image img = render(cam, w, h, scene, tmp.path / "markers.exr");

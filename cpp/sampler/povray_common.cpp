@@ -1,0 +1,134 @@
+// Shared pieces of the POV-Ray driver (see povray_internal.h), the templates folder and
+// `povray --version` (see povray_driver.h).
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <system_error>
+
+#include "camera/camera_model.h"
+#include "sampler/child_process.h"
+#include "sampler/povray_internal.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+namespace plenillum {
+
+namespace fs = std::filesystem;
+
+namespace povray_detail {
+
+namespace {
+
+std::string host_name() {
+  char buf[256] = {};
+  if (::gethostname(buf, sizeof buf - 1) != 0) return "host";
+  return buf;
+}
+
+}  // namespace
+
+void write_text_atomically(const fs::path& path, const std::string& text) {
+  write_atomically(path, [&](const fs::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    out.close();
+    if (!out) throw Error(path.string() + ": cannot write");
+  });
+}
+
+void remove_stale_temporaries(const fs::path& dir) {
+  static const std::regex name(R"(\.plenillum-tmp-(.+)-(\d+)-\d+)");
+  std::string host = host_name();
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    std::smatch m;
+    std::string file = e.path().filename().string();
+    if (!std::regex_match(file, m, name) || m[1] != host) continue;
+    pid_t pid = pid_t(std::stol(m[2]));
+    if (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
+  }
+}
+
+fs::path resolve_povray(const std::string& povray) {
+  auto exe = find_executable(povray);
+  if (exe) return *exe;
+  if (povray.find('/') != std::string::npos) {
+    throw Error(povray + ": POV-Ray executable not found (or not executable); check --povray");
+  }
+  throw Error(
+      "povray: POV-Ray not found on PATH; install it (Debian: apt-get install povray) "
+      "or give its path with --povray");
+}
+
+void check_settings(const PovraySettings& s) {
+  if (s.scene.empty()) throw Error("scene: no POV-Ray scene file given");
+  if (!fs::is_regular_file(s.scene)) throw Error(s.scene.string() + ": scene file not found");
+  if (s.width < 1 || s.height < 1) {
+    throw Error("size: image size must be positive, got " + std::to_string(s.width) + "x" +
+                std::to_string(s.height));
+  }
+  validate_camera_model(s.camera, "camera");
+  for (const auto& d : s.declares) {
+    if (d.find('=') == std::string::npos || d.front() == '=') {
+      throw Error("declare: '" + d + "' is not NAME=VALUE");
+    }
+  }
+  if (!(s.light_distance > 0)) throw Error("light_distance: must be positive");
+}
+
+PovrayInvocation invocation_for(const PovraySettings& s, const fs::path& exe,
+                                const fs::path& wrapper, int threads) {
+  PovrayInvocation inv;
+  inv.executable = exe;
+  inv.scene = wrapper;
+  inv.library_paths = {povray_templates_dir(s), fs::absolute(s.scene).parent_path()};
+  inv.declares = s.declares;
+  inv.source_scene = s.scene.string();
+  inv.threads = threads;
+  return inv;
+}
+
+TempDir::TempDir(const fs::path& parent) {
+  static int counter = 0;
+  path_ = parent / (".plenillum-tmp-" + host_name() + "-" + std::to_string(::getpid()) + "-" +
+                    std::to_string(counter++));
+  fs::create_directories(path_);
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+}  // namespace povray_detail
+
+fs::path povray_templates_dir(const PovraySettings& settings) {
+  fs::path dir = settings.templates_dir;
+  if (dir.empty()) {
+    const char* env = std::getenv("PLENILLUM_POVRAY_TEMPLATES");
+    dir = env && *env ? fs::path(env) : fs::path(PLENILLUM_SOURCE_DIR) / "povray_templates";
+  }
+  if (!fs::is_regular_file(dir / "plenillum.inc")) {
+    throw Error((dir / "plenillum.inc").string() +
+                ": POV-Ray template not found (set PLENILLUM_POVRAY_TEMPLATES to the folder "
+                "holding plenillum.inc)");
+  }
+  return fs::absolute(dir);
+}
+
+std::string povray_version(const std::string& povray) {
+  fs::path exe = povray_detail::resolve_povray(povray);
+  std::string out = run_and_capture(exe, {"--version"}, "povray --version");
+  std::smatch m;
+  static const std::regex version(R"(POV-Ray\s+([0-9][^\s]*))");
+  if (!std::regex_search(out, m, version)) {
+    throw Error(exe.string() + ": `--version` does not name a POV-Ray version");
+  }
+  return "POV-Ray " + m[1].str();
+}
+
+}  // namespace plenillum

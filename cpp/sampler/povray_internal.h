@@ -1,0 +1,38 @@
+// What the capture driver and the reference renderer share: settings checks, finding POV-Ray,
+// the POV-Ray invocation, text outputs and temporary folders. Internal to cpp/sampler/.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "sampler/povray_driver.h"
+#include "sampler/povray_pool.h"
+
+namespace plenillum::povray_detail {
+
+// Throws Error naming the field: missing scene, bad size, camera, declares, light distance.
+void check_settings(const PovraySettings& settings);
+// The executable's full path; throws Error saying how to get POV-Ray when it is missing.
+std::filesystem::path resolve_povray(const std::string& povray);
+PovrayInvocation invocation_for(const PovraySettings& settings, const std::filesystem::path& exe,
+                                const std::filesystem::path& wrapper, int threads);
+void write_text_atomically(const std::filesystem::path& path, const std::string& text);
+
+// A temporary folder inside `parent`, named by host and process so several machines sharing one
+// capture folder never clash; removed with everything in it on destruction.
+class TempDir {
+ public:
+  explicit TempDir(const std::filesystem::path& parent);
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// Removes temporary folders of this host's runs that died without cleaning up (a SIGKILL).
+void remove_stale_temporaries(const std::filesystem::path& dir);
+
+}  // namespace plenillum::povray_detail

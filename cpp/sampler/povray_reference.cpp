@@ -1,0 +1,44 @@
+// Reference renders: the scene under a list of lights, with a capture's camera and templates
+// (see povray_driver.h).
+#include <fstream>
+
+#include "image/image_io.h"
+#include "sampler/povray_internal.h"
+#include "sampler/povray_sdl.h"
+#include "util/error.h"
+
+namespace plenillum {
+
+namespace fs = std::filesystem;
+using namespace povray_detail;
+
+void render_povray_reference(const PovrayReferenceOptions& o, const std::vector<Light>& lights) {
+  const PovraySettings& s = o.povray;
+  check_settings(s);
+  if (o.output.empty()) throw Error("output: no output image given");
+  fs::path exe = resolve_povray(s.povray);
+  fs::path out = fs::absolute(o.output);
+  fs::create_directories(out.parent_path());
+  TempDir work(out.parent_path());
+  fs::path setup = work.path() / "plenillum_lights.inc", wrapper = work.path() / "reference.pov";
+  write_text_atomically(
+      setup, povray_lights_include(s.camera, s.width, s.height, lights, s.light_distance));
+  write_text_atomically(wrapper, povray_wrapper_scene(setup, fs::absolute(s.scene),
+                                                      "a reference render under a list of lights"));
+  PovrayPool pool(invocation_for(s, exe, wrapper, std::max(1, o.threads)), work.path(), 1);
+  bool written = false;
+  pool.run(
+      {PovrayRun{0, 0, s.width, s.height}},
+      [&](int, const fs::path& file) {
+        if (out.extension() == ".exr") {
+          fs::rename(file, out);
+        } else {
+          write_image(out, read_image_channels(file, 3));
+        }
+        written = true;
+      },
+      [&] { report_progress(o.progress, written ? 1 : 0, 1, out.filename().string()); });
+  if (!written) throw Error(s.scene.string() + ": POV-Ray wrote no image");
+}
+
+}  // namespace plenillum
