@@ -63,8 +63,9 @@ def skip_file(frame_file: str) -> str:
 
 
 def partial_file(path: Path) -> Path:
-    """Where a render is written before it is moved into place, so a crash leaves no bad frame."""
-    return path.with_name("." + path.stem + ".partial" + path.suffix)
+    """Where a render is written before it is moved into place, so a crash leaves no bad frame.
+    Named by process, so shares of a bake rendering into one folder never touch each other's."""
+    return path.with_name(f".{path.stem}.partial{os.getpid()}{path.suffix}")
 
 
 def probe_size(width: int, height: int) -> tuple:

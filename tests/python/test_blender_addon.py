@@ -132,10 +132,13 @@ def baked_maps(plenillum, out_dir):
 
 def test_split_bake_by_two_processes_encodes_like_one(out, baked):
     split = out / "split"
+    split.mkdir()
+    logs = [split / f"share{k}.log" for k in range(2)]
     share = [subprocess.Popen(blender_cmd("check_split.py", split, "RENDER", frames),
-                              env=blender_env(), stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL) for frames in ("0-35", "36-71")]
-    assert [p.wait(timeout=180) for p in share] == [0, 0]
+                              env=blender_env(), stdout=log.open("w"), stderr=subprocess.STDOUT)
+             for frames, log in zip(("0-35", "36-71"), logs)]
+    codes = [p.wait(timeout=180) for p in share]
+    assert codes == [0, 0], "\n".join(log.read_text()[-3000:] for log in logs)
     run_blender("check_split.py", split, "ENCODE")
 
     sys.path.insert(0, core_path())

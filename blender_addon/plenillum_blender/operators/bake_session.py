@@ -49,6 +49,7 @@ class BakeSession:
         self.done = 0
         self.timings = {}
         self.cancelled = False
+        self.scratch = set()  # files this session is writing; close() removes what is left
 
     # ----- setup -----------------------------------------------------------------------------
     def start(self):
@@ -59,7 +60,7 @@ class BakeSession:
         self.capture_dir.mkdir(parents=True, exist_ok=True)
         self.layout = plan.grid_layout(p.hemisphere)
         self.grid = self.core.SphereGrid(p.theta_steps, p.phi_steps, layout=self.layout)
-        self.entries = _frame_entries(self.core, self.grid)
+        self.entries = [dict(e) for e in self.core.frame_entries(self.grid, "blender")]
         indices = plan.parse_frames(self.frames_text, self.grid.size)
         self.width, self.height = p.resolution_x, p.resolution_y
         if self.stage in ('ALL', 'RENDER'):
@@ -68,7 +69,7 @@ class BakeSession:
             first = not self.frames_text.strip() or 0 in indices
             if p.depth and first:
                 self.jobs.append(('depth', None))
-            if p.bake_world and first and self.scene.world is not None:
+            if p.bake_world and first and self._user_world() is not None:
                 self.jobs.append(('world', None))
             self.jobs.append(('manifest', None))
         if self.stage in ('ALL', 'ENCODE'):
@@ -227,11 +228,13 @@ class BakeSession:
         w, h = size or (self.width, self.height)
         tmp.render.resolution_x, tmp.render.resolution_y = w, h
         partial = plan.partial_file(path)
+        self.scratch.add(partial)
         tmp.render.filepath = str(partial)
         bpy.ops.render.render(write_still=True, scene=tmp.name, layer=self.view_layer.name)
         if not partial.is_file():
             raise RuntimeError(f"Cycles wrote no image for {path.name}")
         os.replace(partial, path)
+        self.scratch.discard(partial)
 
     def _job_direction(self, i):
         e = self.entries[i]
@@ -241,11 +244,13 @@ class BakeSession:
             return  # resumed: this direction is already in the capture
         frame = plan.FRAME_OFFSET + i
         if self.props.probe:
-            probe = self.capture_dir / f".probe_{i:04d}.exr"
+            probe = self.capture_dir / f".probe_{i:04d}.{os.getpid()}.exr"
+            self.scratch.add(probe)
             self._render(probe, frame, True, self.black_world, samples=4,
                          size=plan.probe_size(self.width, self.height))
             black = plan.probe_is_black(self.core.read_image(str(probe))[..., :3].ravel())
             probe.unlink()
+            self.scratch.discard(probe)
             if black:
                 plan.write_skip(self.capture_dir, e["file"],
                                 "probe: the light lights nothing the camera sees")
@@ -276,10 +281,17 @@ class BakeSession:
             tmp.use_nodes = False
             self.view_layer.use_pass_z = False
 
+    def _user_world(self):
+        """The scene's own world, even while the relit preview stands in for it."""
+        w = self.scene.world
+        if w is not None and w.name == "plenillum preview" and self.props.saved_world:
+            return self.props.saved_world
+        return w
+
     def _job_world(self):
         out = self.capture_dir / plan.WORLD_FILE
         if not out.is_file():
-            self._render(out, plan.FRAME_OFFSET, False, self.scene.world)
+            self._render(out, plan.FRAME_OFFSET, False, self._user_world())
 
     def _job_manifest(self):
         frames = plan.frame_status(self.capture_dir, self.entries)
@@ -295,7 +307,7 @@ class BakeSession:
             "samples": p.samples, "seed": 0, "frame_offset": plan.FRAME_OFFSET,
             "panorama_source": p.panorama_source, "probe": p.probe,
             "world_layer": world,
-            "world_name": self.scene.world.name if (world and self.scene.world) else None,
+            "world_name": self._user_world().name if (world and self._user_world()) else None,
             "depth_pass": ("Cycles Z pass: distance along the camera ray (panorama) or along the "
                            "view axis (perspective); 1e10 where no surface") if depth else None,
             "codec": p.codec.lower(), "quality": p.quality,
@@ -305,7 +317,7 @@ class BakeSession:
             blender_version=bpy.app.version_string, camera=camera, width=self.width,
             height=self.height, n_theta=p.theta_steps, n_phi=p.phi_steps, layout=self.layout,
             frames=frames, depth_file=depth, sampler=sampler)
-        _write_manifest(self.core, self.manifest, self.capture_dir)
+        self.core.write_manifest(self.manifest, str(self.capture_dir))  # validates, atomic
 
     def _job_encode(self):
         missing = plan.missing_frames(self.capture_dir, self.entries)
@@ -325,10 +337,9 @@ class BakeSession:
 
     # ----- teardown --------------------------------------------------------------------------
     def close(self) -> list:
-        for f in self.capture_dir.glob(".*partial*") if hasattr(self, "capture_dir") else []:
+        for f in self.scratch:  # only this session's: other shares may be writing beside it
             f.unlink(missing_ok=True)
-        for f in self.capture_dir.glob(".probe_*") if hasattr(self, "capture_dir") else []:
-            f.unlink(missing_ok=True)
+        self.scratch.clear()
         return self.state.restore()
 
 
@@ -342,29 +353,9 @@ def render_reference(scene, filepath, use_world=False, samples=None):
         s._build_temp_scene(hide_lights=False, add_sun=False)
         path = Path(filepath)
         path.parent.mkdir(parents=True, exist_ok=True)
-        s._render(path, scene.frame_current, False, scene.world if use_world else s.black_world,
-                  samples=samples)
+        world = s._user_world() if use_world else s.black_world
+        s._render(path, scene.frame_current, False, world, samples=samples)
     finally:
         errors = s.close()
     return errors
 
-
-def _frame_entries(core, grid):
-    """plenillum.frame_entries(grid, "blender"); before that binding exists, the same list from
-    the grid's core-frame directions and the core's Blender frame (no math of our own)."""
-    if hasattr(core, "frame_entries"):
-        return [dict(e) for e in core.frame_entries(grid, "blender")]
-    dirs = core.world_frame("blender").from_core(np.asarray(grid.directions))
-    return [{"index": i, "direction": [float(c) for c in dirs[i]], "file": f"frame_{i:04d}.exr"}
-            for i in range(grid.size)]
-
-
-def _write_manifest(core, manifest, capture_dir: Path):
-    """plenillum.write_manifest (validating, atomic); a plain atomic JSON write until it exists."""
-    if hasattr(core, "write_manifest"):
-        core.write_manifest(manifest, str(capture_dir))
-        return
-    path = capture_dir / "manifest.json"
-    tmp = plan.partial_file(path)
-    tmp.write_text(json.dumps(manifest, indent=1), encoding="utf-8")
-    os.replace(tmp, path)
