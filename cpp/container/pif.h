@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "codec/coefficient_maps.h"
+#include "codec/tile_codec.h"
 
 namespace plenillum {
 
@@ -42,11 +43,24 @@ struct PifHeader {
 
 struct PifWriteOptions {
   int tile_size = 64;
+  // How tiles are coded. For dct, plane_steps must be set (steps_for_target_psnr); for vq an
+  // empty codebook list is trained here, one codebook per plane over the whole map.
+  CodecConfig codec;
+  // Per-tile adaptive order: a tile keeps the fewest bands whose dropped higher bands carry at
+  // most this fraction of the tile's coefficient energy (0: every tile keeps every band).
+  double order_energy_fraction = 0;
+};
+
+// What write_pif did, for reports and the rate–distortion study.
+struct PifWriteReport {
+  uint64_t bytes = 0;
+  int tiles = 0, reduced_order_tiles = 0, empty_tiles = 0;
+  uint64_t coefficients_stored = 0, coefficients_full = 0;  // per channel, summed over pixels
 };
 
 // Writes maps and meta atomically (temporary file + rename).
-void write_pif(const std::filesystem::path& path, const CoefficientMaps& maps,
-               const nlohmann::json& meta, const PifWriteOptions& options = {});
+PifWriteReport write_pif(const std::filesystem::path& path, const CoefficientMaps& maps,
+                         const nlohmann::json& meta, const PifWriteOptions& options = {});
 
 // Random access to a .pif: open reads the header and the tile index only.
 class PifReader {
@@ -56,6 +70,10 @@ class PifReader {
   const std::vector<PifTileEntry>& index() const { return index_; }
   uint64_t file_size() const { return file_size_; }
   uint64_t payload_start() const { return payload_start_; }  // first byte after the index
+  const CodecConfig& codec() const { return codec_; }
+  int tile_count() const { return header_.tile_count(); }
+  // One tile's payload (tile header included), checksum verified.
+  std::vector<uint8_t> read_payload(int tile);
   // Decodes one tile into `maps` (which must have the header's size), checking its checksum.
   void decode_tile(int tile, CoefficientMaps& maps);
   CoefficientMaps read_all();
@@ -67,7 +85,18 @@ class PifReader {
   std::vector<PifTileEntry> index_;
   uint64_t file_size_ = 0;
   uint64_t payload_start_ = 0;
+  CodecConfig codec_;
+  void read_sections();
 };
+
+// A tile payload's 8-byte header: which codec and how many coefficients per channel it stores.
+struct TileHeader {
+  CodecKind codec = CodecKind::raw;
+  int stored = 0;
+};
+// Parses and checks a payload's tile header against the file's codec and order.
+TileHeader parse_tile_header(const uint8_t* data, size_t size, const CodecConfig& codec,
+                             const std::string& where);
 
 struct PifContents {
   PifHeader header;

@@ -10,10 +10,12 @@ using nlohmann::json;
 json describe_pif(const PifReader& reader) {
   const PifHeader& h = reader.header();
   std::vector<uint64_t> sizes;
-  uint64_t payload = 0;
-  for (const PifTileEntry& e : reader.index()) {
-    sizes.push_back(e.size);
+  uint64_t payload = 0, sections = 0;
+  for (size_t t = 0; t < reader.index().size(); ++t) {
+    const PifTileEntry& e = reader.index()[t];
     payload += e.size;
+    if (int(t) < h.tile_count()) sizes.push_back(e.size);
+    else sections += e.size;
   }
   std::sort(sizes.begin(), sizes.end());
   json tile_bytes = json::object();
@@ -23,7 +25,7 @@ json describe_pif(const PifReader& reader) {
     tile_bytes = {{"min", sizes.front()}, {"median", median}, {"max", sizes.back()}};
   }
   const uint64_t index_start =
-      reader.payload_start() - 4 - 8 - pif::kIndexEntryBytes * sizes.size();
+      reader.payload_start() - 4 - 8 - pif::kIndexEntryBytes * reader.index().size();
   const uint64_t raw = uint64_t(4) * h.channels * sh_count(h.lmax) * h.width * h.height;
   return {{"file_size", reader.file_size()},
           {"version", kPifVersion},
@@ -42,6 +44,7 @@ json describe_pif(const PifReader& reader) {
            {{"fixed_and_header", index_start},
             {"index", reader.payload_start() - index_start},
             {"payload", payload},
+            {"sections", sections},
             {"overhead", reader.file_size() - payload},
             {"float32_maps", raw}}},
           {"tile_bytes", tile_bytes},

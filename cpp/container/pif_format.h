@@ -17,9 +17,6 @@ inline constexpr uint64_t kFixedHeaderBytes = 16;  // magic, version, header len
 inline constexpr uint64_t kIndexEntryBytes = 24;   // offset, size, crc32, flags
 inline constexpr uint64_t kTileHeaderBytes = 8;    // codec id, stored coefficient count
 
-// Codec ids in a tile header. Version 1 defines raw only; later codecs add ids here.
-enum class TileCodecId : uint32_t { raw = 0 };
-
 // Sanity limits on header values, checked before anything is allocated.
 inline constexpr int kMaxSide = 1 << 20;
 inline constexpr int kMaxLmax = 255;
@@ -44,16 +41,33 @@ inline uint32_t crc32_of(const std::vector<uint8_t>& bytes) {
   return crc32_of(bytes.data(), bytes.size());
 }
 
-// Bytes of a raw tile payload holding `coefficients` coefficients of every channel.
+// Bytes of a raw tile payload storing `coefficients` coefficients of every channel.
 uint64_t raw_tile_bytes(const PifTileRect& rect, int channels, int coefficients);
+// The largest payload a tile may have under `codec`: checked against the index before anything
+// is read, so a corrupt index can never make the reader allocate more than this.
+uint64_t max_tile_bytes(const PifTileRect& rect, int channels, int coefficients, CodecKind codec);
 
-// The payload of one tile: tile header, then for each channel and coefficient the tile's
-// float32 values row by row.
-std::vector<uint8_t> encode_raw_tile(const CoefficientMaps& maps, const PifTileRect& rect);
+// A tile's planes [c][k < count][y][x], copied out of `maps`.
+std::vector<float> tile_planes(const CoefficientMaps& maps, const PifTileRect& rect, int count);
 
-// Decodes a (checksum-verified) payload into its rectangle of `maps`. `where` names the tile and
-// file for errors.
+// The fewest coefficients (a whole number of bands) whose dropped bands carry at most
+// `fraction` of the planes' energy; fraction 0 keeps every band.
+int adaptive_count(const std::vector<float>& planes, int channels, int lmax, size_t pixels,
+                   double fraction);
+
+// Tile header + the codec's data for `stored` coefficients per channel of `planes`.
+std::vector<uint8_t> encode_tile(const std::vector<float>& planes, const PifTileRect& rect,
+                                 int stored, const CodecConfig& codec);
+
+// Decodes a (checksum-verified) payload into its rectangle of `maps`, undoing the colour
+// transform; coefficients the tile does not store are zero. `where` names tile and file.
 void decode_tile_payload(const uint8_t* data, size_t size, const PifTileRect& rect,
-                         CoefficientMaps& maps, const std::string& where);
+                         const CodecConfig& codec, CoefficientMaps& maps, const std::string& where);
+
+// The VQ codebook section: every plane's codebook as float32, plane by plane.
+std::vector<uint8_t> encode_codebooks(const std::vector<VqCodebook>& books);
+std::vector<VqCodebook> decode_codebooks(const std::vector<uint8_t>& bytes, int planes,
+                                         const std::string& where);
+inline uint64_t codebook_section_bytes(int planes) { return uint64_t(planes) * 256 * 16 * 4; }
 
 }  // namespace plenillum::pif

@@ -38,13 +38,20 @@ PifHeader parse_header(const std::string& text, const std::string& file) {
   if (!j.contains("codec") || !j["codec"].is_string())
     throw Error(file + ": header field \"codec\" must be a string");
   h.codec = j["codec"].get<std::string>();
-  if (h.codec != "raw")
-    throw Error(file + ": codec '" + h.codec + "' is not supported by this build (it reads raw)");
+  if (h.codec != "raw" && h.codec != "dct" && h.codec != "vq")
+    throw Error(file + ": codec '" + h.codec +
+                "' is not supported by this build (it reads raw, dct and vq)");
   if (j.contains("codec_params")) h.codec_params = j["codec_params"];
   if (j.contains("meta")) h.meta = j["meta"];
   if (!h.codec_params.is_object() || !h.meta.is_object())
     throw Error(file + ": header fields \"codec_params\" and \"meta\" must be JSON objects");
   return h;
+}
+
+int section_count(const PifHeader& h) {
+  return h.codec_params.contains("sections") && h.codec_params["sections"].is_array()
+             ? int(h.codec_params["sections"].size())
+             : 0;
 }
 
 }  // namespace
@@ -85,6 +92,13 @@ PifReader::PifReader(const fs::path& path) : path_(path) {
   if (pif::crc32_of(text.data(), header_len) != pif::get_u32(text.data() + header_len))
     throw Error(file + ": the header failed its checksum: the file is corrupt");
   header_ = parse_header(std::string(text.begin(), text.begin() + header_len), file);
+  codec_ = CodecConfig::from_json(header_.codec_params, header_.channels, sh_count(header_.lmax),
+                                  file);
+  if (to_string(codec_.kind) != header_.codec)
+    throw Error(file + ": header codec '" + header_.codec + "' and codec_params.kind disagree");
+  const int sections = section_count(header_);
+  if (sections != (codec_.kind == CodecKind::vq ? 1 : 0))
+    throw Error(file + ": codec_params.sections does not match the " + header_.codec + " codec");
   at += uint64_t(header_len) + 4;
 
   std::vector<uint8_t> count_bytes = read_exact(at, 8, "tile count");
@@ -98,12 +112,12 @@ PifReader::PifReader(const fs::path& path) : path_(path) {
   const size_t covered = index.size() - 4;
   if (pif::crc32_of(index.data(), covered) != pif::get_u32(index.data() + covered))
     throw Error(file + ": the tile index failed its checksum: the file is corrupt");
-  uint64_t expected = uint64_t(header_.tiles_x()) * uint64_t(header_.tiles_y());
+  uint64_t expected = uint64_t(header_.tiles_x()) * uint64_t(header_.tiles_y()) + sections;
   if (count != expected)
     throw Error(file + ": the tile index lists " + std::to_string(count) + " tiles but a " +
                 std::to_string(header_.width) + "x" + std::to_string(header_.height) +
                 " image in tiles of " + std::to_string(header_.tile_size) + " has " +
-                std::to_string(expected) + " (the file is corrupt)");
+                std::to_string(expected) + " plus " + std::to_string(sections) + " sections (the file is corrupt)");
   payload_start_ = at + 8 + count * pif::kIndexEntryBytes + 4;
 
   index_.resize(count);
@@ -120,24 +134,34 @@ PifReader::PifReader(const fs::path& path) : path_(path) {
                   std::to_string(entry.size) + ", outside the file's payload area " +
                   std::to_string(payload_start_) + ".." + std::to_string(file_size_) +
                   " (truncated or corrupt file)");
-    // Raw tiles have an exact size; checking it here bounds every later allocation by the file.
-    uint64_t want =
-        pif::raw_tile_bytes(header_.tile_rect(int(t)), header_.channels, sh_count(header_.lmax));
-    if (entry.size != want)
-      throw Error(tile + ": the index gives " + std::to_string(entry.size) +
-                  " bytes, a raw tile of this size has " + std::to_string(want));
+    // Every entry's size is bounded by its tile's size, so no later allocation can exceed
+    // what the header's geometry allows (raw tiles have an exact size).
+    if (t >= uint64_t(header_.tile_count())) continue;  // sections: checked in read_sections
+    const PifTileRect rect = header_.tile_rect(int(t));
+    const int K = sh_count(header_.lmax);
+    uint64_t most = pif::max_tile_bytes(rect, header_.channels, K, codec_.kind);
+    if (entry.size > most || entry.size < pif::kTileHeaderBytes)
+      throw Error(tile + ": the index gives " + std::to_string(entry.size) + " bytes, a " +
+                  header_.codec + " tile of this size has 8.." + std::to_string(most));
   }
+  read_sections();
 }
 
-void PifReader::decode_tile(int tile, CoefficientMaps& maps) {
+void PifReader::read_sections() {
+  if (codec_.kind != CodecKind::vq) return;
+  const int entry = header_.tile_count();
+  const std::string where = "the VQ codebook section of " + path_.string();
+  if (index_[entry].size != pif::codebook_section_bytes(codec_.planes()))
+    throw Error(where + " has " + std::to_string(index_[entry].size) + " bytes, expected " +
+                std::to_string(pif::codebook_section_bytes(codec_.planes())));
+  codec_.codebooks = pif::decode_codebooks(read_payload(entry), codec_.planes(), where);
+}
+
+std::vector<uint8_t> PifReader::read_payload(int tile) {
   const std::string file = path_.string();
   if (tile < 0 || tile >= int(index_.size()))
     throw Error(file + ": tile " + std::to_string(tile) + " does not exist (the file has " +
-                std::to_string(index_.size()) + ")");
-  if (maps.width != header_.width || maps.height != header_.height || maps.lmax != header_.lmax ||
-      maps.channels != header_.channels ||
-      maps.data.size() != size_t(maps.channels) * maps.count() * maps.pixels())
-    throw Error(file + ": decode_tile needs coefficient maps of the file's size");
+                std::to_string(header_.tile_count()) + ")");
   const PifTileEntry& entry = index_[tile];
   const std::string where = "tile " + std::to_string(tile) + " of " + file;
   std::vector<uint8_t> payload(entry.size);
@@ -147,12 +171,26 @@ void PifReader::decode_tile(int tile, CoefficientMaps& maps) {
     throw Error(where + ": cannot read its payload (was the file truncated?)");
   if (pif::crc32_of(payload) != entry.crc32)
     throw Error(where + " failed its checksum: the file is corrupt");
-  pif::decode_tile_payload(payload.data(), payload.size(), header_.tile_rect(tile), maps, where);
+  return payload;
+}
+
+void PifReader::decode_tile(int tile, CoefficientMaps& maps) {
+  const std::string file = path_.string();
+  if (tile < 0 || tile >= header_.tile_count())
+    throw Error(file + ": tile " + std::to_string(tile) + " does not exist (the file has " +
+                std::to_string(header_.tile_count()) + ")");
+  if (maps.width != header_.width || maps.height != header_.height || maps.lmax != header_.lmax ||
+      maps.channels != header_.channels ||
+      maps.data.size() != size_t(maps.channels) * maps.count() * maps.pixels())
+    throw Error(file + ": decode_tile needs coefficient maps of the file's size");
+  std::vector<uint8_t> payload = read_payload(tile);
+  pif::decode_tile_payload(payload.data(), payload.size(), header_.tile_rect(tile), codec_, maps,
+                           "tile " + std::to_string(tile) + " of " + file);
 }
 
 CoefficientMaps PifReader::read_all() {
   CoefficientMaps maps(header_.width, header_.height, header_.lmax, header_.channels);
-  for (int t = 0; t < int(index_.size()); ++t) decode_tile(t, maps);
+  for (int t = 0; t < header_.tile_count(); ++t) decode_tile(t, maps);
   return maps;
 }
 

@@ -1,9 +1,10 @@
-// Tile payloads of the .pif container (see pif_format.h): the raw codec, CRC-32 via zlib, and
-// the tile rectangles of the header's grid.
+// Tile payloads of the .pif container (see pif_format.h): the tile header, codec dispatch,
+// adaptive order, the VQ codebook section, CRC-32 via zlib, and the tile rectangles.
 #include <zlib.h>
 
 #include <algorithm>
 #include <bit>
+#include <cstring>
 
 #include "container/pif_format.h"
 #include "util/error.h"
@@ -20,10 +21,23 @@ PifTileRect PifHeader::tile_rect(int tile) const {
   return r;
 }
 
+TileHeader parse_tile_header(const uint8_t* data, size_t size, const CodecConfig& codec,
+                             const std::string& where) {
+  if (size < pif::kTileHeaderBytes) throw Error(where + ": payload shorter than its tile header");
+  uint32_t id = pif::get_u32(data), stored = pif::get_u32(data + 4);
+  if (id != uint32_t(codec.kind))
+    throw Error(where + ": tile codec id " + std::to_string(id) + " does not match the file's " +
+                to_string(codec.kind) + " (id " + std::to_string(uint32_t(codec.kind)) + ")");
+  if (stored > uint32_t(codec.count))
+    throw Error(where + ": stores " + std::to_string(stored) + " coefficients, the header allows " +
+                std::to_string(codec.count));
+  return {codec.kind, int(stored)};
+}
+
 namespace pif {
 
 static_assert(std::endian::native == std::endian::little,
-              "the raw codec copies float32 as they are; add byte swapping for big-endian hosts");
+              "payloads copy float32 as they are; add byte swapping for big-endian hosts");
 
 uint32_t crc32_of(const uint8_t* data, size_t size) {
   return uint32_t(::crc32_z(::crc32_z(0L, Z_NULL, 0), data, size));
@@ -33,45 +47,116 @@ uint64_t raw_tile_bytes(const PifTileRect& rect, int channels, int coefficients)
   return kTileHeaderBytes + uint64_t(4) * channels * coefficients * rect.width * rect.height;
 }
 
-std::vector<uint8_t> encode_raw_tile(const CoefficientMaps& maps, const PifTileRect& rect) {
-  std::vector<uint8_t> out;
-  out.reserve(raw_tile_bytes(rect, maps.channels, maps.count()));
-  put_u32(out, uint32_t(TileCodecId::raw));
-  put_u32(out, uint32_t(maps.count()));
-  size_t row_bytes = size_t(rect.width) * sizeof(float);
+uint64_t max_tile_bytes(const PifTileRect& rect, int channels, int coefficients, CodecKind codec) {
+  // A DCT level costs at most two 10-byte varints, plus a count per block; zstd adds little.
+  if (codec == CodecKind::dct) return 8 * raw_tile_bytes(rect, channels, coefficients) + 4096;
+  return raw_tile_bytes(rect, channels, coefficients);
+}
+
+std::vector<float> tile_planes(const CoefficientMaps& maps, const PifTileRect& rect, int count) {
+  std::vector<float> planes(size_t(maps.channels) * count * rect.width * rect.height);
+  float* dst = planes.data();
   for (int c = 0; c < maps.channels; ++c)
-    for (int k = 0; k < maps.count(); ++k) {
+    for (int k = 0; k < count; ++k) {
       const float* map = maps.map(c, k);
-      for (int y = rect.y0; y < rect.y0 + rect.height; ++y) {
-        const uint8_t* row =
-            reinterpret_cast<const uint8_t*>(map + size_t(y) * maps.width + rect.x0);
-        out.insert(out.end(), row, row + row_bytes);
-      }
+      for (int y = rect.y0; y < rect.y0 + rect.height; ++y, dst += rect.width)
+        std::memcpy(dst, map + size_t(y) * maps.width + rect.x0, rect.width * sizeof(float));
     }
+  return planes;
+}
+
+int adaptive_count(const std::vector<float>& planes, int channels, int lmax, size_t pixels,
+                   double fraction) {
+  const int count = sh_count(lmax);
+  if (fraction <= 0) return count;
+  std::vector<double> band(lmax + 1, 0.0);
+  for (int c = 0; c < channels; ++c)
+    for (int l = 0; l <= lmax; ++l)
+      for (int k = l * l; k < (l + 1) * (l + 1); ++k) {
+        const float* p = planes.data() + (size_t(c) * count + k) * pixels;
+        for (size_t i = 0; i < pixels; ++i) band[l] += double(p[i]) * p[i];
+      }
+  double total = 0;
+  for (double e : band) total += e;
+  if (total == 0) return 0;  // nothing to store: the tile is black under every light
+  double dropped = 0;
+  int keep = lmax;
+  while (keep > 0 && dropped + band[keep] <= fraction * total) dropped += band[keep--];
+  return sh_count(keep);
+}
+
+std::vector<uint8_t> encode_tile(const std::vector<float>& planes, const PifTileRect& rect,
+                                 int stored, const CodecConfig& codec) {
+  const size_t pixels = size_t(rect.width) * rect.height;
+  std::vector<float> kept;  // the first `stored` planes of each channel, contiguous
+  kept.reserve(size_t(codec.channels) * stored * pixels);
+  for (int c = 0; c < codec.channels; ++c) {
+    const float* src = planes.data() + size_t(c) * codec.count * pixels;
+    kept.insert(kept.end(), src, src + size_t(stored) * pixels);
+  }
+  std::vector<uint8_t> out;
+  put_u32(out, uint32_t(codec.kind));
+  put_u32(out, uint32_t(stored));
+  if (stored == 0) return out;
+  auto body = encode_tile_planes(kept.data(), rect.width, rect.height, stored, codec);
+  out.insert(out.end(), body.begin(), body.end());
   return out;
 }
 
 void decode_tile_payload(const uint8_t* data, size_t size, const PifTileRect& rect,
-                         CoefficientMaps& maps, const std::string& where) {
-  if (size < kTileHeaderBytes) throw Error(where + ": payload shorter than its tile header");
-  uint32_t codec = get_u32(data), stored = get_u32(data + 4);
-  if (codec != uint32_t(TileCodecId::raw))
-    throw Error(where + ": unknown tile codec id " + std::to_string(codec) +
-                " (this build knows 0 = raw)");
-  if (stored != uint32_t(maps.count()))
-    throw Error(where + ": holds " + std::to_string(stored) + " coefficients, the header says " +
-                std::to_string(maps.count()));
-  if (size != raw_tile_bytes(rect, maps.channels, maps.count()))
-    throw Error(where + ": raw payload is " + std::to_string(size) + " bytes, expected " +
-                std::to_string(raw_tile_bytes(rect, maps.channels, maps.count())));
-  const uint8_t* p = data + kTileHeaderBytes;
-  size_t row_bytes = size_t(rect.width) * sizeof(float);
-  for (int c = 0; c < maps.channels; ++c)
-    for (int k = 0; k < maps.count(); ++k) {
+                         const CodecConfig& codec, CoefficientMaps& maps,
+                         const std::string& where) {
+  TileHeader th = parse_tile_header(data, size, codec, where);
+  const size_t pixels = size_t(rect.width) * rect.height;
+  std::vector<float> planes(size_t(codec.channels) * std::max(th.stored, 1) * pixels, 0.f);
+  if (th.stored > 0)
+    decode_tile_planes(data + kTileHeaderBytes, size - kTileHeaderBytes, rect.width, rect.height,
+                       th.stored, codec, planes.data(), where);
+  else if (size != kTileHeaderBytes)
+    throw Error(where + ": an empty tile has " + std::to_string(size - kTileHeaderBytes) +
+                " bytes of data");
+  const Matrix3& inv = inverse_matrix(codec.color);
+  const bool rgb = codec.color == ColorSpace::rgb || maps.channels != 3;
+  for (int k = 0; k < maps.count(); ++k) {
+    float* dst[3] = {};
+    for (int c = 0; c < maps.channels; ++c) {
       float* map = maps.map(c, k);
-      for (int y = rect.y0; y < rect.y0 + rect.height; ++y, p += row_bytes)
-        std::memcpy(map + size_t(y) * maps.width + rect.x0, p, row_bytes);
+      const float* src = k < th.stored ? planes.data() + (size_t(c) * th.stored + k) * pixels : nullptr;
+      for (int y = 0; y < rect.height; ++y) {
+        float* row = map + size_t(rect.y0 + y) * maps.width + rect.x0;
+        if (src) std::memcpy(row, src + size_t(y) * rect.width, rect.width * sizeof(float));
+        else std::fill(row, row + rect.width, 0.f);
+      }
+      if (c < 3) dst[c] = map;
     }
+    if (rgb || k >= th.stored) continue;
+    for (int y = 0; y < rect.height; ++y) {
+      size_t o = size_t(rect.y0 + y) * maps.width + rect.x0;
+      transform_planes(inv, dst[0] + o, dst[1] + o, dst[2] + o, rect.width);
+    }
+  }
+}
+
+std::vector<uint8_t> encode_codebooks(const std::vector<VqCodebook>& books) {
+  std::vector<uint8_t> out;
+  for (const VqCodebook& b : books) {
+    const uint8_t* p = reinterpret_cast<const uint8_t*>(b.codewords.data());
+    out.insert(out.end(), p, p + b.codewords.size() * sizeof(float));
+  }
+  return out;
+}
+
+std::vector<VqCodebook> decode_codebooks(const std::vector<uint8_t>& bytes, int planes,
+                                         const std::string& where) {
+  if (bytes.size() != codebook_section_bytes(planes))
+    throw Error(where + ": the VQ codebook section has " + std::to_string(bytes.size()) +
+                " bytes, expected " + std::to_string(codebook_section_bytes(planes)));
+  std::vector<VqCodebook> books(planes);
+  for (int p = 0; p < planes; ++p) {
+    books[p].codewords.resize(256 * 16);
+    std::memcpy(books[p].codewords.data(), bytes.data() + size_t(p) * 256 * 16 * 4, 256 * 16 * 4);
+  }
+  return books;
 }
 
 }  // namespace pif

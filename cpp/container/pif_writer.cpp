@@ -54,21 +54,61 @@ void write_bytes(std::ofstream& out, const std::vector<uint8_t>& bytes) {
   out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
 }
 
+// The codec as it will be written: sizes filled in, steps checked, VQ codebooks trained.
+CodecConfig prepare_codec(const CodecConfig& requested, const CoefficientMaps& stored_maps,
+                          const fs::path& path) {
+  CodecConfig c = requested;
+  c.channels = stored_maps.channels;
+  c.count = stored_maps.count();
+  if (c.kind == CodecKind::dct && int(c.plane_steps.size()) != c.planes())
+    throw Error(path.string() + ": cannot write .pif: the dct codec needs " +
+                std::to_string(c.planes()) + " plane steps, got " +
+                std::to_string(c.plane_steps.size()));
+  if (c.kind == CodecKind::vq && c.codebooks.empty()) {
+    c.codebooks.resize(c.planes());
+#pragma omp parallel for schedule(dynamic)
+    for (int p = 0; p < c.planes(); ++p) {
+      const float* map = stored_maps.map(p / c.count, p % c.count);
+      auto blocks = plane_blocks4(map, stored_maps.width, stored_maps.height);
+      c.codebooks[p] = train_codebook(blocks.data(), blocks.size() / 16, 16, {});
+    }
+  }
+  return c;
+}
+
+// The maps in the codec's colour space (a copy only when that is not RGB).
+const CoefficientMaps& stored_colour(const CoefficientMaps& maps, ColorSpace color,
+                                     CoefficientMaps& scratch) {
+  if (color == ColorSpace::rgb || maps.channels != 3) return maps;
+  scratch = maps;
+  for (int k = 0; k < maps.count(); ++k)
+    transform_planes(forward_matrix(color), scratch.map(0, k), scratch.map(1, k),
+                     scratch.map(2, k), maps.pixels());
+  return scratch;
+}
+
 }  // namespace
 
-void write_pif(const fs::path& path, const CoefficientMaps& maps, const json& meta,
-               const PifWriteOptions& options) {
+PifWriteReport write_pif(const fs::path& path, const CoefficientMaps& maps, const json& meta,
+                         const PifWriteOptions& options) {
   check_writable(path, maps, meta, options.tile_size);
+  CoefficientMaps scratch;
+  const CoefficientMaps& src = stored_colour(maps, options.codec.color, scratch);
+  const CodecConfig codec = prepare_codec(options.codec, src, path);
   PifHeader h;
   h.width = maps.width;
   h.height = maps.height;
   h.lmax = maps.lmax;
   h.channels = maps.channels;
   h.tile_size = options.tile_size;
-  h.codec = "raw";
+  h.codec = to_string(codec.kind);
+  h.codec_params = codec.to_json();
+  const bool has_codebooks = codec.kind == CodecKind::vq;
+  if (has_codebooks) h.codec_params["sections"] = {"vq_codebooks"};
   h.meta = meta;
   std::string text = header_json(h).dump();
   const int tiles = h.tile_count();
+  const int entries = tiles + (has_codebooks ? 1 : 0);
 
   std::vector<uint8_t> head(pif::kMagic, pif::kMagic + 8);
   pif::put_u32(head, kPifVersion);
@@ -76,9 +116,11 @@ void write_pif(const fs::path& path, const CoefficientMaps& maps, const json& me
   head.insert(head.end(), text.begin(), text.end());
   pif::put_u32(head, pif::crc32_of(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
   const uint64_t count_at = head.size();
-  pif::put_u64(head, uint64_t(tiles));
-  const uint64_t index_bytes = pif::kIndexEntryBytes * tiles;
+  pif::put_u64(head, uint64_t(entries));
+  const uint64_t index_bytes = pif::kIndexEntryBytes * entries;
 
+  PifWriteReport report;
+  report.tiles = tiles;
   write_atomically(path, [&](const fs::path& tmp) {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw Error(path.string() + ": cannot create file");
@@ -87,21 +129,35 @@ void write_pif(const fs::path& path, const CoefficientMaps& maps, const json& me
 
     std::vector<uint8_t> index(head.begin() + count_at, head.end());  // the count, then entries
     uint64_t offset = head.size() + index_bytes + 4;
-    for (int t = 0; t < tiles; ++t) {
-      std::vector<uint8_t> payload = pif::encode_raw_tile(maps, h.tile_rect(t));
+    auto append = [&](const std::vector<uint8_t>& payload) {
       pif::put_u64(index, offset);
       pif::put_u64(index, payload.size());
       pif::put_u32(index, pif::crc32_of(payload));
       pif::put_u32(index, 0);  // flags, reserved
       write_bytes(out, payload);
       offset += payload.size();
+    };
+    for (int t = 0; t < tiles; ++t) {
+      const PifTileRect rect = h.tile_rect(t);
+      const size_t pixels = size_t(rect.width) * rect.height;
+      std::vector<float> planes = pif::tile_planes(src, rect, src.count());
+      int stored = pif::adaptive_count(planes, src.channels, src.lmax, pixels,
+                                       options.order_energy_fraction);
+      report.reduced_order_tiles += stored < src.count() ? 1 : 0;
+      report.empty_tiles += stored == 0 ? 1 : 0;
+      report.coefficients_stored += uint64_t(stored) * pixels;
+      report.coefficients_full += uint64_t(src.count()) * pixels;
+      append(pif::encode_tile(planes, rect, stored, codec));
     }
+    if (has_codebooks) append(pif::encode_codebooks(codec.codebooks));
     pif::put_u32(index, pif::crc32_of(index));
     out.seekp(std::streamoff(count_at));
     write_bytes(out, index);
     out.close();
     if (!out) throw Error(path.string() + ": write failed (disk full?)");
+    report.bytes = offset;
   });
+  return report;
 }
 
 }  // namespace plenillum
