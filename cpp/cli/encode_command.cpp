@@ -8,6 +8,8 @@
 #include "cli/progress_line.h"
 #include "container/pif.h"
 #include "encode/encoder.h"
+#include "util/error.h"
+#include <algorithm>
 
 namespace plenillum::cli {
 
@@ -20,7 +22,31 @@ struct EncodeArgs {
   double lambda = 0;
   int tile_size = 64;
   bool allow_nonfinite = false;
+  std::string codec = "raw", color = "auto", matrix = "flat";
+  double quality_db = 50;
+  double order_fraction = 0;
 };
+
+// The codec settings of the verb's flags. The quality is a target noise PSNR (dB) against the
+// capture's brightest sample; YCoCg is the default for the lossy codecs, where it pays.
+PifWriteOptions write_options(const EncodeArgs& a, const CaptureStack& capture, int count) {
+  PifWriteOptions o;
+  o.tile_size = a.tile_size;
+  o.order_energy_fraction = a.order_fraction;
+  o.codec.kind = parse_codec_kind(a.codec, "--codec");
+  std::string color = a.color == "auto" ? (o.codec.kind == CodecKind::raw ? "rgb" : "ycocg") : a.color;
+  o.codec.color = parse_color_space(color, "--color");
+  if (a.matrix != "flat" && a.matrix != "jpeg")
+    throw Error("--matrix: expected flat or jpeg, got '" + a.matrix + "'");
+  o.codec.matrix = a.matrix == "jpeg" ? QuantMatrix::jpeg : QuantMatrix::flat;
+  if (o.codec.kind == CodecKind::dct) {
+    float peak = 0;
+    for (float v : capture.samples) peak = std::max(peak, v);
+    o.codec.plane_steps = steps_for_target_psnr(peak > 0 ? peak : 1.0, a.quality_db, 3, count,
+                                                o.codec.color);
+  }
+  return o;
+}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -38,14 +64,20 @@ void run_encode(const EncodeArgs& a) {
   auto t1 = std::chrono::steady_clock::now();
   CoefficientMaps maps = project_capture(capture, projector, progress_line("encoding"));
   double t_project = seconds_since(t1);
-  write_pif(a.output, maps, pif_meta(capture.manifest, projector), {a.tile_size});
-  auto bytes = std::filesystem::file_size(a.output);
+  auto t2 = std::chrono::steady_clock::now();
+  PifWriteReport report = write_pif(a.output, maps, pif_meta(capture.manifest, projector),
+                                    write_options(a, capture, maps.count()));
+  double t_write = seconds_since(t2);
+  auto bytes = report.bytes;
   double raw = double(capture.samples.size()) * sizeof(float);
-  std::printf("%s: %dx%d, %d directions, l_max %d (%d coefficients), %llu bytes, "
-              "%.1f:1 against raw float32 samples; load %.2f s, project %.2f s, total %.2f s\n",
+  std::printf("%s: %dx%d, %d directions, l_max %d (%d coefficients), codec %s, %llu bytes "
+              "(%.3f bytes/pixel), %.1f:1 against raw float32 samples; %d of %d tiles at a "
+              "lower order, %d empty; load %.2f s, project %.2f s, code+write %.2f s, total %.2f s\n",
               a.output.c_str(), capture.width, capture.height, capture.grid.size(), maps.lmax,
-              maps.count(), static_cast<unsigned long long>(bytes), raw / double(bytes), t_load,
-              t_project, seconds_since(t0));
+              maps.count(), a.codec.c_str(), static_cast<unsigned long long>(bytes),
+              double(bytes) / double(capture.pixels()), raw / double(bytes),
+              report.reduced_order_tiles, report.tiles, report.empty_tiles, t_load, t_project,
+              t_write, seconds_since(t0));
 }
 
 }  // namespace
@@ -62,6 +94,14 @@ void add_encode_command(CLI::App& app) {
   cmd->add_option("--lambda", args->lambda, "Regularisation weight (lsq)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--tile-size", args->tile_size, "Tile edge in pixels")->check(CLI::Range(8, 4096));
+  cmd->add_option("--codec", args->codec, "raw | dct | vq");
+  cmd->add_option("--quality", args->quality_db,
+                  "dct: target noise PSNR in dB against the brightest sample (higher = larger)");
+  cmd->add_option("--color", args->color, "auto | rgb | ycocg (auto: ycocg for dct/vq)");
+  cmd->add_option("--matrix", args->matrix, "dct quantisation matrix: flat | jpeg");
+  cmd->add_option("--adaptive-order", args->order_fraction,
+                  "Per tile, drop the highest bands while they hold at most this energy fraction")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--allow-nonfinite", args->allow_nonfinite,
                 "Replace NaN/Inf pixels by 0 (and report them) instead of failing");
   cmd->callback([args] { run_encode(*args); });
