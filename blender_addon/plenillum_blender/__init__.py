@@ -19,7 +19,7 @@ bl_info = {
 if "bpy" in locals():  # F8 / script reload: reload the submodules too
     import importlib
     for _m in (core_path, scene_state, light_mapping, bake_plan, properties,  # noqa: F821
-               bake_session, bake, preview, ui):  # noqa: F821
+               bake_session, preview, bake, ui):  # noqa: F821
         importlib.reload(_m)
 else:
     from . import core_path, scene_state, light_mapping, bake_plan, properties, ui

@@ -7,7 +7,10 @@ from bpy.props import (BoolProperty, EnumProperty, FloatProperty, IntProperty, P
 
 def _toggle_world(self, context):
     from .operators import preview  # late: operators import this module
-    preview.set_preview_as_world(context.scene, self.preview_as_world)
+    try:
+        preview.set_preview_as_world(context.scene, self.preview_as_world)
+    except Exception as e:  # no bake yet: say so, leave the user's world alone
+        print(f"plenillum: cannot show the preview as the world: {e}")
 
 
 class PlenillumSettings(bpy.types.PropertyGroup):
