@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "codec/coefficient_maps.h"
+#include "container/pif.h"
 #include "image/image.h"
 #include "relight/lights.h"
 #include "sphere/world_frame.h"
@@ -62,6 +63,18 @@ struct MapsWithMeta {
   CoefficientMaps maps;
   nlohmann::json meta = nlohmann::json::object();
 };
+
+// The .pif write options of save_pif/encode_capture's keywords, as the CLI's encode verb makes
+// them: codec "raw" | "dct" | "vq", quality = dct's target noise PSNR (dB) against `peak` (the
+// capture's brightest sample), color "auto" (ycocg for dct/vq) | "rgb" | "ycocg", matrix "flat" |
+// "jpeg", adaptive_order = energy fraction a tile may drop. `count` = SH coefficients per channel.
+struct CodecArgs {
+  std::string codec = "raw", color = "auto", matrix = "flat";
+  double quality = 50, adaptive_order = 0;
+  int tile_size = 64;
+};
+PifWriteOptions pif_write_options(const CodecArgs& args, int count, double peak);
+py::dict pif_report_dict(const PifWriteReport& report);
 
 // JSON values as Python objects (dict, list, str, int, float, bool, None) and back. numpy arrays
 // and scalars are accepted on the way in (through .tolist()).

@@ -1,5 +1,6 @@
 // Bindings for cpp/encode/: a loaded capture -> SH coefficient maps, and the one call
 // load -> project -> write .pif that the CLI's encode verb also makes.
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <memory>
@@ -41,13 +42,13 @@ std::shared_ptr<MapsWithMeta> encode(const CaptureStack& capture, int lmax, cons
 
 py::dict encode_capture(const std::string& capture_dir, const std::string& pif_path, int lmax,
                         const std::string& fit, const std::string& regularizer, double lam,
-                        const py::object& progress, int tile_size, bool allow_nonfinite) {
+                        const py::object& progress, bool allow_nonfinite, const CodecArgs& codec) {
   FitOptions options = fit_options(lmax, fit, regularizer, lam);
   ProgressFn report = wrap_progress(progress);
   Projector projector;
   double load_s = 0, project_s = 0, write_s = 0;
   int width = 0, height = 0, directions = 0;
-  uintmax_t bytes = 0;
+  PifWriteReport written;
   {
     py::gil_scoped_release nogil;
     // Refuse an unsupported l_max from the manifest alone, before loading any frame.
@@ -59,14 +60,16 @@ py::dict encode_capture(const std::string& capture_dir, const std::string& pif_p
     CoefficientMaps maps = project_capture(capture, projector, report);
     project_s = seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
-    write_pif(pif_path, maps, pif_meta(capture.manifest, projector), PifWriteOptions{tile_size});
+    float peak = 0;
+    for (float v : capture.samples) peak = std::max(peak, v);
+    written = write_pif(pif_path, maps, pif_meta(capture.manifest, projector),
+                        pif_write_options(codec, maps.count(), peak));
     write_s = seconds_since(t0);
-    bytes = std::filesystem::file_size(pif_path);
     width = capture.width, height = capture.height, directions = capture.grid.size();
   }
-  py::dict r;
+  py::dict r = pif_report_dict(written);
   r["path"] = pif_path;
-  r["bytes"] = bytes;
+  r["codec"] = codec.codec;
   r["lmax"] = lmax;
   r["fit"] = to_string(options.method);
   r["condition_number"] = projector.condition_number;
@@ -89,13 +92,28 @@ fit is "quadrature" (exact up to capture.grid.max_exact_lmax) or "lsq" (optional
 regularizer "tikhonov" or "laplace_beltrami" with weight lam). Returns CoefficientMaps whose
 .meta is what a .pif keeps. Raises PlenillumError, naming the largest supported l_max, when the
 grid cannot support lmax.)doc");
-  m.def("encode_capture", &encode_capture, py::arg("capture_dir"), py::arg("pif_path"),
-        py::arg("lmax") = 4, py::arg("fit") = "quadrature", py::arg("regularizer") = "none",
-        py::arg("lam") = 0.0, py::arg("progress") = py::none(), py::arg("tile_size") = 64,
-        py::arg("allow_nonfinite") = false, R"doc(
-Loads a capture folder, encodes it and writes the .pif, all with the GIL released. Returns a
-report: {"path", "bytes", "lmax", "fit", "condition_number", "design_condition", "width",
-"height", "directions", "load_seconds", "project_seconds", "write_seconds", "seconds"}.)doc");
+  m.def(
+      "encode_capture",
+      [](const std::string& capture_dir, const std::string& pif_path, int lmax,
+         const std::string& fit, const std::string& regularizer, double lam,
+         const py::object& progress, bool allow_nonfinite, int tile_size,
+         const std::string& codec, double quality, const std::string& color,
+         const std::string& matrix, double adaptive_order) {
+        return encode_capture(capture_dir, pif_path, lmax, fit, regularizer, lam, progress,
+                              allow_nonfinite,
+                              CodecArgs{codec, color, matrix, quality, adaptive_order, tile_size});
+      },
+      py::arg("capture_dir"), py::arg("pif_path"), py::arg("lmax") = 4,
+      py::arg("fit") = "quadrature", py::arg("regularizer") = "none", py::arg("lam") = 0.0,
+      py::arg("progress") = py::none(), py::arg("allow_nonfinite") = false,
+      py::arg("tile_size") = 64, py::arg("codec") = "raw", py::arg("quality") = 50.0,
+      py::arg("color") = "auto", py::arg("matrix") = "flat", py::arg("adaptive_order") = 0.0,
+      R"doc(
+Loads a capture folder, encodes it and writes the .pif, with the GIL released, like the CLI's
+encode verb (codec options as in save_pif; dct's quality is relative to the capture's brightest
+sample). Returns a report: {"path", "bytes", "codec", "tiles", "reduced_order_tiles",
+"empty_tiles", "lmax", "fit", "condition_number", "design_condition", "width", "height",
+"directions", "load_seconds", "project_seconds", "write_seconds", "seconds"}.)doc");
 }
 
 }  // namespace plenillum::python

@@ -15,4 +15,5 @@ PYBIND11_MODULE(_core, m) {
   declare_pif(m);
   declare_encode(m);
   declare_relight(m);
+  declare_povray(m);
 }

@@ -4,22 +4,68 @@
 #include <memory>
 
 #include "common.h"
+#include "codec/tile_codec.h"
 #include "container/pif.h"
 #include "util/error.h"
 
 namespace plenillum::python {
 
+PifWriteOptions pif_write_options(const CodecArgs& a, int count, double peak) {
+  PifWriteOptions o;
+  o.tile_size = a.tile_size;
+  o.order_energy_fraction = a.adaptive_order;
+  o.codec.kind = parse_codec_kind(a.codec, "codec");
+  std::string color =
+      a.color == "auto" ? (o.codec.kind == CodecKind::raw ? "rgb" : "ycocg") : a.color;
+  o.codec.color = parse_color_space(color, "color");
+  if (a.matrix != "flat" && a.matrix != "jpeg")
+    throw Error("matrix: expected flat or jpeg, got '" + a.matrix + "'");
+  o.codec.matrix = a.matrix == "jpeg" ? QuantMatrix::jpeg : QuantMatrix::flat;
+  if (o.codec.kind == CodecKind::dct)
+    o.codec.plane_steps =
+        steps_for_target_psnr(peak > 0 ? peak : 1.0, a.quality, 3, count, o.codec.color);
+  return o;
+}
+
+py::dict pif_report_dict(const PifWriteReport& r) {
+  py::dict d;
+  d["bytes"] = r.bytes, d["tiles"] = r.tiles, d["reduced_order_tiles"] = r.reduced_order_tiles;
+  d["empty_tiles"] = r.empty_tiles, d["coefficients_stored"] = r.coefficients_stored;
+  d["coefficients_full"] = r.coefficients_full;
+  return d;
+}
+
 void declare_pif(py::module_& m) {
   m.def(
       "save_pif",
       [](const std::string& path, const MapsWithMeta& maps, const py::object& meta,
-         int tile_size) {
+         int tile_size, const std::string& codec, double quality, const py::object& peak,
+         const std::string& color, const std::string& matrix, double adaptive_order) {
         nlohmann::json j = meta.is_none() ? maps.meta : python_to_json(meta);
-        py::gil_scoped_release nogil;
-        write_pif(path, maps.maps, j, PifWriteOptions{tile_size});
+        if (codec == "dct" && peak.is_none())
+          throw Error("save_pif: codec 'dct' needs peak= (the capture's brightest sample), which "
+                      "its quality target is relative to");
+        CodecArgs args{codec, color, matrix, quality, adaptive_order, tile_size};
+        PifWriteOptions options =
+            pif_write_options(args, maps.maps.count(), peak.is_none() ? 1.0 : peak.cast<double>());
+        PifWriteReport report;
+        {
+          py::gil_scoped_release nogil;
+          report = write_pif(path, maps.maps, j, options);
+        }
+        return pif_report_dict(report);
       },
       py::arg("path"), py::arg("maps"), py::arg("meta") = py::none(), py::arg("tile_size") = 64,
-      "Writes maps to a .pif file atomically, with `meta` (default: maps.meta) in its header.");
+      py::arg("codec") = "raw", py::arg("quality") = 50.0, py::arg("peak") = py::none(),
+      py::arg("color") = "auto", py::arg("matrix") = "flat", py::arg("adaptive_order") = 0.0,
+      R"doc(
+Writes maps to a .pif file atomically, with `meta` (default: maps.meta) in its header, and
+returns what was written ({"bytes", "tiles", "reduced_order_tiles", "empty_tiles", ...}).
+
+codec "raw" (exact float32), "dct" (8x8 DCT; quality = target noise PSNR in dB against peak,
+the capture's brightest sample) or "vq"; color "auto" (ycocg for dct/vq), "rgb" or "ycocg";
+matrix "flat" or "jpeg" (dct); adaptive_order: per tile, drop the highest bands while they hold
+at most this fraction of the energy.)doc");
   m.def(
       "load_pif",
       [](const std::string& path) {

@@ -58,7 +58,7 @@ def test_quickstart_notebook_executes(tmp_path):
     assert all(c.get("execution_count") for c in executed["cells"] if c["cell_type"] == "code")
     text = "".join("".join(o.get("text", "")) for c in executed["cells"]
                    for o in c.get("outputs", []) if o.get("output_type") == "stream")
-    assert "PSNR vs ground truth" in text and "PlenillumError:" in text
+    assert "PSNR vs POV-Ray" in text and "PlenillumError:" in text
     figures = [o for c in executed["cells"] for o in c.get("outputs", [])
                if "image/png" in o.get("data", {})]
     assert len(figures) >= 5  # the images were drawn

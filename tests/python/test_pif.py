@@ -80,3 +80,42 @@ def test_encode_capture_refuses_before_loading(tmp_path, rng):
     with pytest.raises(plenillum.PlenillumError, match=r"up to l_max 3\b"):
         plenillum.encode_capture(str(tmp_path / "cap"), str(tmp_path / "x.pif"), lmax=9)
     assert not (tmp_path / "x.pif").exists()
+
+
+def smooth_capture(tmp_path, rng):
+    grid = plenillum.SphereGrid(6, 12)
+    y, x = np.mgrid[0:32, 0:48] / 16.0
+    normals = np.stack([np.sin(x), np.cos(y), np.cos(x) * np.sin(y) + 0.3], -1)
+    normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
+    albedo = np.stack([0.5 + 0.3 * np.sin(x), 0.6 + 0.2 * np.cos(y), 0.7 * np.ones_like(x)], -1)
+    frames = np.stack([albedo * np.maximum(0, normals @ d)[..., None] for d in grid.directions])
+    write_capture(tmp_path / "cap", grid, frames.astype(np.float32))
+    return tmp_path / "cap", frames
+
+
+@pytest.mark.parametrize("quality", [35.0, 45.0])
+def test_dct_codec_meets_its_quality_target(tmp_path, rng, quality):
+    cap, frames = smooth_capture(tmp_path, rng)
+    raw = plenillum.encode_capture(str(cap), str(tmp_path / "raw.pif"), lmax=3)
+    dct = plenillum.encode_capture(str(cap), str(tmp_path / "dct.pif"), lmax=3, codec="dct",
+                                   quality=quality, tile_size=16)
+    assert dct["codec"] == "dct" and dct["bytes"] < raw["bytes"]
+    exact, coded = plenillum.load_pif(str(tmp_path / "raw.pif")), plenillum.load_pif(str(tmp_path / "dct.pif"))
+    peak = frames.max()
+    for d in ([0.2, 0.9, 0.3], [-0.5, 0.1, 0.8]):
+        light = [{"type": "directional", "direction": d}]
+        err = plenillum.relight(coded, light) - plenillum.relight(exact, light)
+        psnr = 10 * np.log10(peak ** 2 / np.mean(err.astype(float) ** 2))
+        assert psnr > quality - 3, psnr  # the target is the expected noise; 3 dB of slack
+
+
+def test_vq_codec_and_dct_needs_peak(tmp_path, rng, maps):
+    cap, _ = smooth_capture(tmp_path, rng)
+    report = plenillum.encode_capture(str(cap), str(tmp_path / "vq.pif"), lmax=2, codec="vq")
+    assert report["codec"] == "vq" and plenillum.load_pif(str(tmp_path / "vq.pif")).lmax == 2
+    with pytest.raises(plenillum.PlenillumError, match="peak"):
+        plenillum.save_pif(str(tmp_path / "d.pif"), maps, codec="dct")
+    written = plenillum.save_pif(str(tmp_path / "d.pif"), maps, codec="dct", peak=3.0)
+    assert written["bytes"] == (tmp_path / "d.pif").stat().st_size
+    with pytest.raises(plenillum.PlenillumError, match="codec"):
+        plenillum.save_pif(str(tmp_path / "e.pif"), maps, codec="jpeg2000")
