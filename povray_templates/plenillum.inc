@@ -1,7 +1,7 @@
 // plenillum.inc: turns a geometry-only scene into one frame of the light-grid render (or a
 // reference render under a list of lights). Included LAST by the wrapper scene the driver writes
-// (plenillum_capture.pov), after the driver's include (plenillum_grid.inc) and the scene, so its
-// camera, background and global settings win over anything the scene declares.
+// (plenillum_capture.pov: the driver's plenillum_grid.inc, plenillum_header.inc, the scene, this
+// file), so its camera, background and ambient light win over anything the scene declares.
 //
 // The driver's include declares (POV-Ray coordinates; all the math was done in C++):
 //   PL_Camera_Type        "equirect" | "cylindrical" | "perspective"
@@ -13,12 +13,10 @@
 #local PL_Scene_Version = version;
 #version 3.7;
 
-// Radiance must be linear and lit by our light alone: no ambient term, no gamma, a black
-// background (a constant background would not scale with the light and cannot be relit).
-global_settings {
-  assumed_gamma 1
-  ambient_light rgb 0
-}
+// Radiance must be linear and lit by our light alone: no ambient term, a black background (a
+// constant background would not scale with the light and cannot be relit). assumed_gamma 1 was
+// set by plenillum_header.inc before the scene (POV-Ray keeps the first assumed_gamma).
+global_settings { ambient_light rgb 0 }
 background { color rgb 0 }
 
 #include "plenillum_camera.inc"

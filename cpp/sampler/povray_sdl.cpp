@@ -104,6 +104,7 @@ std::string povray_wrapper_scene(const std::filesystem::path& setup_include,
   s += "#version 3.7;\n";
   s += "#declare PLENILLUM = 1;\n";
   s += "#include " + povray_path_literal(setup_include) + "\n";
+  s += "#include \"plenillum_header.inc\"\n";
   s += "#include " + povray_path_literal(scene) + "\n";
   s += "#include \"plenillum.inc\"\n";
   return s;

@@ -37,8 +37,9 @@ std::string povray_grid_include(const CameraModel& camera, int width, int height
 std::string povray_lights_include(const CameraModel& camera, int width, int height,
                                   const std::vector<Light>& lights, double light_distance);
 
-// The wrapper scene: declares PLENILLUM, includes `setup_include`, then the scene, then
-// plenillum.inc (found on POV-Ray's library path), whose camera and settings come last and win.
+// The wrapper scene: declares PLENILLUM, includes `setup_include`, plenillum_header.inc (linear
+// gamma, which POV-Ray only takes the first time), the scene, then plenillum.inc (found on
+// POV-Ray's library path), whose camera, light and settings come last and win.
 std::string povray_wrapper_scene(const std::filesystem::path& setup_include,
                                  const std::filesystem::path& scene, const std::string& purpose);
 

@@ -168,6 +168,23 @@ def test_reference_radiance_is_linear_cosine_times_colour(tmp_path):
     assert img[faces == "-z"].max() == 0
 
 
+def test_scene_settings_cannot_make_radiance_nonlinear(tmp_path):
+    """A scene's own assumed_gamma, ambient_light, ambient finish and background are overridden:
+    a plane of colour 0.5, diffuse 0.6, lit at 60 deg reads 0.5 * 0.6 * cos 60 deg = 0.15."""
+    scene = tmp_path / "gamma.pov"
+    scene.write_text("global_settings { assumed_gamma 2.2 ambient_light 1 }\n"
+                     "background { rgb 0.7 }\n"
+                     "plane { y, 0 pigment { rgb 0.5 } finish { diffuse 0.6 ambient 0.3 } }\n")
+    lights = tmp_path / "lights.json"
+    lights.write_text(json.dumps([{"type": "directional", "direction": [np.sqrt(3) / 2, 0.5, 0],
+                                   "color": [1, 1, 1], "intensity": 1}]))
+    out = tmp_path / "ref.exr"
+    plenillum("capture", "povray", scene, "--reference", lights, "--camera", "perspective",
+              "--fov", 30, "--size", "8x8", "--eye", "0,5,0", "--look-at", "0,0,0",
+              "--up", "0,0,1", "-o", out)
+    np.testing.assert_allclose(read_exr(out), 0.15, rtol=1e-3)
+
+
 def test_resume_renders_only_missing_or_broken_frames(tmp_path):
     out = tmp_path / "cap"
     capture_cube(out)
