@@ -30,8 +30,7 @@ def run():
     t0 = time.perf_counter()
     assert bpy.ops.plenillum.bake() == {'FINISHED'}
     results = {"bake_seconds": time.perf_counter() - t0}
-    # (a core without the .pif container yet encodes the capture at preview time instead)
-    assert (out / "one" / "scene.pif").is_file() or not hasattr(plenillum, "encode_capture")
+    assert (out / "one" / "scene.pif").is_file()
 
     grid = plenillum.SphereGrid(6, 12)
     grid_dirs = plenillum.world_frame("blender").from_core(np.asarray(grid.directions))

@@ -31,11 +31,8 @@ def run():
     before = common.scene_snapshot(scene)
     results = {}
 
-    # 1. A whole bake (render + encode when the core can; render only otherwise).
-    from plenillum_blender.core_path import import_plenillum
-    plenillum = import_plenillum()
-    stage = 'ALL' if hasattr(plenillum, "encode_capture") else 'RENDER'
-    r = bpy.ops.plenillum.bake(stage=stage)
+    # 1. A whole bake (render and encode).
+    r = bpy.ops.plenillum.bake()
     assert r == {'FINISHED'}, r
     results["after_bake"] = diff(before, common.scene_snapshot(scene))
     frames = sorted(p.name for p in (out / "full" / "capture").glob("frame_*"))

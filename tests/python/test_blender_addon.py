@@ -125,9 +125,7 @@ def test_scene_restored_after_bake_cancel_and_failure(out):
 
 
 def baked_maps(plenillum, out_dir):
-    if hasattr(plenillum, "load_pif"):
-        return plenillum.load_pif(str(out_dir / "scene.pif"))
-    return plenillum.encode(plenillum.load_capture(str(out_dir / "capture")), lmax=4)
+    return plenillum.load_pif(str(out_dir / "scene.pif"))
 
 
 def test_split_bake_by_two_processes_encodes_like_one(out, baked):

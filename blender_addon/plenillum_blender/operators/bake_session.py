@@ -327,22 +327,17 @@ class BakeSession:
         self.pif_path = self.out_dir / plan.PIF_NAME
         fit = plan.fit_for(self.props.fit, self.props.hemisphere)
         progress = lambda *a: not self.cancelled  # noqa: E731  (False stops the encoder)
-        if hasattr(self.core, "encode_capture"):
-            args = dict(lmax=self.props.lmax, fit=fit, progress=progress)
-            codec = {} if self.props.codec == 'RAW' else dict(codec=self.props.codec.lower(),
-                                                               quality=self.props.quality)
-            try:
-                self.core.encode_capture(str(self.capture_dir), str(self.pif_path), **args, **codec)
-            except TypeError:
-                if not codec:
-                    raise
-                self.report(f"plenillum: this core has no {self.props.codec} codec option yet; "
-                            "the .pif is stored uncompressed")
-                self.core.encode_capture(str(self.capture_dir), str(self.pif_path), **args)
-        else:  # a core without the .pif container yet: check the capture encodes, keep no file
-            self.core.encode(self.core.load_capture(str(self.capture_dir)), lmax=self.props.lmax,
-                             fit=fit, progress=progress)
-            self.pif_path = self.capture_dir
+        args = dict(lmax=self.props.lmax, fit=fit, progress=progress)
+        codec = {} if self.props.codec == 'RAW' else dict(codec=self.props.codec.lower(),
+                                                           quality=self.props.quality)
+        try:
+            self.core.encode_capture(str(self.capture_dir), str(self.pif_path), **args, **codec)
+        except TypeError:
+            if not codec:
+                raise
+            self.report(f"plenillum: this core has no {self.props.codec} codec option yet; "
+                        "the .pif is stored uncompressed")
+            self.core.encode_capture(str(self.capture_dir), str(self.pif_path), **args)
 
     # ----- teardown --------------------------------------------------------------------------
     def close(self) -> list:

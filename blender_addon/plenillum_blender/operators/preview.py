@@ -36,24 +36,14 @@ def pif_path(scene) -> Path:
     return Path(bpy.path.abspath(scene.plenillum.output_dir)).resolve() / plan.PIF_NAME
 
 
-def _load_maps(core, scene, path: Path):
-    """The baked coefficient maps, cached until the file changes. A core without the .pif
-    container yet encodes the capture folder instead (same maps, just not stored)."""
-    capture = path.parent / plan.CAPTURE_SUBDIR / "manifest.json"
-    use_pif = hasattr(core, "load_pif") and path.is_file()
-    source = path if use_pif else capture
-    if not source.is_file():
+def _load_maps(core, path: Path):
+    """The baked coefficient maps, cached until the .pif changes."""
+    if not path.is_file():
         raise FileNotFoundError(f"{path}: no bake yet (press Bake first)")
-    st = source.stat()
-    key = (str(source), st.st_mtime_ns, st.st_size)
+    st = path.stat()
+    key = (str(path), st.st_mtime_ns, st.st_size)
     if _cache["key"] != key:
-        if use_pif:
-            maps = core.load_pif(str(path))
-        else:
-            p = scene.plenillum
-            maps = core.encode(core.load_capture(str(capture.parent)), lmax=p.lmax,
-                               fit=plan.fit_for(p.fit, p.hemisphere))
-        _cache["maps"], _cache["key"] = maps, key
+        _cache["maps"], _cache["key"] = core.load_pif(str(path)), key
     return _cache["maps"]
 
 
@@ -92,7 +82,7 @@ def relight_scene(scene):
     """(relit (H, W, 3) float32 top row first, lights used, names of lights not supported)."""
     core = import_plenillum()
     path = pif_path(scene)
-    maps = _load_maps(core, scene, path)
+    maps = _load_maps(core, path)
     lights, ignored = lights_for_relight(scene_light_records(scene))
     rgb = np.asarray(core.relight(maps, lights), dtype=np.float32)
     if scene.plenillum.preview_world_layer:
