@@ -181,21 +181,30 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
   };
   apply_skip_markers();
 
-  // Resume: keep valid frames, note and replace broken ones.
-  std::vector<int> todo;
-  for (int i = range.first; i <= range.last; ++i) {
-    const FrameEntry& f = manifest.frames[size_t(i)];
-    std::string why;
+  // Resume: keep valid frames, note and replace broken ones. Decoding every existing frame is
+  // the slow part of a resume, so it runs in parallel.
+  const int first = range.first, count = range.last - range.first + 1;
+  std::vector<std::string> why(static_cast<size_t>(count));
+  std::vector<char> state(static_cast<size_t>(count));  // s: skipped, m: missing, v: valid, b: broken
+#pragma omp parallel for schedule(dynamic)
+  for (int k = 0; k < count; ++k) {
+    const FrameEntry& f = manifest.frames[size_t(first + k)];
     if (f.skipped) {
-      ++report.already_skipped;
+      state[k] = 's';
     } else if (!fs::exists(dir / f.file)) {
-      todo.push_back(i);
-    } else if (frame_is_valid(dir / f.file, s.width, s.height, why)) {
-      ++report.already_present;
+      state[k] = 'm';
     } else {
-      note(o.log, f.file + " " + why + ": rendering it again");
-      todo.push_back(i);
+      state[k] = frame_is_valid(dir / f.file, s.width, s.height, why[k]) ? 'v' : 'b';
     }
+  }
+  std::vector<int> todo;
+  for (int k = 0; k < count; ++k) {
+    if (state[k] == 's') ++report.already_skipped;
+    if (state[k] == 'v') ++report.already_present;
+    if (state[k] == 'b') {
+      note(o.log, manifest.frames[size_t(first + k)].file + " " + why[k] + ": rendering it again");
+    }
+    if (state[k] == 'm' || state[k] == 'b') todo.push_back(first + k);
   }
   write_manifest(manifest, dir);
 
