@@ -124,15 +124,19 @@ std::vector<uint8_t> dct_encode_planes(const float* planes, int n_planes, int wi
   return out;
 }
 
-void dct_visit_blocks(const uint8_t* data, size_t size, int n_planes, int width, int height,
-                      const DctSettings& s, DctBlockVisitor& visitor, const std::string& where) {
+std::vector<uint8_t> dct_unpack(const uint8_t* data, size_t size, int n_planes, int width,
+                                int height, const std::string& where) {
   if (size < 8) throw Error(where + ": DCT payload too short");
   uint64_t raw = 0;
   for (int i = 0; i < 8; ++i) raw |= uint64_t(data[i]) << (8 * i);
-  // Each block costs at least one byte; anything larger than that bound is corrupt.
-  const uint64_t max_raw = uint64_t(n_planes) * blocks_along(width) * blocks_along(height) * 64 * 20;
+  // A block costs at most 1 + 64·20 bytes of varints; anything larger is corrupt.
+  const uint64_t max_raw = uint64_t(n_planes) * blocks_along(width) * blocks_along(height) * 1281;
   if (raw > max_raw) throw Error(where + ": DCT payload claims an impossible size");
-  auto stream = zstd_decompress(data + 8, size - 8, raw, where);
+  return zstd_decompress(data + 8, size - 8, raw, where);
+}
+
+void dct_visit_stream(const std::vector<uint8_t>& stream, int n_planes, int width, int height,
+                      const DctSettings& s, DctBlockVisitor& visitor, const std::string& where) {
   StreamReader in(stream, where);
   const auto& qm = quant_matrix(s.matrix);
   const int bw = blocks_along(width), bh = blocks_along(height);
@@ -149,8 +153,8 @@ void dct_visit_blocks(const uint8_t* data, size_t size, int n_planes, int width,
         int i = -1;
         int64_t dc_delta = 0;
         for (uint64_t n = 0; n < nnz; ++n) {
-          i += int(in.varint()) + 1;
-          if (i < 0 || i >= 64) throw Error(where + ": DCT block runs past 64 coefficients");
+          i += int(std::min<uint64_t>(in.varint(), 64)) + 1;
+          if (i >= 64) throw Error(where + ": DCT block runs past 64 coefficients");
           int64_t level = unzigzag(in.varint());
           if (i == 0) {
             dc_delta = level;
@@ -164,6 +168,12 @@ void dct_visit_blocks(const uint8_t* data, size_t size, int n_planes, int width,
       }
   }
   if (!in.done()) throw Error(where + ": DCT stream has trailing bytes");
+}
+
+void dct_visit_blocks(const uint8_t* data, size_t size, int n_planes, int width, int height,
+                      const DctSettings& s, DctBlockVisitor& visitor, const std::string& where) {
+  auto stream = dct_unpack(data, size, n_planes, width, height, where);
+  dct_visit_stream(stream, n_planes, width, height, s, visitor, where);
 }
 
 namespace {

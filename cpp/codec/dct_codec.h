@@ -35,6 +35,15 @@ struct DctBlockVisitor {
   virtual void block(int plane, int bx, int by, const std::array<float, 64>& coeffs) = 0;
 };
 
+// The zstd stage alone: the tile's run/level stream, checked against its stated size. Worth
+// caching: it is what every relight of the tile parses.
+std::vector<uint8_t> dct_unpack(const uint8_t* data, size_t size, int n_planes, int width,
+                                int height, const std::string& where);
+// Parses an unpacked stream, calling the visitor for every block with a non-zero level.
+void dct_visit_stream(const std::vector<uint8_t>& stream, int n_planes, int width, int height,
+                      const DctSettings& settings, DctBlockVisitor& visitor,
+                      const std::string& where);
+
 // Parses an encoded tile, calling the visitor for every block that has a non-zero level.
 void dct_visit_blocks(const uint8_t* data, size_t size, int n_planes, int width, int height,
                       const DctSettings& settings, DctBlockVisitor& visitor,

@@ -59,20 +59,36 @@ class DctDomainRelighter : public DctBlockVisitor {
 
 }  // namespace
 
+namespace {
+
+DctSettings stored_dct_settings(const CodecConfig& cfg, int stored) {
+  DctSettings s;
+  s.matrix = cfg.matrix;
+  for (int c = 0; c < cfg.channels; ++c)
+    for (int k = 0; k < stored; ++k) s.plane_steps.push_back(cfg.plane_steps.at(size_t(c) * cfg.count + k));
+  return s;
+}
+
+}  // namespace
+
+void relight_dct_stream(const std::vector<uint8_t>& stream, int width, int height, int stored,
+                        const CodecConfig& cfg, const ChannelWeights& weights, float* out,
+                        const std::string& where) {
+  DctDomainRelighter relighter(width, height, plane_weights(cfg, stored, weights));
+  dct_visit_stream(stream, cfg.channels * stored, width, height, stored_dct_settings(cfg, stored),
+                   relighter, where);
+  relighter.write(out);
+}
+
 void relight_coded_tile(const uint8_t* data, size_t size, int width, int height, int stored,
                         const CodecConfig& cfg, const ChannelWeights& weights, float* out,
                         const std::string& where) {
-  auto pw = plane_weights(cfg, stored, weights);
   if (cfg.kind == CodecKind::dct) {
-    DctSettings s;
-    s.matrix = cfg.matrix;
-    for (int c = 0; c < cfg.channels; ++c)
-      for (int k = 0; k < stored; ++k) s.plane_steps.push_back(cfg.plane_steps.at(size_t(c) * cfg.count + k));
-    DctDomainRelighter relighter(width, height, std::move(pw));
-    dct_visit_blocks(data, size, cfg.channels * stored, width, height, s, relighter, where);
-    relighter.write(out);
+    auto stream = dct_unpack(data, size, cfg.channels * stored, width, height, where);
+    relight_dct_stream(stream, width, height, stored, cfg, weights, out, where);
     return;
   }
+  auto pw = plane_weights(cfg, stored, weights);
   const size_t n = size_t(width) * height;
   std::vector<float> planes(size_t(cfg.channels) * stored * n);
   decode_tile_planes(data, size, width, height, stored, cfg, planes.data(), where);

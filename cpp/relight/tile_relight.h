@@ -17,4 +17,9 @@ void relight_coded_tile(const uint8_t* data, size_t size, int width, int height,
                         const CodecConfig& config, const ChannelWeights& weights, float* out,
                         const std::string& where);
 
+// The same for a DCT tile whose zstd stage was already undone (dct_unpack), e.g. from a cache.
+void relight_dct_stream(const std::vector<uint8_t>& stream, int width, int height, int stored,
+                        const CodecConfig& config, const ChannelWeights& weights, float* out,
+                        const std::string& where);
+
 }  // namespace plenillum

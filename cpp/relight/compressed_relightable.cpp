@@ -1,0 +1,124 @@
+// CompressedRelightable (see compressed_relightable.h).
+#include "relight/compressed_relightable.h"
+
+#include <algorithm>
+#include <atomic>
+
+#include "container/pif_format.h"
+#include "relight/relight.h"
+#include "relight/tile_relight.h"
+#include "util/error.h"
+
+namespace plenillum {
+
+CompressedRelightable::CompressedRelightable(const std::filesystem::path& path, size_t cache_bytes)
+    : source_(path.string()), cache_limit_(cache_bytes) {
+  PifReader reader(path);
+  header_ = reader.header();
+  codec_ = reader.codec();
+  tiles_.resize(header_.tile_count());
+  for (int t = 0; t < header_.tile_count(); ++t) {
+    tiles_[t].payload = reader.read_payload(t);
+    tiles_[t].stored = parse_tile_header(tiles_[t].payload.data(), tiles_[t].payload.size(), codec_,
+                                         "tile " + std::to_string(t) + " of " + source_)
+                           .stored;
+    compressed_bytes_ += tiles_[t].payload.size();
+  }
+  for (const auto& b : codec_.codebooks) compressed_bytes_ += b.codewords.size() * sizeof(float);
+}
+
+size_t CompressedRelightable::memory_in_use() const {
+  std::lock_guard<std::mutex> lock(cache_mutex_);
+  return compressed_bytes_ + cache_bytes_;
+}
+
+void CompressedRelightable::clear_cache() {
+  std::lock_guard<std::mutex> lock(cache_mutex_);
+  cache_.clear();
+  lru_.clear();
+  cache_bytes_ = 0;
+}
+
+std::shared_ptr<const std::vector<uint8_t>> CompressedRelightable::dct_stream(int tile) {
+  {
+    std::lock_guard<std::mutex> lock(cache_mutex_);
+    auto it = cache_.find(tile);
+    if (it != cache_.end()) {
+      lru_.splice(lru_.begin(), lru_, it->second.second);
+      ++stats_.cache_hits;
+      return it->second.first;
+    }
+  }
+  const TileRef& ref = tiles_[tile];
+  const PifTileRect rect = header_.tile_rect(tile);
+  auto stream = std::make_shared<const std::vector<uint8_t>>(
+      dct_unpack(ref.payload.data() + pif::kTileHeaderBytes,
+                 ref.payload.size() - pif::kTileHeaderBytes, codec_.channels * ref.stored,
+                 rect.width, rect.height, "tile " + std::to_string(tile) + " of " + source_));
+  std::lock_guard<std::mutex> lock(cache_mutex_);
+  if (stream->size() <= cache_limit_ && !cache_.count(tile)) {
+    lru_.push_front(tile);
+    cache_[tile] = {stream, lru_.begin()};
+    cache_bytes_ += stream->size();
+    while (cache_bytes_ > cache_limit_ && !lru_.empty()) {
+      int victim = lru_.back();
+      lru_.pop_back();
+      cache_bytes_ -= cache_[victim].first->size();
+      cache_.erase(victim);
+    }
+  }
+  return stream;
+}
+
+Image CompressedRelightable::relight(std::span<const Light> lights, PixelWindow w) {
+  if (w.width == 0 || w.height == 0) w = {0, 0, header_.width, header_.height};
+  if (w.x0 < 0 || w.y0 < 0 || w.width < 0 || w.height < 0 || w.x0 + w.width > header_.width ||
+      w.y0 + w.height > header_.height)
+    throw Error(source_ + ": window " + std::to_string(w.width) + "x" + std::to_string(w.height) +
+                "+" + std::to_string(w.x0) + "+" + std::to_string(w.y0) + " is outside the " +
+                std::to_string(header_.width) + "x" + std::to_string(header_.height) + " image");
+  const ChannelWeights weights = fold_directional_lights(lights, header_.lmax);
+  Image out(w.width, w.height, 3);
+  std::vector<int> touched;
+  for (int t = 0; t < header_.tile_count(); ++t) {
+    PifTileRect r = header_.tile_rect(t);
+    if (r.x0 < w.x0 + w.width && r.x0 + r.width > w.x0 && r.y0 < w.y0 + w.height &&
+        r.y0 + r.height > w.y0)
+      touched.push_back(t);
+  }
+  stats_ = {int(touched.size()), 0};
+  std::atomic<bool> failed{false};
+  std::string failure;
+#pragma omp parallel for schedule(dynamic)
+  for (size_t i = 0; i < touched.size(); ++i) {
+    const int t = touched[i];
+    const PifTileRect r = header_.tile_rect(t);
+    std::vector<float> tile(size_t(r.width) * r.height * 3, 0.f);
+    try {
+      const TileRef& ref = tiles_[t];
+      const std::string where = "tile " + std::to_string(t) + " of " + source_;
+      if (ref.stored == 0) {
+        // black under every light
+      } else if (codec_.kind == CodecKind::dct) {
+        relight_dct_stream(*dct_stream(t), r.width, r.height, ref.stored, codec_, weights,
+                           tile.data(), where);
+      } else {
+        relight_coded_tile(ref.payload.data() + pif::kTileHeaderBytes,
+                           ref.payload.size() - pif::kTileHeaderBytes, r.width, r.height,
+                           ref.stored, codec_, weights, tile.data(), where);
+      }
+    } catch (const std::exception& e) {
+#pragma omp critical
+      if (!failed.exchange(true)) failure = e.what();
+      continue;
+    }
+    for (int y = std::max(r.y0, w.y0); y < std::min(r.y0 + r.height, w.y0 + w.height); ++y)
+      for (int x = std::max(r.x0, w.x0); x < std::min(r.x0 + r.width, w.x0 + w.width); ++x)
+        for (int c = 0; c < 3; ++c)
+          out.at(x - w.x0, y - w.y0, c) = tile[(size_t(y - r.y0) * r.width + (x - r.x0)) * 3 + c];
+  }
+  if (failed) throw Error(failure);
+  return out;
+}
+
+}  // namespace plenillum

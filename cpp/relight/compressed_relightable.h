@@ -1,0 +1,69 @@
+// A relightable image kept compressed in memory (the seed's future work, §VIII): the .pif's tile
+// payloads are held as they are in the file, and a relight decodes only the tiles its window
+// touches — DCT tiles are relit in the DCT domain, never decoded to maps. A bounded LRU cache
+// keeps the unpacked (post-zstd) streams of recently used DCT tiles. Memory in use is the
+// payloads plus the cache: a small multiple of the compressed size, not of the decoded maps.
+#pragma once
+
+#include <filesystem>
+#include <list>
+#include <mutex>
+#include <span>
+#include <unordered_map>
+#include <vector>
+
+#include "container/pif.h"
+#include "image/image.h"
+#include "relight/lights.h"
+
+namespace plenillum {
+
+struct PixelWindow {
+  int x0 = 0, y0 = 0, width = 0, height = 0;  // width/height 0: the whole image
+};
+
+struct RelightStats {
+  int tiles_touched = 0;
+  int cache_hits = 0;
+};
+
+class CompressedRelightable {
+ public:
+  explicit CompressedRelightable(const std::filesystem::path& path,
+                                 size_t cache_bytes = size_t(64) << 20);
+
+  const PifHeader& header() const { return header_; }
+  const CodecConfig& codec() const { return codec_; }
+  // Relights the window (default: everything) under directional lights; the image has the
+  // window's size.
+  Image relight(std::span<const Light> lights, PixelWindow window = {});
+  const RelightStats& last_stats() const { return stats_; }
+
+  size_t compressed_bytes() const { return compressed_bytes_; }
+  size_t memory_in_use() const;  // payloads + cache
+  void clear_cache();
+
+ private:
+  struct TileRef {
+    int stored = 0;
+    std::vector<uint8_t> payload;  // tile header included, CRC already verified
+  };
+  // The tile's unpacked DCT stream, from the cache or freshly unpacked (and then cached).
+  std::shared_ptr<const std::vector<uint8_t>> dct_stream(int tile);
+
+  std::string source_;
+  PifHeader header_;
+  CodecConfig codec_;
+  std::vector<TileRef> tiles_;
+  size_t compressed_bytes_ = 0;
+  RelightStats stats_;
+
+  size_t cache_limit_;
+  mutable std::mutex cache_mutex_;
+  std::list<int> lru_;  // most recent first
+  std::unordered_map<int, std::pair<std::shared_ptr<const std::vector<uint8_t>>,
+                                    std::list<int>::iterator>> cache_;
+  size_t cache_bytes_ = 0;
+};
+
+}  // namespace plenillum
