@@ -9,6 +9,7 @@
 #include "cli/progress_line.h"
 #include "container/pif.h"
 #include "image/image_io.h"
+#include "relight/compressed_relightable.h"
 #include "relight/interpolate.h"
 #include "relight/relight.h"
 #include "util/error.h"
@@ -20,8 +21,17 @@ namespace fs = std::filesystem;
 namespace {
 
 struct RelightArgs {
-  std::string input, lights, output, interp;
+  std::string input, lights, output, interp, window;
 };
+
+PixelWindow parse_window(const std::string& text) {
+  PixelWindow w;
+  if (text.empty()) return w;
+  if (std::sscanf(text.c_str(), "%d,%d,%d,%d", &w.x0, &w.y0, &w.width, &w.height) != 4 ||
+      w.width <= 0 || w.height <= 0)
+    throw Error("--window: expected X,Y,WIDTH,HEIGHT in pixels, got '" + text + "'");
+  return w;
+}
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -34,12 +44,16 @@ WorldFrame frame_of_meta(const nlohmann::json& meta, const std::string& source) 
   return world_frame_by_name(name, source + ": field \"world_frame\"");
 }
 
+// Relights straight from the compressed tiles the window touches (cache cold: a fresh open).
 Image relight_pif(const RelightArgs& a, double& ms) {
-  PifContents pif = read_pif(a.input);
-  auto lights = read_lights_file(a.lights, frame_of_meta(pif.header.meta, a.input));
+  CompressedRelightable pif(a.input);
+  auto lights = read_lights_file(a.lights, frame_of_meta(pif.header().meta, a.input));
   auto t0 = std::chrono::steady_clock::now();
-  Image out = relight(pif.maps, lights);
+  Image out = pif.relight(lights, parse_window(a.window));
   ms = ms_since(t0);
+  std::fprintf(stderr, "%s: %s codec, %d tiles decoded, %.2f MB in memory (%.2f MB compressed)\n",
+               a.input.c_str(), pif.header().codec.c_str(), pif.last_stats().tiles_touched,
+               pif.memory_in_use() / 1e6, pif.compressed_bytes() / 1e6);
   return out;
 }
 
@@ -59,6 +73,8 @@ Image relight_capture(const RelightArgs& a, double& ms) {
 void run_relight(const RelightArgs& a) {
   double ms = 0;
   bool is_capture = fs::is_directory(a.input);
+  if (is_capture && !a.window.empty())
+    throw Error("--window relights part of a .pif; it does not apply to a capture folder");
   if (!is_capture && !a.interp.empty())
     throw Error("--interp relights raw samples: give a capture folder, not " + a.input);
   Image out = is_capture ? relight_capture(a, ms) : relight_pif(a, ms);
@@ -79,6 +95,7 @@ void add_relight_command(CLI::App& app) {
   cmd->add_option("-o,--output", args->output, "Output image (.exr linear, .png sRGB)")
       ->required();
   cmd->add_option("--interp", args->interp, "nearest | bilinear | bicubic (capture folders)");
+  cmd->add_option("--window", args->window, "X,Y,WIDTH,HEIGHT: relight only this crop (.pif)");
   cmd->callback([args] { run_relight(*args); });
 }
 
