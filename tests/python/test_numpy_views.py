@@ -50,3 +50,20 @@ def test_capture_samples_view_the_capture(tmp_path):
     del cap
     gc.collect()
     assert a[1, 0, 0, 0] == -7.0 and b[7, 1, 2, 2] == frames[7, 1, 2, 2]  # kept alive by the views
+
+
+def test_coefficient_maps_and_results_are_not_copied(tmp_path):
+    from conftest import write_capture
+
+    grid = plenillum.SphereGrid(4, 8)
+    frames = np.random.default_rng(5).uniform(0, 1, (grid.size, 3, 5, 3)).astype(np.float32)
+    write_capture(tmp_path / "cap", grid, frames)
+    maps = plenillum.encode(plenillum.load_capture(str(tmp_path / "cap")), lmax=2)
+    a, b = maps.data, maps.data
+    assert np.shares_memory(a, b) and np.shares_memory(a, maps.map(1, 4))
+    assert a.shape == (3, 9, 3, 5) and a.base is not None
+    before = plenillum.relight(maps, [plenillum.Light(direction=[0, 1, 0])])
+    a[:] = 0  # the maps relight from the very buffer numpy sees
+    assert before.any() and not plenillum.relight(maps, [plenillum.Light(direction=[0, 1, 0])]).any()
+    out = plenillum.relight(maps, [])
+    assert out.flags.c_contiguous and out.dtype == np.float32 and out.base is not None  # adopted
