@@ -71,14 +71,10 @@ WorldFrame world_frame_arg(const py::handle& frame, const std::string& field) {
 }
 
 WorldFrame world_frame_of(const nlohmann::json& meta, const std::string& source) {
-  const std::string field = source + ": world_frame";
   if (!meta.is_object() || !meta.contains("world_frame"))
-    throw Error(field + " is missing; pass frame= to say which renderer's coordinates the lights use");
-  const auto& f = meta["world_frame"];
-  if (f.is_string()) return world_frame_by_name(f.get<std::string>(), field);
-  if (f.is_object() && f.contains("name") && f["name"].is_string())
-    return world_frame_by_name(f["name"].get<std::string>(), field + ".name");
-  throw Error(field + " must be a frame name or an object with a name");
+    throw Error(source + ": world_frame is missing; pass frame= to say which renderer's "
+                "coordinates the lights use");
+  return world_frame_of_meta(meta, source);
 }
 
 }  // namespace plenillum::python

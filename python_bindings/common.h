@@ -14,6 +14,7 @@
 
 #include "codec/coefficient_maps.h"
 #include "container/pif.h"
+#include "encode/write_options.h"
 #include "image/image.h"
 #include "relight/lights.h"
 #include "sphere/world_frame.h"
@@ -64,16 +65,8 @@ struct MapsWithMeta {
   nlohmann::json meta = nlohmann::json::object();
 };
 
-// The .pif write options of save_pif/encode_capture's keywords, as the CLI's encode verb makes
-// them: codec "raw" | "dct" | "vq", quality = dct's target noise PSNR (dB) against `peak` (the
-// capture's brightest sample), color "auto" (ycocg for dct/vq) | "rgb" | "ycocg", matrix "flat" |
-// "jpeg", adaptive_order = energy fraction a tile may drop. `count` = SH coefficients per channel.
-struct CodecArgs {
-  std::string codec = "raw", color = "auto", matrix = "flat";
-  double quality = 50, adaptive_order = 0;
-  int tile_size = 64;
-};
-PifWriteOptions pif_write_options(const CodecArgs& args, int count, double peak);
+// save_pif/encode_capture's codec keywords map onto the core's CodecChoice
+// (cpp/encode/write_options.h), exactly as the CLI's encode flags do.
 py::dict pif_report_dict(const PifWriteReport& report);
 
 // JSON values as Python objects (dict, list, str, int, float, bool, None) and back. numpy arrays

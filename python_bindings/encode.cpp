@@ -42,7 +42,7 @@ std::shared_ptr<MapsWithMeta> encode(const CaptureStack& capture, int lmax, cons
 
 py::dict encode_capture(const std::string& capture_dir, const std::string& pif_path, int lmax,
                         const std::string& fit, const std::string& regularizer, double lam,
-                        const py::object& progress, bool allow_nonfinite, const CodecArgs& codec) {
+                        const py::object& progress, bool allow_nonfinite, const CodecChoice& codec) {
   FitOptions options = fit_options(lmax, fit, regularizer, lam);
   ProgressFn report = wrap_progress(progress);
   Projector projector;
@@ -60,8 +60,7 @@ py::dict encode_capture(const std::string& capture_dir, const std::string& pif_p
     CoefficientMaps maps = project_capture(capture, projector, report);
     project_s = seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
-    float peak = 0;
-    for (float v : capture.samples) peak = std::max(peak, v);
+    float peak = capture_peak(capture);
     written = write_pif(pif_path, maps, pif_meta(capture.manifest, projector),
                         pif_write_options(codec, maps.count(), peak));
     write_s = seconds_since(t0);
@@ -101,7 +100,7 @@ grid cannot support lmax.)doc");
          const std::string& matrix, double adaptive_order) {
         return encode_capture(capture_dir, pif_path, lmax, fit, regularizer, lam, progress,
                               allow_nonfinite,
-                              CodecArgs{codec, color, matrix, quality, adaptive_order, tile_size});
+                              CodecChoice{codec, color, matrix, quality, adaptive_order, tile_size});
       },
       py::arg("capture_dir"), py::arg("pif_path"), py::arg("lmax") = 4,
       py::arg("fit") = "quadrature", py::arg("regularizer") = "none", py::arg("lam") = 0.0,

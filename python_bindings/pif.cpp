@@ -10,23 +10,6 @@
 
 namespace plenillum::python {
 
-PifWriteOptions pif_write_options(const CodecArgs& a, int count, double peak) {
-  PifWriteOptions o;
-  o.tile_size = a.tile_size;
-  o.order_energy_fraction = a.adaptive_order;
-  o.codec.kind = parse_codec_kind(a.codec, "codec");
-  std::string color =
-      a.color == "auto" ? (o.codec.kind == CodecKind::raw ? "rgb" : "ycocg") : a.color;
-  o.codec.color = parse_color_space(color, "color");
-  if (a.matrix != "flat" && a.matrix != "jpeg")
-    throw Error("matrix: expected flat or jpeg, got '" + a.matrix + "'");
-  o.codec.matrix = a.matrix == "jpeg" ? QuantMatrix::jpeg : QuantMatrix::flat;
-  if (o.codec.kind == CodecKind::dct)
-    o.codec.plane_steps =
-        steps_for_target_psnr(peak > 0 ? peak : 1.0, a.quality, 3, count, o.codec.color);
-  return o;
-}
-
 py::dict pif_report_dict(const PifWriteReport& r) {
   py::dict d;
   d["bytes"] = r.bytes, d["tiles"] = r.tiles, d["reduced_order_tiles"] = r.reduced_order_tiles;
@@ -45,7 +28,7 @@ void declare_pif(py::module_& m) {
         if (codec == "dct" && peak.is_none())
           throw Error("save_pif: codec 'dct' needs peak= (the capture's brightest sample), which "
                       "its quality target is relative to");
-        CodecArgs args{codec, color, matrix, quality, adaptive_order, tile_size};
+        CodecChoice args{codec, color, matrix, quality, adaptive_order, tile_size};
         PifWriteOptions options =
             pif_write_options(args, maps.maps.count(), peak.is_none() ? 1.0 : peak.cast<double>());
         PifWriteReport report;

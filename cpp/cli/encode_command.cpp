@@ -8,8 +8,8 @@
 #include "cli/progress_line.h"
 #include "container/pif.h"
 #include "encode/encoder.h"
+#include "encode/write_options.h"
 #include "util/error.h"
-#include <algorithm>
 
 namespace plenillum::cli {
 
@@ -20,33 +20,9 @@ struct EncodeArgs {
   int lmax = 4;
   std::string fit = "quadrature", regularizer = "none";
   double lambda = 0;
-  int tile_size = 64;
   bool allow_nonfinite = false;
-  std::string codec = "raw", color = "auto", matrix = "flat";
-  double quality_db = 50;
-  double order_fraction = 0;
+  CodecChoice codec;
 };
-
-// The codec settings of the verb's flags. The quality is a target noise PSNR (dB) against the
-// capture's brightest sample; YCoCg is the default for the lossy codecs, where it pays.
-PifWriteOptions write_options(const EncodeArgs& a, const CaptureStack& capture, int count) {
-  PifWriteOptions o;
-  o.tile_size = a.tile_size;
-  o.order_energy_fraction = a.order_fraction;
-  o.codec.kind = parse_codec_kind(a.codec, "--codec");
-  std::string color = a.color == "auto" ? (o.codec.kind == CodecKind::raw ? "rgb" : "ycocg") : a.color;
-  o.codec.color = parse_color_space(color, "--color");
-  if (a.matrix != "flat" && a.matrix != "jpeg")
-    throw Error("--matrix: expected flat or jpeg, got '" + a.matrix + "'");
-  o.codec.matrix = a.matrix == "jpeg" ? QuantMatrix::jpeg : QuantMatrix::flat;
-  if (o.codec.kind == CodecKind::dct) {
-    float peak = 0;
-    for (float v : capture.samples) peak = std::max(peak, v);
-    o.codec.plane_steps = steps_for_target_psnr(peak > 0 ? peak : 1.0, a.quality_db, 3, count,
-                                                o.codec.color);
-  }
-  return o;
-}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -66,7 +42,8 @@ void run_encode(const EncodeArgs& a) {
   double t_project = seconds_since(t1);
   auto t2 = std::chrono::steady_clock::now();
   PifWriteReport report = write_pif(a.output, maps, pif_meta(capture.manifest, projector),
-                                    write_options(a, capture, maps.count()));
+                                    pif_write_options(a.codec, maps.count(),
+                                                      capture_peak(capture)));
   double t_write = seconds_since(t2);
   auto bytes = report.bytes;
   double raw = double(capture.samples.size()) * sizeof(float);
@@ -74,7 +51,7 @@ void run_encode(const EncodeArgs& a) {
               "(%.3f bytes/pixel), %.1f:1 against raw float32 samples; %d of %d tiles at a "
               "lower order, %d empty; load %.2f s, project %.2f s, code+write %.2f s, total %.2f s\n",
               a.output.c_str(), capture.width, capture.height, capture.grid.size(), maps.lmax,
-              maps.count(), a.codec.c_str(), static_cast<unsigned long long>(bytes),
+              maps.count(), a.codec.codec.c_str(), static_cast<unsigned long long>(bytes),
               double(bytes) / double(capture.pixels()), raw / double(bytes),
               report.reduced_order_tiles, report.tiles, report.empty_tiles, t_load, t_project,
               t_write, seconds_since(t0));
@@ -93,13 +70,14 @@ void add_encode_command(CLI::App& app) {
   cmd->add_option("--regularizer", args->regularizer, "none | tikhonov | laplace_beltrami (lsq)");
   cmd->add_option("--lambda", args->lambda, "Regularisation weight (lsq)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--tile-size", args->tile_size, "Tile edge in pixels")->check(CLI::Range(8, 4096));
-  cmd->add_option("--codec", args->codec, "raw | dct | vq");
-  cmd->add_option("--quality", args->quality_db,
+  cmd->add_option("--tile-size", args->codec.tile_size, "Tile edge in pixels")
+      ->check(CLI::Range(8, 4096));
+  cmd->add_option("--codec", args->codec.codec, "raw | dct | vq");
+  cmd->add_option("--quality", args->codec.quality_db,
                   "dct: target noise PSNR in dB against the brightest sample (higher = larger)");
-  cmd->add_option("--color", args->color, "auto | rgb | ycocg (auto: ycocg for dct/vq)");
-  cmd->add_option("--matrix", args->matrix, "dct quantisation matrix: flat | jpeg");
-  cmd->add_option("--adaptive-order", args->order_fraction,
+  cmd->add_option("--color", args->codec.color, "auto | rgb | ycocg (auto: ycocg for dct/vq)");
+  cmd->add_option("--matrix", args->codec.matrix, "dct quantisation matrix: flat | jpeg");
+  cmd->add_option("--adaptive-order", args->codec.adaptive_order,
                   "Per tile, drop the highest bands while they hold at most this energy fraction")
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--allow-nonfinite", args->allow_nonfinite,

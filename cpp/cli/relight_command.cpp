@@ -9,6 +9,7 @@
 #include "cli/progress_line.h"
 #include "container/pif.h"
 #include "image/image_io.h"
+#include "encode/write_options.h"
 #include "relight/compressed_relightable.h"
 #include "relight/interpolate.h"
 #include "relight/relight.h"
@@ -37,17 +38,10 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-WorldFrame frame_of_meta(const nlohmann::json& meta, const std::string& source) {
-  if (!meta.contains("world_frame")) return povray_frame();
-  const auto& f = meta["world_frame"];
-  std::string name = f.is_string() ? f.get<std::string>() : f.value("name", "");
-  return world_frame_by_name(name, source + ": field \"world_frame\"");
-}
-
 // Relights straight from the compressed tiles the window touches (cache cold: a fresh open).
 Image relight_pif(const RelightArgs& a, double& ms) {
   CompressedRelightable pif(a.input);
-  auto lights = read_lights_file(a.lights, frame_of_meta(pif.header().meta, a.input));
+  auto lights = read_lights_file(a.lights, world_frame_of_meta(pif.header().meta, a.input));
   auto t0 = std::chrono::steady_clock::now();
   Image out = pif.relight(lights, parse_window(a.window));
   ms = ms_since(t0);

@@ -1,0 +1,44 @@
+// pif_write_options, capture_peak, world_frame_of_meta (see write_options.h).
+#include "encode/write_options.h"
+
+#include <algorithm>
+
+#include "util/error.h"
+
+namespace plenillum {
+
+PifWriteOptions pif_write_options(const CodecChoice& a, int count, double peak) {
+  PifWriteOptions o;
+  o.tile_size = a.tile_size;
+  o.order_energy_fraction = a.adaptive_order;
+  o.codec.kind = parse_codec_kind(a.codec, "codec");
+  std::string color =
+      a.color == "auto" ? (o.codec.kind == CodecKind::raw ? "rgb" : "ycocg") : a.color;
+  o.codec.color = parse_color_space(color, "color");
+  if (a.matrix != "flat" && a.matrix != "jpeg")
+    throw Error("matrix: expected flat or jpeg, got '" + a.matrix + "'");
+  o.codec.matrix = a.matrix == "jpeg" ? QuantMatrix::jpeg : QuantMatrix::flat;
+  if (o.codec.kind == CodecKind::dct)
+    o.codec.plane_steps =
+        steps_for_target_psnr(peak > 0 ? peak : 1.0, a.quality_db, 3, count, o.codec.color);
+  return o;
+}
+
+float capture_peak(const CaptureStack& capture) {
+  float peak = 0;
+  for (float v : capture.samples) peak = std::max(peak, v);
+  return peak;
+}
+
+WorldFrame world_frame_of_meta(const nlohmann::json& meta, const std::string& source) {
+  const std::string field = source + ": world_frame";
+  if (!meta.is_object() || !meta.contains("world_frame"))
+    throw Error(field + " is missing: say which renderer's coordinates the lights use");
+  const auto& f = meta["world_frame"];
+  if (f.is_string()) return world_frame_by_name(f.get<std::string>(), field);
+  if (f.is_object() && f.contains("name") && f["name"].is_string())
+    return world_frame_by_name(f["name"].get<std::string>(), field + ".name");
+  throw Error(field + " must be a frame name or an object with a name");
+}
+
+}  // namespace plenillum

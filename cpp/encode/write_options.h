@@ -1,0 +1,32 @@
+// The user's codec choice (as the CLI flags and the Python keywords say it) turned into
+// PifWriteOptions, and the world frame a .pif's meta names. Kept in the core so the CLI and the
+// bindings cannot drift apart.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "capture/capture_stack.h"
+#include "container/pif.h"
+#include "sphere/world_frame.h"
+
+namespace plenillum {
+
+struct CodecChoice {
+  std::string codec = "raw";   // raw | dct | vq
+  std::string color = "auto";  // auto (ycocg for the lossy codecs) | rgb | ycocg
+  std::string matrix = "flat"; // dct quantisation matrix: flat | jpeg
+  double quality_db = 50;      // dct: target noise PSNR against the brightest sample
+  double adaptive_order = 0;   // per-tile energy fraction that may be dropped
+  int tile_size = 64;
+};
+
+// `peak` is the capture's brightest sample (capture_peak); it scales the dct steps.
+PifWriteOptions pif_write_options(const CodecChoice& choice, int coefficient_count, double peak);
+float capture_peak(const CaptureStack& capture);
+
+// The renderer frame recorded in a .pif's meta ("world_frame": name or {"name": ...}); throws
+// Error naming `source` when it is missing or unknown.
+WorldFrame world_frame_of_meta(const nlohmann::json& meta, const std::string& source);
+
+}  // namespace plenillum
