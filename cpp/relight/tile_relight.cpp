@@ -3,8 +3,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 
 #include "codec/dct8x8.h"
+#include "util/error.h"
 
 namespace plenillum {
 
@@ -90,17 +92,30 @@ void relight_coded_tile(const uint8_t* data, size_t size, int width, int height,
   }
   auto pw = plane_weights(cfg, stored, weights);
   const size_t n = size_t(width) * height;
-  std::vector<float> planes(size_t(cfg.channels) * stored * n);
-  decode_tile_planes(data, size, width, height, stored, cfg, planes.data(), where);
-  std::fill(out, out + n * 3, 0.f);
+  // Raw payloads are the planes themselves: relight them in place, without a copy.
+  std::vector<float> decoded;
+  const float* planes = reinterpret_cast<const float*>(data);
+  if (cfg.kind != CodecKind::raw || reinterpret_cast<uintptr_t>(data) % alignof(float) != 0) {
+    decoded.resize(size_t(cfg.channels) * stored * n);
+    decode_tile_planes(data, size, width, height, stored, cfg, decoded.data(), where);
+    planes = decoded.data();
+  } else if (size != size_t(cfg.channels) * stored * n * sizeof(float)) {
+    throw Error(where + ": raw payload has " + std::to_string(size) + " bytes, expected " +
+                std::to_string(size_t(cfg.channels) * stored * n * sizeof(float)));
+  }
+  // Planar accumulators keep the inner loop a unit-stride multiply-add that vectorises.
+  std::vector<float> acc(3 * n, 0.f);
   for (size_t p = 0; p < pw.size(); ++p) {
-    const float* plane = planes.data() + p * n;
+    const float* __restrict plane = planes + p * n;
     for (int r = 0; r < 3; ++r) {
       const float w = pw[p][r];
       if (w == 0.f) continue;
-      for (size_t i = 0; i < n; ++i) out[i * 3 + r] += w * plane[i];
+      float* __restrict a = acc.data() + r * n;
+      for (size_t i = 0; i < n; ++i) a[i] += w * plane[i];
     }
   }
+  for (size_t i = 0; i < n; ++i)
+    for (int r = 0; r < 3; ++r) out[i * 3 + r] = acc[r * n + i];
 }
 
 }  // namespace plenillum
