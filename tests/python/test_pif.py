@@ -23,7 +23,7 @@ def test_round_trip_is_exact(tmp_path, maps):
     assert np.shares_memory(back.data, back.data)
     info = plenillum.pif_info(str(path))
     assert info["file_size"] == path.stat().st_size
-    assert not list(tmp_path.glob("*.tmp*"))  # written atomically
+    assert not list(tmp_path.glob("*tmp*"))  # written atomically
 
 
 def test_meta_argument_overrides(tmp_path, maps):
