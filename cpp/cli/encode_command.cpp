@@ -35,6 +35,9 @@ void run_encode(const EncodeArgs& a) {
   LoadOptions load{a.allow_nonfinite, progress_line("loading frames")};
   CaptureStack capture = load_capture(a.capture_dir, load);
   double t_load = seconds_since(t0);
+  if (capture.nonfinite_replaced > 0)
+    std::fprintf(stderr, "%s: %zu non-finite sample values (NaN/Inf) replaced by 0 "
+                 "(--allow-nonfinite)\n", a.capture_dir.c_str(), capture.nonfinite_replaced);
   Projector projector = make_projector(capture.grid, fit);
   std::fprintf(stderr, "fit: %s\n", projector.summary().c_str());
   auto t1 = std::chrono::steady_clock::now();
