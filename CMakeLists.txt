@@ -22,6 +22,14 @@ if(PLENILLUM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# libFuzzer targets in tests/fuzz (clang): every object gets coverage instrumentation and
+# ASan+UBSan; only the fuzz targets link the fuzzer's main.
+option(PLENILLUM_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(PLENILLUM_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(OpenImageIO CONFIG REQUIRED)
 # OpenImageIO 2.4's Debian config names /usr/include/opencv4, which does not exist.

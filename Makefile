@@ -4,7 +4,7 @@ BUILD    := build
 JOBS     ?= $(shell nproc)
 CMAKE_FLAGS := -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=$(PYTHON)
 
-.PHONY: all deps build test test-cpp test-python demo bench clean
+.PHONY: all deps build test test-cpp test-python test-sanitize test-fuzz demo bench clean
 
 all: build
 
@@ -21,7 +21,30 @@ test-cpp: build
 test-python: build
 	PYTHONPATH=$(BUILD)/python $(PYTHON) -m pytest -q tests/python
 
-test: test-cpp test-python
+# The C++ tests again under AddressSanitizer + UndefinedBehaviorSanitizer, in their own build dir
+# (only plenillum_tests is built there). ASAN_SKIP names tests (a ctest -E regex) that exercise
+# no code the others do not, but whose numerical loops take minutes when instrumented: they run
+# in the normal build only.
+ASAN_BUILD := build-asan
+ASAN_SKIP  ?= ShBasis.OrthonormalToLmax64OnEveryExactGrid|Projection.HighOrderQuadratureRoundTrip
+test-sanitize: deps
+	@cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPLENILLUM_SANITIZE=ON \
+	  -DPython_EXECUTABLE=$(PYTHON) >/dev/null
+	@cmake --build $(ASAN_BUILD) -j $(JOBS) --target plenillum_tests
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -E '$(ASAN_SKIP)'
+
+# libFuzzer targets (tests/fuzz, clang) for the .pif reader and the manifest parser, each run
+# FUZZ_SECONDS from the committed seed corpus; any crash fails the target.
+FUZZ_BUILD   := build-fuzz
+FUZZ_SECONDS ?= 20
+test-fuzz: deps
+	@cmake -S . -B $(FUZZ_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+	  -DPLENILLUM_FUZZ=ON -DPython_EXECUTABLE=$(PYTHON) >/dev/null
+	@cmake --build $(FUZZ_BUILD) -j $(JOBS) --target plenillum_fuzzers
+	@scripts/run-fuzzers.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
+
+test: test-cpp test-python test-sanitize test-fuzz
 
 demo: build
 	PYTHON=$(PYTHON) BUILD=$(BUILD) bash scripts/demo.sh
@@ -30,7 +53,7 @@ bench: build
 	$(BUILD)/bin/plenillum bench
 
 clean:
-	rm -rf $(BUILD) out
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD) out
 
 # The Blender add-on for the current user (links it, records build/python, enables it).
 .PHONY: blender-addon

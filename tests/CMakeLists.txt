@@ -8,3 +8,7 @@ target_compile_definitions(plenillum_tests PRIVATE
   PLENILLUM_BINARY_DIR="${CMAKE_BINARY_DIR}")
 include(GoogleTest)
 gtest_discover_tests(plenillum_tests DISCOVERY_TIMEOUT 60)
+
+if(PLENILLUM_FUZZ)
+  add_subdirectory(fuzz)
+endif()
