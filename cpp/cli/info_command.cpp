@@ -90,6 +90,20 @@ void print_meta(const json& meta) {
       std::printf("  %-11s %s\n", it.key().c_str(), it.value().dump().c_str());
 }
 
+void print_contents(const json& c, int channels) {
+  const char* approx = c["exact"].get<bool>() ? "" : " (dct: shared out by stream bytes)";
+  std::printf("  by band%s\n", approx);
+  const auto& bands = c["bytes_by_band"];
+  for (size_t l = 0; l < bands.size(); ++l)
+    std::printf("    l=%-3zu %s\n", l, bytes_field(bands[l]).c_str());
+  std::printf("  by channel (%s)", c["stored_channels"].get<std::string>().c_str());
+  for (int ch = 0; ch < channels; ++ch)
+    std::printf("  %s", bytes_field(c["bytes_by_channel"][ch]).c_str());
+  const auto& s = c["stored_coefficients"];
+  std::printf("\n  stored per tile  min %d, median %d, max %d coefficients\n", s["min"].get<int>(),
+              s["median"].get<int>(), s["max"].get<int>());
+}
+
 void print_text(const std::string& file, const json& d) {
   std::printf("%s: %s, .pif version %d\n", file.c_str(), bytes_field(d["file_size"]).c_str(),
               d["version"].get<int>());
@@ -114,6 +128,7 @@ void print_text(const std::string& file, const json& d) {
   std::printf("  vs float32  maps would take %s: %.3f:1\n", bytes_field(b["float32_maps"]).c_str(),
               ratio);
   print_meta(d["meta"]);
+  if (d.contains("contents")) print_contents(d["contents"], d["channels"].get<int>());
 }
 
 }  // namespace
@@ -123,11 +138,14 @@ void add_info_command(CLI::App& app) {
       app.add_subcommand("info", "Show what a .pif file holds (reads its header and index)");
   auto file = std::make_shared<std::string>();
   auto as_json = std::make_shared<bool>(false);
+  auto detail = std::make_shared<bool>(false);
   cmd->add_option("FILE", *file, "a .pif file")->required();
   cmd->add_flag("--json", *as_json, "print the description as JSON");
-  cmd->callback([file, as_json] {
+  cmd->add_flag("--detail", *detail, "also read every tile: bytes by band and by channel");
+  cmd->callback([file, as_json, detail] {
     PifReader reader(*file);
     json d = describe_pif(reader);
+    if (*detail) d["contents"] = describe_pif_contents(reader);
     if (*as_json) {
       d["file"] = *file;
       std::cout << d.dump(2) << "\n";

@@ -40,6 +40,7 @@ class StreamReader {
     throw Error(where_ + ": DCT stream has an overlong number");
   }
   bool done() const { return pos_ == b_.size(); }
+  size_t position() const { return pos_; }
 
  private:
   const std::vector<uint8_t>& b_;
@@ -168,6 +169,25 @@ void dct_visit_stream(const std::vector<uint8_t>& stream, int n_planes, int widt
       }
   }
   if (!in.done()) throw Error(where + ": DCT stream has trailing bytes");
+}
+
+std::vector<size_t> dct_stream_plane_bytes(const std::vector<uint8_t>& stream, int n_planes,
+                                           int width, int height, const DctSettings& s,
+                                           const std::string& where) {
+  StreamReader in(stream, where);
+  std::vector<size_t> bytes(n_planes, 0);
+  const long blocks = long(blocks_along(width)) * blocks_along(height);
+  for (int p = 0; p < n_planes; ++p) {
+    if (!(s.plane_steps.at(p) > 0)) continue;
+    size_t start = in.position();
+    for (long b = 0; b < blocks; ++b) {
+      uint64_t nnz = in.varint();
+      if (nnz > 64) throw Error(where + ": DCT block with more than 64 levels");
+      for (uint64_t n = 0; n < 2 * nnz; ++n) in.varint();
+    }
+    bytes[p] = in.position() - start;
+  }
+  return bytes;
 }
 
 void dct_visit_blocks(const uint8_t* data, size_t size, int n_planes, int width, int height,

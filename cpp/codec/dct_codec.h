@@ -44,6 +44,11 @@ void dct_visit_stream(const std::vector<uint8_t>& stream, int n_planes, int widt
                       const DctSettings& settings, DctBlockVisitor& visitor,
                       const std::string& where);
 
+// Bytes of an unpacked stream that each plane takes (zero for planes with step ≤ 0).
+std::vector<size_t> dct_stream_plane_bytes(const std::vector<uint8_t>& stream, int n_planes,
+                                           int width, int height, const DctSettings& settings,
+                                           const std::string& where);
+
 // Parses an encoded tile, calling the visitor for every block that has a non-zero level.
 void dct_visit_blocks(const uint8_t* data, size_t size, int n_planes, int width, int height,
                       const DctSettings& settings, DctBlockVisitor& visitor,

@@ -108,4 +108,9 @@ PifContents read_pif(const std::filesystem::path& path);
 // per tile (min/median/max), and the meta. Reads the header and index only.
 nlohmann::json describe_pif(const PifReader& reader);
 
+// Where the bytes go, from every tile's payload: bytes by band and by channel (stored colour
+// space), and how many coefficients tiles store. Exact for raw and vq; for dct each tile's
+// compressed size is shared out in proportion to its planes' run/level stream bytes.
+nlohmann::json describe_pif_contents(PifReader& reader);
+
 }  // namespace plenillum

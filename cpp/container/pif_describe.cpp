@@ -1,5 +1,6 @@
 // describe_pif (see pif.h): what a .pif holds, from its header and index alone.
 #include <algorithm>
+#include <cmath>
 
 #include "container/pif_format.h"
 
@@ -49,6 +50,57 @@ json describe_pif(const PifReader& reader) {
             {"float32_maps", raw}}},
           {"tile_bytes", tile_bytes},
           {"meta", h.meta}};
+}
+
+namespace {
+
+// Bytes each of a tile's planes takes ([c][k < stored]); the tile header is not counted.
+std::vector<double> plane_bytes(const std::vector<uint8_t>& payload, const PifTileRect& rect,
+                                const CodecConfig& codec, int stored, const std::string& where) {
+  const size_t n = size_t(codec.channels) * stored, body = payload.size() - pif::kTileHeaderBytes;
+  std::vector<double> out(n, n ? double(body) / n : 0.0);  // raw and vq: every plane alike
+  if (codec.kind != CodecKind::dct || n == 0) return out;
+  DctSettings s;
+  for (int c = 0; c < codec.channels; ++c)
+    for (int k = 0; k < stored; ++k) s.plane_steps.push_back(codec.plane_steps.at(size_t(c) * codec.count + k));
+  auto stream = dct_unpack(payload.data() + pif::kTileHeaderBytes, body, int(n), rect.width,
+                           rect.height, where);
+  auto counts = dct_stream_plane_bytes(stream, int(n), rect.width, rect.height, s, where);
+  double total = 0;
+  for (size_t v : counts) total += double(v);
+  for (size_t p = 0; p < n; ++p) out[p] = total > 0 ? double(body) * counts[p] / total : 0.0;
+  return out;
+}
+
+}  // namespace
+
+json describe_pif_contents(PifReader& reader) {
+  const PifHeader& h = reader.header();
+  const CodecConfig& codec = reader.codec();
+  std::vector<double> by_band(h.lmax + 1, 0.0), by_channel(h.channels, 0.0);
+  std::vector<int> stored_counts;
+  for (int t = 0; t < h.tile_count(); ++t) {
+    const std::string where = "tile " + std::to_string(t) + " of the file";
+    std::vector<uint8_t> payload = reader.read_payload(t);
+    int stored = parse_tile_header(payload.data(), payload.size(), codec, where).stored;
+    stored_counts.push_back(stored);
+    auto bytes = plane_bytes(payload, h.tile_rect(t), codec, stored, where);
+    for (int c = 0; c < h.channels; ++c)
+      for (int k = 0; k < stored; ++k) {
+        int l = int(std::sqrt(double(k)));
+        by_band[l] += bytes[size_t(c) * stored + k];
+        by_channel[c] += bytes[size_t(c) * stored + k];
+      }
+  }
+  std::sort(stored_counts.begin(), stored_counts.end());
+  return {{"bytes_by_band", by_band},
+          {"bytes_by_channel", by_channel},
+          {"stored_channels", to_string(codec.color)},
+          {"stored_coefficients",
+           {{"min", stored_counts.empty() ? 0 : stored_counts.front()},
+            {"median", stored_counts.empty() ? 0 : stored_counts[stored_counts.size() / 2]},
+            {"max", stored_counts.empty() ? 0 : stored_counts.back()}}},
+          {"exact", codec.kind != CodecKind::dct}};
 }
 
 }  // namespace plenillum

@@ -129,3 +129,33 @@ TEST(PifCodec, CorruptCodedTilesAreCleanErrors) {
 
 }  // namespace
 }  // namespace plenillum
+
+namespace plenillum {
+namespace {
+
+TEST(PifCodec, ContentsAccountForEveryPayloadByte) {
+  CoefficientMaps maps = smooth_maps(70, 40, 3);
+  for (CodecKind kind : {CodecKind::raw, CodecKind::dct}) {
+    PifWriteOptions opt;
+    opt.tile_size = 32;
+    opt.codec.kind = kind;
+    if (kind == CodecKind::dct)
+      opt.codec.plane_steps = steps_for_target_psnr(1.0, 45, 3, maps.count(), ColorSpace::rgb);
+    fs::path p = temp_file("contents.pif");
+    write_pif(p, maps, nlohmann::json::object(), opt);
+    PifReader reader(p);
+    nlohmann::json c = describe_pif_contents(reader);
+    double bands = 0, channels = 0, body = 0;
+    for (double b : c["bytes_by_band"]) bands += b;
+    for (double b : c["bytes_by_channel"]) channels += b;
+    for (int t = 0; t < reader.tile_count(); ++t) body += double(reader.index()[t].size) - 8;
+    EXPECT_NEAR(bands, body, 1e-6 * body) << to_string(kind);
+    EXPECT_NEAR(channels, body, 1e-6 * body) << to_string(kind);
+    // Smooth maps whose energy falls with l: the DC band is not the costliest to code.
+    if (kind == CodecKind::raw) EXPECT_NEAR(c["bytes_by_band"][1].get<double>(), 3 * c["bytes_by_band"][0].get<double>(), 1e-6 * body);
+    fs::remove(p);
+  }
+}
+
+}  // namespace
+}  // namespace plenillum
