@@ -141,7 +141,8 @@ void dct_visit_stream(const std::vector<uint8_t>& stream, int n_planes, int widt
   StreamReader in(stream, where);
   const auto& qm = quant_matrix(s.matrix);
   const int bw = blocks_along(width), bh = blocks_along(height);
-  std::array<float, 64> coeffs;
+  uint8_t positions[64];
+  float values[64];
   for (int p = 0; p < n_planes; ++p) {
     const float step = s.plane_steps.at(p);
     if (!(step > 0)) continue;
@@ -150,10 +151,9 @@ void dct_visit_stream(const std::vector<uint8_t>& stream, int n_planes, int widt
       for (int bx = 0; bx < bw; ++bx) {
         uint64_t nnz = in.varint();
         if (nnz > 64) throw Error(where + ": DCT block with more than 64 levels");
-        coeffs.fill(0.f);
-        int i = -1;
+        int i = -1, n = 1;  // slot 0 is the DC coefficient
         int64_t dc_delta = 0;
-        for (uint64_t n = 0; n < nnz; ++n) {
+        for (uint64_t k = 0; k < nnz; ++k) {
           i += int(std::min<uint64_t>(in.varint(), 64)) + 1;
           if (i >= 64) throw Error(where + ": DCT block runs past 64 coefficients");
           int64_t level = unzigzag(in.varint());
@@ -161,14 +161,25 @@ void dct_visit_stream(const std::vector<uint8_t>& stream, int n_planes, int widt
             dc_delta = level;
             continue;
           }
-          coeffs[kZigzag[i]] = float(level) * step * qm[kZigzag[i]];
+          positions[n] = uint8_t(kZigzag[i]);
+          values[n++] = float(level) * step * qm[kZigzag[i]];
         }
         prev_dc += dc_delta;
-        coeffs[0] = float(prev_dc) * step * qm[0];
-        if (nnz > 0 || prev_dc != 0) visitor.block(p, bx, by, coeffs);
+        positions[0] = 0;
+        values[0] = float(prev_dc) * step * qm[0];
+        if (prev_dc != 0) visitor.sparse_block(p, bx, by, positions, values, n);
+        else if (n > 1) visitor.sparse_block(p, bx, by, positions + 1, values + 1, n - 1);
       }
   }
   if (!in.done()) throw Error(where + ": DCT stream has trailing bytes");
+}
+
+void DctBlockVisitor::sparse_block(int plane, int bx, int by, const uint8_t* positions,
+                                   const float* values, int n) {
+  std::array<float, 64> coeffs;
+  coeffs.fill(0.f);
+  for (int i = 0; i < n; ++i) coeffs[positions[i]] = values[i];
+  block(plane, bx, by, coeffs);
 }
 
 std::vector<size_t> dct_stream_plane_bytes(const std::vector<uint8_t>& stream, int n_planes,

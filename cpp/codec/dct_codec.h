@@ -33,6 +33,11 @@ struct DctBlockVisitor {
   virtual ~DctBlockVisitor() = default;
   // bx, by: block position in the tile; coeffs: row-major [v][u] (zero where nothing stored)
   virtual void block(int plane, int bx, int by, const std::array<float, 64>& coeffs) = 0;
+  // The same block as its n non-zero coefficients (row-major positions and values). The default
+  // scatters them and calls block(); visitors that only accumulate override it to do n steps
+  // instead of 64.
+  virtual void sparse_block(int plane, int bx, int by, const uint8_t* positions,
+                            const float* values, int n);
 };
 
 // The zstd stage alone: the tile's run/level stream, checked against its stated size. Worth

@@ -41,6 +41,15 @@ class DctDomainRelighter : public DctBlockVisitor {
       for (int i = 0; i < 64; ++i) a[i] += pw[r] * coeffs[i];
     }
   }
+  void sparse_block(int plane, int bx, int by, const uint8_t* positions, const float* values,
+                    int n) override {
+    const auto& pw = weights_[plane];
+    for (int r = 0; r < 3; ++r) {
+      if (pw[r] == 0.f) continue;
+      auto& a = acc_[(size_t(by) * bw_ + bx) * 3 + r];
+      for (int i = 0; i < n; ++i) a[positions[i]] += pw[r] * values[i];
+    }
+  }
   void write(float* out) const {
     Block8 pix;
     for (int by = 0; by < bh_; ++by)
