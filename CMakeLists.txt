@@ -45,6 +45,7 @@ find_package(benchmark)
 
 add_subdirectory(cpp)
 add_subdirectory(python_bindings)
+add_subdirectory(bench)
 
 enable_testing()
 add_subdirectory(tests)

@@ -1,0 +1,157 @@
+// Relighting's inner loops. Plain loops the compiler vectorises (checked with -fopt-info-vec);
+// the float16 loop converts with F16C intrinsics because g++ 12 does not vectorise _Float16
+// conversion. The AVX2 builds are picked once, by CPU feature test, not by compile flags, so the
+// library still runs on any x86-64.
+#include "relight/relight_kernel.h"
+
+#include <cstring>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#define PLENILLUM_X86 1
+#endif
+
+namespace plenillum::kernel {
+
+namespace {
+
+// Four maps per pass keeps the accumulator's loads and stores at a quarter of the map reads.
+#define PLENILLUM_WEIGHTED_SUM_F32_BODY                                                      \
+  int j = 0;                                                                                 \
+  if (count == 0) std::memset(acc, 0, sizeof(float) * n);                                    \
+  for (; j < count; j += 4) {                                                                \
+    const int left = count - j;                                                              \
+    const float w0 = w[j], w1 = left > 1 ? w[j + 1] : 0.f, w2 = left > 2 ? w[j + 2] : 0.f;   \
+    const float w3 = left > 3 ? w[j + 3] : 0.f;                                              \
+    const float* __restrict m0 = maps[j];                                                    \
+    const float* __restrict m1 = left > 1 ? maps[j + 1] : m0;                                \
+    const float* __restrict m2 = left > 2 ? maps[j + 2] : m0;                                \
+    const float* __restrict m3 = left > 3 ? maps[j + 3] : m0;                                \
+    float* __restrict a = acc;                                                               \
+    if (j == 0)                                                                              \
+      for (long i = 0; i < n; ++i) a[i] = w0 * m0[i] + w1 * m1[i] + w2 * m2[i] + w3 * m3[i]; \
+    else                                                                                     \
+      for (long i = 0; i < n; ++i) a[i] += w0 * m0[i] + w1 * m1[i] + w2 * m2[i] + w3 * m3[i]; \
+  }
+
+void weighted_sum_f32_generic(float* acc, const float* const* maps, const float* w, int count,
+                              long n) {
+  PLENILLUM_WEIGHTED_SUM_F32_BODY
+}
+
+void interleave_generic(const float* __restrict r, const float* __restrict g,
+                        const float* __restrict b, float* __restrict dst, long n) {
+  for (long i = 0; i < n; ++i) {
+    dst[3 * i] = r[i];
+    dst[3 * i + 1] = g[i];
+    dst[3 * i + 2] = b[i];
+  }
+}
+
+float half_to_float(uint16_t h) {
+  _Float16 v;
+  std::memcpy(&v, &h, 2);
+  return float(v);
+}
+
+void weighted_sum_f16_generic(float* acc, const uint16_t* const* maps, const float* w, int count,
+                              long n) {
+  for (long i = 0; i < n; ++i) acc[i] = 0.f;
+  for (int j = 0; j < count; ++j)
+    for (long i = 0; i < n; ++i) acc[i] += w[j] * half_to_float(maps[j][i]);
+}
+
+#ifdef PLENILLUM_X86
+__attribute__((target("avx2,fma"))) void weighted_sum_f32_avx2(float* acc,
+                                                                const float* const* maps,
+                                                                const float* w, int count, long n) {
+  PLENILLUM_WEIGHTED_SUM_F32_BODY
+}
+
+__attribute__((target("avx2,fma"))) void interleave_avx2(const float* __restrict r,
+                                                         const float* __restrict g,
+                                                         const float* __restrict b,
+                                                         float* __restrict dst, long n) {
+  for (long i = 0; i < n; ++i) {
+    dst[3 * i] = r[i];
+    dst[3 * i + 1] = g[i];
+    dst[3 * i + 2] = b[i];
+  }
+}
+
+__attribute__((target("avx2,fma,f16c"))) inline __m256 load_half8(const uint16_t* p) {
+  return _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+}
+
+__attribute__((target("avx2,fma,f16c"))) void weighted_sum_f16_avx2(float* acc,
+                                                                     const uint16_t* const* maps,
+                                                                     const float* w, int count,
+                                                                     long n) {
+  const long n8 = n & ~7L;
+  for (int j = 0; j < count || j == 0; j += 4) {
+    const int left = count - j;
+    const __m256 w0 = _mm256_set1_ps(left > 0 ? w[j] : 0.f);
+    const __m256 w1 = _mm256_set1_ps(left > 1 ? w[j + 1] : 0.f);
+    const __m256 w2 = _mm256_set1_ps(left > 2 ? w[j + 2] : 0.f);
+    const __m256 w3 = _mm256_set1_ps(left > 3 ? w[j + 3] : 0.f);
+    if (left <= 0) {  // no maps: zeros
+      for (long i = 0; i < n; ++i) acc[i] = 0.f;
+      return;
+    }
+    const uint16_t* m0 = maps[j];
+    const uint16_t* m1 = left > 1 ? maps[j + 1] : m0;
+    const uint16_t* m2 = left > 2 ? maps[j + 2] : m0;
+    const uint16_t* m3 = left > 3 ? maps[j + 3] : m0;
+    for (long i = 0; i < n8; i += 8) {
+      __m256 s = j == 0 ? _mm256_setzero_ps() : _mm256_loadu_ps(acc + i);
+      s = _mm256_fmadd_ps(w0, load_half8(m0 + i), s);
+      s = _mm256_fmadd_ps(w1, load_half8(m1 + i), s);
+      s = _mm256_fmadd_ps(w2, load_half8(m2 + i), s);
+      s = _mm256_fmadd_ps(w3, load_half8(m3 + i), s);
+      _mm256_storeu_ps(acc + i, s);
+    }
+    const float f0 = w[j], f1 = left > 1 ? w[j + 1] : 0.f, f2 = left > 2 ? w[j + 2] : 0.f;
+    const float f3 = left > 3 ? w[j + 3] : 0.f;
+    for (long i = n8; i < n; ++i) {
+      float s = j == 0 ? 0.f : acc[i];
+      acc[i] = s + f0 * half_to_float(m0[i]) + f1 * half_to_float(m1[i]) +
+               f2 * half_to_float(m2[i]) + f3 * half_to_float(m3[i]);
+    }
+  }
+}
+
+bool cpu_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+                          __builtin_cpu_supports("f16c");
+  return has;
+}
+#else
+bool cpu_has_avx2() { return false; }
+#endif
+
+}  // namespace
+
+bool kernel_uses_avx2() { return cpu_has_avx2(); }
+
+void weighted_sum_f32(float* acc, const float* const* maps, const float* w, int count, long n) {
+#ifdef PLENILLUM_X86
+  if (cpu_has_avx2()) return weighted_sum_f32_avx2(acc, maps, w, count, n);
+#endif
+  weighted_sum_f32_generic(acc, maps, w, count, n);
+}
+
+void weighted_sum_f16(float* acc, const uint16_t* const* maps, const float* w, int count, long n) {
+#ifdef PLENILLUM_X86
+  if (cpu_has_avx2()) return weighted_sum_f16_avx2(acc, maps, w, count, n);
+#endif
+  weighted_sum_f16_generic(acc, maps, w, count, n);
+}
+
+void interleave_rgb(const float* r, const float* g, const float* b, float* dst, long n) {
+#ifdef PLENILLUM_X86
+  if (cpu_has_avx2()) return interleave_avx2(r, g, b, dst, n);
+#endif
+  interleave_generic(r, g, b, dst, n);
+}
+
+}  // namespace plenillum::kernel
