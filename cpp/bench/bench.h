@@ -33,6 +33,8 @@ struct BenchOptions {
   std::filesystem::path scene;                  // empty: the bundled attic
   int width = 256, height = 128;                // capture size
   bool quick = false;                           // skip the 400/800-direction captures
+  bool kernels_only = false;                    // bandwidth, scaling and reference rows only
+  int kernel_repeats = 3;  // kernel rows and bandwidth: best of this many passes (shared machine)
   std::function<void(const std::string&)> log;
 };
 

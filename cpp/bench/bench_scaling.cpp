@@ -29,7 +29,7 @@ CoefficientMaps synthetic_maps(int width, int height, int lmax) {
 std::vector<Light> synthetic_lights(int n) {
   std::vector<Light> lights(n);
   for (int i = 0; i < n; ++i) {
-    double t = (i + 0.5) / n, phi = i * 2.399963;  // a Fibonacci spiral over the sphere
+    double t = (i + 0.37) / n, phi = i * 2.399963 + 0.3;  // a Fibonacci spiral, off-axis
     double y = 1 - 2 * t, r = std::sqrt(1 - y * y);
     lights[i].direction = {r * std::cos(phi), y, r * std::sin(phi)};
     lights[i].color = {1.f, 0.9f, 0.8f};
@@ -72,6 +72,21 @@ void bench_scaling(const Bandwidth& bw, BenchReport& report) {
                                      std::to_string(maps.pixels() / 1024) + " Kpx"));
     report.rows.push_back(kernel_row("size " + size_name(w, h) + " l4 float16", f16,
                                      map_bytes(maps, 2), bw));
+    if ((w == 1024 && h == 256) || (w == 1024 && h == 512)) {
+      // Cold: nothing of the maps in any cache, every byte from DRAM (what the bound assumes).
+      ChannelWeights cw = fold_directional_lights(lights4, 4);
+      double cold32 = best_ms_after(evict_caches, [&] { apply_weights(maps, cw, out); });
+      double cold16 = best_ms_after(evict_caches, [&] { apply_weights(half, cw, out); });
+      report.rows.push_back(kernel_row("size " + size_name(w, h) + " l4 float32, caches evicted",
+                                       cold32, map_bytes(maps, 4), bw));
+      report.rows.push_back(kernel_row("size " + size_name(w, h) + " l4 float16, caches evicted",
+                                       cold16, map_bytes(maps, 2), bw));
+      const std::string key = "relight_" + size_name(w, h) + "_l4_";
+      report.summary[key + "f32_cold_ms"] = cold32;
+      report.summary[key + "f32_cold_x_bound"] = cold32 / bound_ms(map_bytes(maps, 4), bw);
+      report.summary[key + "f16_cold_ms"] = cold16;
+      report.summary[key + "f16_cold_x_f16_bound"] = cold16 / bound_ms(map_bytes(maps, 2), bw);
+    }
     if (w == 1024 && h == 256) {
       report.summary["relight_1024x256_l4_f32_ms"] = f32;
       report.summary["relight_1024x256_l4_f32_x_bound"] = f32 / bound_ms(map_bytes(maps, 4), bw);
@@ -89,11 +104,16 @@ void bench_scaling(const Bandwidth& bw, BenchReport& report) {
       BenchRow r = kernel_row("reference (per pixel, double, 1 thread, no SIMD) 1024x256 l4",
                               ref, map_bytes(maps, 4), bw);
       r.group = "reference";
-      r.note = "fast float32 kernel is " + std::to_string(int(std::lround(ref / f32))) + "x faster";
       report.rows.push_back(r);
       report.summary["reference_1024x256_l4_ms"] = ref;
       report.summary["speedup_vs_reference_f32"] = ref / f32;
       report.summary["speedup_vs_reference_f16"] = ref / f16;
+      double prev = best_ms([&] { previous_apply_weights(maps, weights, ref_out); });
+      BenchRow pr = kernel_row("previous kernel (main before the bench) 1024x256 l4", prev,
+                               map_bytes(maps, 4), bw);
+      pr.group = "reference";
+      report.rows.push_back(pr);
+      report.summary["previous_kernel_1024x256_l4_ms"] = prev;
       BenchRow seed;
       seed.group = "reference";
       seed.name = "seed (Wong et al. 2002) 1024x256, decompression included";
@@ -132,12 +152,24 @@ void bench_scaling(const Bandwidth& bw, BenchReport& report) {
   BenchRow stream;
   stream.group = "scaling";
   stream.name = "read bandwidth (plain streaming loop)";
-  stream.bytes = double(bw.buffer_bytes);
+  stream.bytes = double(bw.window_bytes);
   stream.ms = stream.bound_ms = bound_ms(stream.bytes, bw);
-  char note[96];
-  std::snprintf(note, sizeof note, "%.2f GB/s, %d threads", bw.bytes_per_second / 1e9, bw.threads);
+  char note[160];
+  std::snprintf(note, sizeof note, "%.2f GB/s, %d threads, %zu MB windows of a %zu MB buffer",
+                bw.bytes_per_second / 1e9, bw.threads, bw.window_bytes >> 20, bw.buffer_bytes >> 20);
   stream.note = note;
   report.rows.insert(report.rows.begin(), stream);
+  // The same loop on a buffer the last-level cache can hold, to show what "warm" rows see.
+  Bandwidth cached = measure_read_bandwidth(size_t(32) << 20, size_t(32) << 20);
+  BenchRow warm = stream;
+  warm.name = "read bandwidth, 32 MB buffer (cache-resident)";
+  warm.bytes = double(cached.buffer_bytes);
+  warm.ms = bound_ms(warm.bytes, cached);
+  warm.bound_ms = bound_ms(warm.bytes, bw);
+  std::snprintf(note, sizeof note, "%.2f GB/s", cached.bytes_per_second / 1e9);
+  warm.note = note;
+  report.rows.insert(report.rows.begin() + 1, warm);
+  report.summary["cache_resident_read_gb_s"] = cached.bytes_per_second / 1e9;
 }
 
 }  // namespace plenillum

@@ -12,4 +12,9 @@ namespace plenillum {
 void reference_apply_weights(const CoefficientMaps& maps, const ChannelWeights& weights,
                              Image& out);
 
+// The kernel main had before this benchmark (one map per pass over a 2048-pixel accumulator,
+// static OpenMP chunks, strided RGB stores), kept so its speed-up is measured, not remembered.
+void previous_apply_weights(const CoefficientMaps& maps, const ChannelWeights& weights,
+                            Image& out);
+
 }  // namespace plenillum
