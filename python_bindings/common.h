@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "codec/coefficient_maps.h"
+#include "container/pif.h"
+#include "encode/write_options.h"
 #include "image/image.h"
 #include "relight/lights.h"
 #include "sphere/world_frame.h"
@@ -62,6 +64,10 @@ struct MapsWithMeta {
   CoefficientMaps maps;
   nlohmann::json meta = nlohmann::json::object();
 };
+
+// save_pif/encode_capture's codec keywords map onto the core's CodecChoice
+// (cpp/encode/write_options.h), exactly as the CLI's encode flags do.
+py::dict pif_report_dict(const PifWriteReport& report);
 
 // JSON values as Python objects (dict, list, str, int, float, bool, None) and back. numpy arrays
 // and scalars are accepted on the way in (through .tolist()).

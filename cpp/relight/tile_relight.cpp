@@ -3,8 +3,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 
 #include "codec/dct8x8.h"
+#include "util/error.h"
 
 namespace plenillum {
 
@@ -59,32 +61,61 @@ class DctDomainRelighter : public DctBlockVisitor {
 
 }  // namespace
 
+namespace {
+
+DctSettings stored_dct_settings(const CodecConfig& cfg, int stored) {
+  DctSettings s;
+  s.matrix = cfg.matrix;
+  for (int c = 0; c < cfg.channels; ++c)
+    for (int k = 0; k < stored; ++k) s.plane_steps.push_back(cfg.plane_steps.at(size_t(c) * cfg.count + k));
+  return s;
+}
+
+}  // namespace
+
+void relight_dct_stream(const std::vector<uint8_t>& stream, int width, int height, int stored,
+                        const CodecConfig& cfg, const ChannelWeights& weights, float* out,
+                        const std::string& where) {
+  DctDomainRelighter relighter(width, height, plane_weights(cfg, stored, weights));
+  dct_visit_stream(stream, cfg.channels * stored, width, height, stored_dct_settings(cfg, stored),
+                   relighter, where);
+  relighter.write(out);
+}
+
 void relight_coded_tile(const uint8_t* data, size_t size, int width, int height, int stored,
                         const CodecConfig& cfg, const ChannelWeights& weights, float* out,
                         const std::string& where) {
-  auto pw = plane_weights(cfg, stored, weights);
   if (cfg.kind == CodecKind::dct) {
-    DctSettings s;
-    s.matrix = cfg.matrix;
-    for (int c = 0; c < cfg.channels; ++c)
-      for (int k = 0; k < stored; ++k) s.plane_steps.push_back(cfg.plane_steps.at(size_t(c) * cfg.count + k));
-    DctDomainRelighter relighter(width, height, std::move(pw));
-    dct_visit_blocks(data, size, cfg.channels * stored, width, height, s, relighter, where);
-    relighter.write(out);
+    auto stream = dct_unpack(data, size, cfg.channels * stored, width, height, where);
+    relight_dct_stream(stream, width, height, stored, cfg, weights, out, where);
     return;
   }
+  auto pw = plane_weights(cfg, stored, weights);
   const size_t n = size_t(width) * height;
-  std::vector<float> planes(size_t(cfg.channels) * stored * n);
-  decode_tile_planes(data, size, width, height, stored, cfg, planes.data(), where);
-  std::fill(out, out + n * 3, 0.f);
+  // Raw payloads are the planes themselves: relight them in place, without a copy.
+  std::vector<float> decoded;
+  const float* planes = reinterpret_cast<const float*>(data);
+  if (cfg.kind != CodecKind::raw || reinterpret_cast<uintptr_t>(data) % alignof(float) != 0) {
+    decoded.resize(size_t(cfg.channels) * stored * n);
+    decode_tile_planes(data, size, width, height, stored, cfg, decoded.data(), where);
+    planes = decoded.data();
+  } else if (size != size_t(cfg.channels) * stored * n * sizeof(float)) {
+    throw Error(where + ": raw payload has " + std::to_string(size) + " bytes, expected " +
+                std::to_string(size_t(cfg.channels) * stored * n * sizeof(float)));
+  }
+  // Planar accumulators keep the inner loop a unit-stride multiply-add that vectorises.
+  std::vector<float> acc(3 * n, 0.f);
   for (size_t p = 0; p < pw.size(); ++p) {
-    const float* plane = planes.data() + p * n;
+    const float* __restrict plane = planes + p * n;
     for (int r = 0; r < 3; ++r) {
       const float w = pw[p][r];
       if (w == 0.f) continue;
-      for (size_t i = 0; i < n; ++i) out[i * 3 + r] += w * plane[i];
+      float* __restrict a = acc.data() + r * n;
+      for (size_t i = 0; i < n; ++i) a[i] += w * plane[i];
     }
   }
+  for (size_t i = 0; i < n; ++i)
+    for (int r = 0; r < 3; ++r) out[i * 3 + r] = acc[r * n + i];
 }
 
 }  // namespace plenillum
