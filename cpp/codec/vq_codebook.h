@@ -19,8 +19,8 @@ struct VqCodebook {
 
 struct VqTraining {
   int entries = 256;
-  int iterations = 12;
-  size_t max_samples = 8192;  // training set size; assignment still covers every vector
+  int iterations = 10;
+  size_t max_samples = 4096;  // training set size; assignment still covers every vector
   uint64_t seed = 1;
 };
 

@@ -1,5 +1,6 @@
 // write_pif (see pif.h, docs/format.md §2): streams the tiles after a placeholder index, then
 // seeks back to fill in the index, so the maps are never held twice in memory.
+#include <algorithm>
 #include <fstream>
 
 #include "container/pif_format.h"
@@ -70,8 +71,8 @@ CodecConfig prepare_codec(const CodecConfig& requested, const CoefficientMaps& s
     for (int p = 0; p < c.planes(); ++p) {
       const float* map = stored_maps.map(p / c.count, p % c.count);
       auto blocks = plane_blocks4(map, stored_maps.width, stored_maps.height);
-      c.codebooks[p] = train_codebook(blocks.data(), blocks.size() / 16, 16, {});
-    }
+      c.codebooks[p] = train_codebook(blocks.data(), blocks.size() / 16, 16, {});  // no throw:
+    }  // maps of ≥ 1 pixel always give ≥ 1 block, and 256 entries are in range
   }
   return c;
 }
@@ -137,17 +138,38 @@ PifWriteReport write_pif(const fs::path& path, const CoefficientMaps& maps, cons
       write_bytes(out, payload);
       offset += payload.size();
     };
-    for (int t = 0; t < tiles; ++t) {
-      const PifTileRect rect = h.tile_rect(t);
-      const size_t pixels = size_t(rect.width) * rect.height;
-      std::vector<float> planes = pif::tile_planes(src, rect, src.count());
-      int stored = pif::adaptive_count(planes, src.channels, src.lmax, pixels,
-                                       options.order_energy_fraction);
-      report.reduced_order_tiles += stored < src.count() ? 1 : 0;
-      report.empty_tiles += stored == 0 ? 1 : 0;
-      report.coefficients_stored += uint64_t(stored) * pixels;
-      report.coefficients_full += uint64_t(src.count()) * pixels;
-      append(pif::encode_tile(planes, rect, stored, codec));
+    // Tiles are coded in parallel a batch at a time (bounded memory) and written in order.
+    const int batch = 16;
+    std::vector<std::vector<uint8_t>> payloads(batch);
+    std::vector<int> stored(batch);
+    for (int t0 = 0; t0 < tiles; t0 += batch) {
+      const int n = std::min(batch, tiles - t0);
+      std::string failure;  // an exception must not leave an OpenMP region
+#pragma omp parallel for schedule(dynamic)
+      for (int i = 0; i < n; ++i) {
+        try {
+          const PifTileRect rect = h.tile_rect(t0 + i);
+          std::vector<float> planes = pif::tile_planes(src, rect, src.count());
+          stored[i] = pif::adaptive_count(planes, src.channels, src.lmax,
+                                          size_t(rect.width) * rect.height,
+                                          options.order_energy_fraction);
+          payloads[i] = pif::encode_tile(planes, rect, stored[i], codec);
+        } catch (const std::exception& e) {
+#pragma omp critical
+          failure = "tile " + std::to_string(t0 + i) + ": " + e.what();
+        }
+      }
+      if (!failure.empty()) throw Error(path.string() + ": cannot write .pif: " + failure);
+      for (int i = 0; i < n; ++i) {
+        const PifTileRect rect = h.tile_rect(t0 + i);
+        const size_t pixels = size_t(rect.width) * rect.height;
+        report.reduced_order_tiles += stored[i] < src.count() ? 1 : 0;
+        report.empty_tiles += stored[i] == 0 ? 1 : 0;
+        report.coefficients_stored += uint64_t(stored[i]) * pixels;
+        report.coefficients_full += uint64_t(src.count()) * pixels;
+        append(payloads[i]);
+        payloads[i] = {};
+      }
     }
     if (has_codebooks) append(pif::encode_codebooks(codec.codebooks));
     pif::put_u32(index, pif::crc32_of(index));
