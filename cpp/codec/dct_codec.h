@@ -33,6 +33,11 @@ struct DctBlockVisitor {
   virtual ~DctBlockVisitor() = default;
   // bx, by: block position in the tile; coeffs: row-major [v][u] (zero where nothing stored)
   virtual void block(int plane, int bx, int by, const std::array<float, 64>& coeffs) = 0;
+  // The same block as its n non-zero coefficients (row-major positions and values). The default
+  // scatters them and calls block(); visitors that only accumulate override it to do n steps
+  // instead of 64.
+  virtual void sparse_block(int plane, int bx, int by, const uint8_t* positions,
+                            const float* values, int n);
 };
 
 // The zstd stage alone: the tile's run/level stream, checked against its stated size. Worth
@@ -43,6 +48,11 @@ std::vector<uint8_t> dct_unpack(const uint8_t* data, size_t size, int n_planes, 
 void dct_visit_stream(const std::vector<uint8_t>& stream, int n_planes, int width, int height,
                       const DctSettings& settings, DctBlockVisitor& visitor,
                       const std::string& where);
+
+// Bytes of an unpacked stream that each plane takes (zero for planes with step ≤ 0).
+std::vector<size_t> dct_stream_plane_bytes(const std::vector<uint8_t>& stream, int n_planes,
+                                           int width, int height, const DctSettings& settings,
+                                           const std::string& where);
 
 // Parses an encoded tile, calling the visitor for every block that has a non-zero level.
 void dct_visit_blocks(const uint8_t* data, size_t size, int n_planes, int width, int height,
