@@ -3,6 +3,9 @@ PYTHON   := /usr/bin/python3
 BUILD    := build
 JOBS     ?= $(shell nproc)
 CMAKE_FLAGS := -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=$(PYTHON)
+# ccache (used when installed) keys on paths relative to the checkout, so a fresh clone in
+# another folder (CI) reuses objects compiled in this one.
+export CCACHE_BASEDIR := $(CURDIR)
 
 .PHONY: all deps build test test-cpp test-python test-sanitize test-fuzz demo bench clean
 
