@@ -9,6 +9,8 @@
 //   PL_Light_Distance     how far out the parallel lights sit (must exceed the scene)
 //   PL_Mode               "grid":   one unit light towards PL_Grid_Directions[frame_number]
 //                         "lights": PL_Light_Count lights, PL_Light_Directions / PL_Light_Colors
+//                                   (other light types: light_source statements in the include)
+//                         "depth":  no light; a fog of distance PL_Depth_Scale (plenillum_depth.inc)
 // A scene declares no light of its own, or guards it with #ifndef (PLENILLUM).
 #local PL_Scene_Version = version;
 #version 3.7;
@@ -22,6 +24,10 @@ global_settings {
 background { color rgb 0 }
 
 #include "plenillum_camera.inc"
-#include "plenillum_lights.inc"
+#if (strcmp(PL_Mode, "depth") = 0)
+  #include "plenillum_depth.inc"
+#else
+  #include "plenillum_lights.inc"
+#end
 
 #version PL_Scene_Version;

@@ -59,7 +59,9 @@ py::dict encode_capture(const std::string& capture_dir, const std::string& pif_p
     CoefficientMaps maps = project_capture(capture, projector, report);
     project_s = seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
-    write_pif(pif_path, maps, pif_meta(capture.manifest, projector), PifWriteOptions{tile_size});
+    PifWriteOptions options{tile_size};
+    options.depth = capture.depth;  // positional lights need it
+    write_pif(pif_path, maps, pif_meta(capture.manifest, projector), options);
     write_s = seconds_since(t0);
     bytes = std::filesystem::file_size(pif_path);
     width = capture.width, height = capture.height, directions = capture.grid.size();

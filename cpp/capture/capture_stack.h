@@ -17,6 +17,10 @@ struct CaptureStack {
   int width = 0, height = 0;
   std::vector<float> samples;     // [direction][y][x][rgb]; skipped directions are exactly zero
   size_t nonfinite_replaced = 0;  // NaN/Inf values set to 0 (only with allow_nonfinite)
+  // [y][x] distance along each pixel's ray to the first surface, in renderer units (the
+  // manifest's depth_file); empty when the capture has no depth. Rays that hit nothing hold a
+  // huge value (≥ 1e9; +Inf in the file is read as 1e10).
+  std::vector<float> depth;
 
   size_t pixels() const { return size_t(width) * height; }
   size_t frame_floats() const { return pixels() * 3; }
@@ -29,7 +33,8 @@ struct LoadOptions {
   ProgressFn progress;
 };
 
-// Loads and validates: every frame present, readable, of the manifest's size with ≥ 3 channels,
+// Loads and validates: the depth file if the manifest names one (its size, one channel at least,
+// no NaN or negative distance), every frame present, readable, of the manifest's size with ≥ 3 channels,
 // finite. Each failure is an Error naming the file and the field or pixel.
 CaptureStack load_capture(const std::filesystem::path& dir, const LoadOptions& options = {});
 

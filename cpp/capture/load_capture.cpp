@@ -58,6 +58,32 @@ size_t load_frame(const CaptureStack& stack, int i, bool allow_nonfinite, float*
   return copy_checked(image, file, allow_nonfinite, dst);
 }
 
+// The depth file: channel 0 of an image of the capture's size, distances ≥ 0; +Inf → 1e10.
+std::vector<float> load_depth(const CaptureStack& stack, const std::string& name) {
+  fs::path file = stack.dir / name;
+  std::error_code ec;
+  if (!fs::exists(file, ec))
+    throw Error(file.string() + ": the manifest's depth_file is missing (render the depth pass "
+                "again, or remove depth_file from the manifest)");
+  ImageSpecInfo spec = read_image_spec(file);
+  if (spec.width != stack.width || spec.height != stack.height)
+    throw Error(file.string() + ": depth image is " + std::to_string(spec.width) + "x" +
+                std::to_string(spec.height) + " but the manifest's image size is " +
+                std::to_string(stack.width) + "x" + std::to_string(stack.height));
+  Image image = read_image_channels(file, 1);
+  std::vector<float> depth(stack.pixels());
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      float d = image.at(x, y, 0);
+      if (std::isnan(d) || d < 0)
+        throw Error(file.string() + ": depth pixel (x=" + std::to_string(x) + ", y=" +
+                    std::to_string(y) + ") is " + std::to_string(d) +
+                    " (a distance along the ray must be ≥ 0)");
+      depth[size_t(y) * image.width + x] = std::isinf(d) ? 1e10f : d;
+    }
+  return depth;
+}
+
 }  // namespace
 
 CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
@@ -70,6 +96,7 @@ CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
   stack.height = stack.manifest.height;
   const int n = stack.grid.size();
   stack.samples.assign(size_t(n) * stack.frame_floats(), 0.f);
+  if (stack.manifest.depth_file) stack.depth = load_depth(stack, *stack.manifest.depth_file);
 
   std::vector<int> todo;
   for (int i = 0; i < n; ++i)

@@ -20,7 +20,8 @@ struct CaptureArgs {
   std::string size = "512x256", eye, look_at, up = "0,1,0", frames, reference, povray = "povray";
   double fov = 0;  // 0: the model's default
   int jobs = 2, frames_per_run = 0;
-  bool probe = false;
+  bool probe = false, depth = false;
+  double depth_scale = kDefaultDepthScale;
   std::vector<std::string> declares;
 };
 
@@ -115,6 +116,8 @@ void run_capture(const CaptureArgs& a) {
   if (!a.frames.empty()) o.frames = parse_frame_range(a.frames, "--frames");
   o.jobs = a.jobs;
   o.probe = a.probe;
+  o.depth = a.depth;
+  o.depth_scale = a.depth_scale;
   o.frames_per_run = a.frames_per_run;
   o.progress = progress_line("povray");
   o.log = [](const std::string& m) { std::fprintf(stderr, "note: %s\n", m.c_str()); };
@@ -126,6 +129,7 @@ void run_capture(const CaptureArgs& a) {
       r.requested, a.grid.c_str(), a.layout.c_str(), r.grid_frames, r.povray_runs, r.seconds,
       r.renderer_version.c_str());
   if (!r.rendered.empty()) std::printf("rendered frames: %s\n", index_list(r.rendered).c_str());
+  if (r.depth_rendered) std::printf("depth pass: %s/depth.exr\n", a.output.c_str());
 }
 
 }  // namespace
@@ -174,6 +178,13 @@ void add_capture_command(CLI::App& app) {
   cmd->add_option("--frames-per-run", a->frames_per_run,
                   "Frames per POV-Ray process (default: automatic)")
       ->check(CLI::Range(1, 100000));
+  cmd->add_flag("--depth", a->depth,
+                "Also render the depth pass (distance along each ray) into depth.exr; needed "
+                "to relight with point, spot, area and projector lights");
+  cmd->add_option("--depth-scale", a->depth_scale,
+                  "Depth pass fog distance: depths from scale*3e-5 to scale*1.3 keep ~5e-4 "
+                  "relative accuracy")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--probe", a->probe,
                 "Render each direction small first; skip directions whose probe is black");
   cmd->add_option("--declare", a->declares, "NAME=VALUE passed to the scene (POV-Ray Declare=)");

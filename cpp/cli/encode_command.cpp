@@ -45,6 +45,7 @@ PifWriteOptions write_options(const EncodeArgs& a, const CaptureStack& capture, 
     o.codec.plane_steps = steps_for_target_psnr(peak > 0 ? peak : 1.0, a.quality_db, 3, count,
                                                 o.codec.color);
   }
+  o.depth = capture.depth;  // the depth section, when the capture has one
   return o;
 }
 

@@ -49,6 +49,9 @@ struct PifWriteOptions {
   // Per-tile adaptive order: a tile keeps the fewest bands whose dropped higher bands carry at
   // most this fraction of the tile's coefficient energy (0: every tile keeps every band).
   double order_energy_fraction = 0;
+  // Optional: the capture's depth ([y][x] distances along each ray, width·height values), stored
+  // as the "depth" section (docs/format.md) so positional lights can relight the file.
+  std::vector<float> depth;
 };
 
 // What write_pif did, for reports and the rate–distortion study.
@@ -77,6 +80,9 @@ class PifReader {
   // Decodes one tile into `maps` (which must have the header's size), checking its checksum.
   void decode_tile(int tile, CoefficientMaps& maps);
   CoefficientMaps read_all();
+  // The "depth" section: [y][x] distances along each ray; empty when the file has none.
+  bool has_depth() const { return depth_entry_ >= 0; }
+  std::vector<float> read_depth();
 
  private:
   std::filesystem::path path_;
@@ -86,6 +92,7 @@ class PifReader {
   uint64_t file_size_ = 0;
   uint64_t payload_start_ = 0;
   CodecConfig codec_;
+  int depth_entry_ = -1;  // index entry of the depth section, −1 without one
   void read_sections();
 };
 
@@ -101,6 +108,7 @@ TileHeader parse_tile_header(const uint8_t* data, size_t size, const CodecConfig
 struct PifContents {
   PifHeader header;
   CoefficientMaps maps;
+  std::vector<float> depth;  // empty when the file has no depth section
 };
 PifContents read_pif(const std::filesystem::path& path);
 

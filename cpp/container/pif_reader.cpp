@@ -1,6 +1,7 @@
 // PifReader (see pif.h, docs/format.md §2): validates magic, version, every length against the
 // file size before allocating, the header/index/tile checksums, and decodes tiles one at a time.
 #include <algorithm>
+#include <cstring>
 #include <limits>
 
 #include "container/pif_format.h"
@@ -48,10 +49,25 @@ PifHeader parse_header(const std::string& text, const std::string& file) {
   return h;
 }
 
-int section_count(const PifHeader& h) {
-  return h.codec_params.contains("sections") && h.codec_params["sections"].is_array()
-             ? int(h.codec_params["sections"].size())
-             : 0;
+// The names of the sections after the tiles, in index order: "vq_codebooks" (first, exactly
+// when the codec is vq) and "depth" (optional).
+std::vector<std::string> section_names(const PifHeader& h, bool vq, const std::string& file) {
+  std::vector<std::string> names;
+  if (h.codec_params.contains("sections")) {
+    const json& list = h.codec_params["sections"];
+    if (!list.is_array()) throw Error(file + ": codec_params.sections must be a list");
+    for (const json& n : list) {
+      if (!n.is_string() || (n != "vq_codebooks" && n != "depth") ||
+          std::count(names.begin(), names.end(), n.get<std::string>()))
+        throw Error(file + ": codec_params.sections lists an unknown or repeated section " +
+                    n.dump());
+      names.push_back(n.get<std::string>());
+    }
+  }
+  bool has_books = !names.empty() && names.front() == "vq_codebooks";
+  if (has_books != vq || std::count(names.begin(), names.end(), "vq_codebooks") != (vq ? 1 : 0))
+    throw Error(file + ": codec_params.sections does not match the " + h.codec + " codec");
+  return names;
 }
 
 }  // namespace
@@ -96,9 +112,11 @@ PifReader::PifReader(const fs::path& path) : path_(path) {
                                   file);
   if (to_string(codec_.kind) != header_.codec)
     throw Error(file + ": header codec '" + header_.codec + "' and codec_params.kind disagree");
-  const int sections = section_count(header_);
-  if (sections != (codec_.kind == CodecKind::vq ? 1 : 0))
-    throw Error(file + ": codec_params.sections does not match the " + header_.codec + " codec");
+  const std::vector<std::string> names =
+      section_names(header_, codec_.kind == CodecKind::vq, file);
+  const int sections = int(names.size());
+  for (int i = 0; i < sections; ++i)
+    if (names[i] == "depth") depth_entry_ = header_.tile_count() + i;
   at += uint64_t(header_len) + 4;
 
   std::vector<uint8_t> count_bytes = read_exact(at, 8, "tile count");
@@ -148,6 +166,10 @@ PifReader::PifReader(const fs::path& path) : path_(path) {
 }
 
 void PifReader::read_sections() {
+  if (depth_entry_ >= 0 &&
+      index_[depth_entry_].size != uint64_t(header_.width) * uint64_t(header_.height) * 4)
+    throw Error("the depth section of " + path_.string() + " has " +
+                std::to_string(index_[depth_entry_].size) + " bytes, expected 4 per pixel");
   if (codec_.kind != CodecKind::vq) return;
   const int entry = header_.tile_count();
   const std::string where = "the VQ codebook section of " + path_.string();
@@ -194,9 +216,20 @@ CoefficientMaps PifReader::read_all() {
   return maps;
 }
 
+std::vector<float> PifReader::read_depth() {
+  if (depth_entry_ < 0) return {};
+  std::vector<uint8_t> bytes = read_payload(depth_entry_);
+  std::vector<float> depth(bytes.size() / 4);
+  for (size_t i = 0; i < depth.size(); ++i) {
+    uint32_t u = pif::get_u32(bytes.data() + 4 * i);
+    std::memcpy(&depth[i], &u, 4);
+  }
+  return depth;
+}
+
 PifContents read_pif(const fs::path& path) {
   PifReader reader(path);
-  PifContents contents{reader.header(), reader.read_all()};
+  PifContents contents{reader.header(), reader.read_all(), reader.read_depth()};
   return contents;
 }
 

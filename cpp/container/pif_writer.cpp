@@ -1,5 +1,6 @@
 // write_pif (see pif.h, docs/format.md §2): streams the tiles after a placeholder index, then
 // seeks back to fill in the index, so the maps are never held twice in memory.
+#include <cstring>
 #include <fstream>
 
 #include "container/pif_format.h"
@@ -104,11 +105,19 @@ PifWriteReport write_pif(const fs::path& path, const CoefficientMaps& maps, cons
   h.codec = to_string(codec.kind);
   h.codec_params = codec.to_json();
   const bool has_codebooks = codec.kind == CodecKind::vq;
-  if (has_codebooks) h.codec_params["sections"] = {"vq_codebooks"};
+  const bool has_depth = !options.depth.empty();
+  if (has_depth && options.depth.size() != maps.pixels())
+    throw Error(path.string() + ": cannot write .pif: the depth holds " +
+                std::to_string(options.depth.size()) + " values for " +
+                std::to_string(maps.pixels()) + " pixels");
+  json sections = json::array();
+  if (has_codebooks) sections.push_back("vq_codebooks");
+  if (has_depth) sections.push_back("depth");
+  if (!sections.empty()) h.codec_params["sections"] = sections;
   h.meta = meta;
   std::string text = header_json(h).dump();
   const int tiles = h.tile_count();
-  const int entries = tiles + (has_codebooks ? 1 : 0);
+  const int entries = tiles + int(sections.size());
 
   std::vector<uint8_t> head(pif::kMagic, pif::kMagic + 8);
   pif::put_u32(head, kPifVersion);
@@ -150,6 +159,16 @@ PifWriteReport write_pif(const fs::path& path, const CoefficientMaps& maps, cons
       append(pif::encode_tile(planes, rect, stored, codec));
     }
     if (has_codebooks) append(pif::encode_codebooks(codec.codebooks));
+    if (has_depth) {
+      std::vector<uint8_t> bytes;
+      bytes.reserve(options.depth.size() * 4);
+      for (float d : options.depth) {
+        uint32_t u;
+        std::memcpy(&u, &d, 4);
+        pif::put_u32(bytes, u);
+      }
+      append(bytes);
+    }
     pif::put_u32(index, pif::crc32_of(index));
     out.seekp(std::streamoff(count_at));
     write_bytes(out, index);

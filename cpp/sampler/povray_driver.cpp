@@ -27,6 +27,7 @@ namespace {
 const char* kGridInclude = "plenillum_grid.inc";
 const char* kCaptureScene = "plenillum_capture.pov";
 const char* kSkipSuffix = ".skipped";
+const char* kDepthFile = "depth.exr";
 
 void note(const LogFn& log, const std::string& message) {
   if (log) log(message);
@@ -153,9 +154,14 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
   report.requested = range.last - range.first + 1;
   Manifest manifest = manifest_for(o, grid, report.renderer_version, templates);
 
+  if (o.depth) manifest.sampler["depth"] = {{"encoding", "fog"}, {"scale", o.depth_scale}};
   // A capture already in the folder: same settings, and its skip records carry over.
   if (fs::exists(dir / "manifest.json")) {
     Manifest old = read_manifest(dir);
+    if (old.depth_file && fs::exists(dir / *old.depth_file)) {  // a depth pass made earlier
+      manifest.depth_file = old.depth_file;
+      if (!o.depth && old.sampler.contains("depth")) manifest.sampler["depth"] = old.sampler["depth"];
+    }
     check_existing_manifest(old, manifest, dir / "manifest.json");
     for (const auto& f : old.frames) {
       fs::path marker = dir / (f.file + kSkipSuffix);
@@ -253,6 +259,12 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
     report.povray_runs += pool.processes_started();
     std::sort(report.rendered.begin(), report.rendered.end());
   }
+  if (o.depth && !depth_file_is_valid(dir / kDepthFile, s.width, s.height)) {
+    render_depth_pass(o, exe, dir, dir / kDepthFile);
+    report.depth_rendered = true;
+    ++report.povray_runs;
+  }
+  if (o.depth) manifest.depth_file = kDepthFile;
   apply_skip_markers();
   write_manifest(manifest, dir);
   report.manifest = manifest;

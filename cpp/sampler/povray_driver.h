@@ -20,6 +20,9 @@ namespace plenillum {
 
 using LogFn = std::function<void(const std::string& message)>;
 
+// The fog distance of the depth pass: the scale its accuracy is relative to.
+constexpr double kDefaultDepthScale = 100;
+
 struct FrameRange {
   int first = 0, last = 0;  // grid indices, inclusive
 };
@@ -47,9 +50,17 @@ struct PovrayCaptureOptions {
   int probe_divisor = 8;             // probe size = size / divisor (at least 4 × 2)
   double probe_black_level = 1e-6;   // a probe whose largest value is below this is black
   int frames_per_run = 0;            // frames per POV-Ray process (animation); 0: automatic
+  // Also render the depth pass (distance along each ray to the first surface) into depth.exr,
+  // recorded as the manifest's depth_file. Distances are accurate to about 5e-4 relative
+  // between depth_scale·3e-5 and depth_scale·1.3 (docs/povray.md, "Depth pass").
+  bool depth = false;
+  double depth_scale = kDefaultDepthScale;
   ProgressFn progress;
   LogFn log;  // notes such as "frame_0003.exr is truncated: rendering it again"
 };
+
+// Depth files hold this where a ray hits nothing (Blender's panorama Depth pass does the same).
+constexpr float kDepthBackground = 1e10f;
 
 struct PovrayCaptureReport {
   int grid_frames = 0;        // directions in the grid
@@ -60,6 +71,7 @@ struct PovrayCaptureReport {
   int skipped_black = 0;      // of those, found black (not rendered at full size)
   std::vector<int> rendered;  // grid indices rendered at full size in this run
   int povray_runs = 0;        // POV-Ray processes started
+  bool depth_rendered = false;  // the depth pass was rendered in this run (not kept)
   double seconds = 0;
   std::string renderer_version;
   Manifest manifest;  // as written
@@ -80,7 +92,9 @@ struct PovrayReferenceOptions {
 };
 
 // Renders the scene with the same camera and settings as a capture, lit by `lights` (core
-// frame; directional only for now: each becomes a parallel light of colour × intensity).
+// frame): directional lights become parallel lights of colour × intensity, environment lights
+// one parallel light per pixel, positional lights their POV-Ray light_source
+// (povray_positional_light in povray_sdl.h).
 // Writes `output` atomically.
 void render_povray_reference(const PovrayReferenceOptions& options,
                              const std::vector<Light>& lights);

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 
+#include "image/image.h"
 #include "sampler/povray_driver.h"
 #include "sampler/povray_pool.h"
 
@@ -34,5 +35,13 @@ class TempDir {
 
 // Removes temporary folders of this host's runs that died without cleaning up (a SIGKILL).
 void remove_stale_temporaries(const std::filesystem::path& dir);
+
+// The depth pass (povray_depth.cpp): fog values v → distances −scale·ln(1 − v); where v rounds
+// to 1 (the background, or beyond ~7.6·scale) the distance is kDepthBackground.
+Image decode_fog_depth(const Image& fog, double scale);
+bool depth_file_is_valid(const std::filesystem::path& file, int width, int height);
+// Renders the depth pass of `o` into `output` (float32 EXR, one channel), atomically.
+void render_depth_pass(const PovrayCaptureOptions& o, const std::filesystem::path& exe,
+                       const std::filesystem::path& dir, const std::filesystem::path& output);
 
 }  // namespace plenillum::povray_detail
