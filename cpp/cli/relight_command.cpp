@@ -11,6 +11,7 @@
 #include "image/image_io.h"
 #include "relight/interpolate.h"
 #include "relight/relight.h"
+#include "relight/scene_relight.h"
 #include "util/error.h"
 
 namespace plenillum::cli {
@@ -37,8 +38,13 @@ WorldFrame frame_of_meta(const nlohmann::json& meta, const std::string& source) 
 Image relight_pif(const RelightArgs& a, double& ms) {
   PifContents pif = read_pif(a.input);
   auto lights = read_lights_file(a.lights, frame_of_meta(pif.header.meta, a.input));
+  // The depth path only when a positional light needs it (its error says why otherwise).
+  SurfacePoints points;
+  if (any_positional(lights) && !pif.depth.empty())
+    points = surface_points_from_meta(pif.header.meta, pif.maps.width, pif.maps.height, pif.depth,
+                                      a.input);
   auto t0 = std::chrono::steady_clock::now();
-  Image out = relight(pif.maps, lights);
+  Image out = relight_scene(pif.maps, lights, &points, a.input);
   ms = ms_since(t0);
   return out;
 }

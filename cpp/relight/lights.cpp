@@ -60,7 +60,121 @@ std::array<float, 3> color_field(const json& j, const std::string& where) {
   return {float(c.x), float(c.y), float(c.z)};
 }
 
-Light parse_light(const json& j, const WorldFrame& frame, const std::string& where) {
+Vec3 unit_vec3(const json& j, const std::string& key, const std::string& where) {
+  Vec3 v = vec3_field(j, key, where);
+  if (length(v) < 1e-12) throw Error(where + ": field \"" + key + "\" must not be zero");
+  return normalize(v);
+}
+
+double number_field(const json& j, const std::string& key, double fallback, double lo, double hi,
+                    const std::string& where) {
+  if (!j.contains(key)) return fallback;
+  std::string field = where + ": field \"" + key + "\"";
+  double v = finite_number(j[key], field);
+  if (v < lo || v > hi)
+    throw Error(field + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return v;
+}
+
+std::string image_field(const json& j, const std::filesystem::path& base, const std::string& where) {
+  if (!j.contains("image") || !j["image"].is_string() || j["image"].get<std::string>().empty())
+    throw Error(where + ": field \"image\" (an image file OpenImageIO reads) is missing");
+  std::filesystem::path p = j["image"].get<std::string>();
+  return (p.is_absolute() || base.empty() ? p : base / p).string();
+}
+
+void parse_falloff(const json& j, Light& light, const std::string& where) {
+  if (j.contains("falloff")) {
+    if (!j["falloff"].is_string())
+      throw Error(where + ": field \"falloff\" must be \"inverse_square\", \"none\" or "
+                  "\"povray_fade\"");
+    std::string f = j["falloff"];
+    if (f == "inverse_square") light.falloff = Falloff::inverse_square;
+    else if (f == "none") light.falloff = Falloff::none;
+    else if (f == "povray_fade") light.falloff = Falloff::povray_fade;
+    else
+      throw Error(where + ": unknown falloff '" + f +
+                  "' (expected inverse_square, none or povray_fade)");
+  }
+  light.fade_distance = number_field(j, "fade_distance", 1, 0, 1e30, where);
+  light.fade_power = number_field(j, "fade_power", 2, 0, 100, where);
+}
+
+// The axis of a spot or projector: "point_at" (a position) or "axis" (from the light outwards).
+Vec3 aim_field(const json& j, Vec3 position_renderer, const std::string& where) {
+  if (j.contains("point_at")) {
+    Vec3 to = vec3_field(j, "point_at", where) - position_renderer;
+    if (length(to) < 1e-12) throw Error(where + ": field \"point_at\" must differ from position");
+    return normalize(to);
+  }
+  if (j.contains("axis")) return unit_vec3(j, "axis", where);
+  throw Error(where + ": give \"point_at\" (a position) or \"axis\" (the way the light faces)");
+}
+
+// Row-major 3×3 product.
+std::array<double, 9> mul(const std::array<double, 9>& a, const std::array<double, 9>& b) {
+  std::array<double, 9> r{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) r[i * 3 + j] += a[i * 3 + k] * b[k * 3 + j];
+  return r;
+}
+
+// POV-Ray's rotate <x, y, z> (degrees; about x, then y, then z) as a column-vector matrix.
+std::array<double, 9> euler_rotation(Vec3 deg) {
+  const double k = 3.14159265358979323846 / 180;
+  double cx = std::cos(deg.x * k), sx = std::sin(deg.x * k), cy = std::cos(deg.y * k),
+         sy = std::sin(deg.y * k), cz = std::cos(deg.z * k), sz = std::sin(deg.z * k);
+  std::array<double, 9> rx{1, 0, 0, 0, cx, -sx, 0, sx, cx};
+  std::array<double, 9> ry{cy, 0, sy, 0, 1, 0, -sy, 0, cy};
+  std::array<double, 9> rz{cz, -sz, 0, sz, cz, 0, 0, 0, 1};
+  return mul(rz, mul(ry, rx));
+}
+
+// "rotation": degrees about the vertical (y) axis, or [x, y, z] degrees; returned in the core
+// frame as M = C·R·C⁻¹ (C: renderer → core).
+std::array<double, 9> rotation_field(const json& j, const WorldFrame& frame,
+                                     const std::string& where) {
+  if (!j.contains("rotation")) return {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  Vec3 deg = j["rotation"].is_number()
+                 ? Vec3{0, finite_number(j["rotation"], where + ": field \"rotation\""), 0}
+                 : vec3_field(j, "rotation", where);
+  std::array<double, 9> r = euler_rotation(deg), m{};
+  for (int col = 0; col < 3; ++col) {
+    Vec3 e{col == 0 ? 1. : 0., col == 1 ? 1. : 0., col == 2 ? 1. : 0.};
+    Vec3 v = frame.from_core(e);
+    Vec3 rv{r[0] * v.x + r[1] * v.y + r[2] * v.z, r[3] * v.x + r[4] * v.y + r[5] * v.z,
+            r[6] * v.x + r[7] * v.y + r[8] * v.z};
+    Vec3 c = frame.to_core(rv);
+    m[0 * 3 + col] = c.x;
+    m[1 * 3 + col] = c.y;
+    m[2 * 3 + col] = c.z;
+  }
+  return m;
+}
+
+void parse_area(const json& j, const WorldFrame& frame, Light& light, const std::string& where) {
+  std::string shape = j.value("shape", std::string("rectangle"));
+  if (shape == "rectangle") {
+    light.shape = AreaShape::rectangle;
+    Vec3 u = vec3_field(j, "axis1", where), v = vec3_field(j, "axis2", where);
+    if (length(cross(u, v)) < 1e-12)
+      throw Error(where + ": fields \"axis1\" and \"axis2\" must span a rectangle");
+    light.edge_u = frame.to_core(u);
+    light.edge_v = frame.to_core(v);
+    light.axis = normalize(cross(light.edge_u, light.edge_v));
+  } else if (shape == "disk") {
+    light.shape = AreaShape::disk;
+    light.radius = number_field(j, "radius", 0.5, 1e-9, 1e30, where);
+    light.axis = normalize(frame.to_core(unit_vec3(j, "normal", where)));
+  } else {
+    throw Error(where + ": field \"shape\" must be \"rectangle\" or \"disk\", got '" + shape + "'");
+  }
+  light.samples = int(number_field(j, "samples", 16, 1, 65536, where));
+}
+
+Light parse_light(const json& j, const WorldFrame& frame, const std::string& where,
+                  const std::filesystem::path& base) {
   if (!j.is_object()) throw Error(where + " must be a JSON object");
   Light light;
   light.type = parse_type(j, where);
@@ -75,13 +189,42 @@ Light parse_light(const json& j, const WorldFrame& frame, const std::string& whe
     light.direction = normalize(frame.to_core(d));
   }
   if (j.contains("position")) light.position = frame.to_core(vec3_field(j, "position", where));
+  if (is_positional(light.type)) {
+    Vec3 position = vec3_field(j, "position", where);  // required
+    parse_falloff(j, light, where);
+    if (light.type == LightType::spot || light.type == LightType::projector)
+      light.axis = normalize(frame.to_core(aim_field(j, position, where)));
+  }
+  if (light.type == LightType::spot) {
+    light.cone_angle_deg = number_field(j, "cone_angle", 30, 1e-6, 90, where);
+    light.blend = number_field(j, "blend", 0.15, 0, 1, where);
+    light.tightness = number_field(j, "tightness", 0, 0, 1e4, where);
+  }
+  if (light.type == LightType::projector) {
+    light.image = image_field(j, base, where);
+    light.fov_deg = number_field(j, "fov", 40, 1e-3, 179, where);
+    // The core's +y is every renderer's own up (POV-Ray +y, Blender +z).
+    light.up = j.contains("up") ? frame.to_core(unit_vec3(j, "up", where)) : Vec3{0, 1, 0};
+    if (length(cross(light.up, light.axis)) < 1e-9)
+      throw Error(where + ": field \"up\" must not be parallel to the projector's axis");
+  }
+  if (light.type == LightType::area) parse_area(j, frame, light, where);
+  if (light.type == LightType::environment) {
+    light.image = image_field(j, base, where);
+    light.rotation = rotation_field(j, frame, where);
+  }
   return light;
 }
 
 }  // namespace
 
+bool is_positional(LightType t) {
+  return t == LightType::point || t == LightType::spot || t == LightType::projector ||
+         t == LightType::area;
+}
+
 std::vector<Light> parse_lights(const json& j, const WorldFrame& capture_frame,
-                                const std::string& source) {
+                                const std::string& source, const std::filesystem::path& base_dir) {
   const json* list = &j;
   WorldFrame frame = capture_frame;
   if (j.is_object()) {
@@ -95,7 +238,8 @@ std::vector<Light> parse_lights(const json& j, const WorldFrame& capture_frame,
   if (!list->is_array()) throw Error(source + ": expected a JSON list of lights");
   std::vector<Light> lights;
   for (size_t i = 0; i < list->size(); ++i)
-    lights.push_back(parse_light((*list)[i], frame, source + ": light " + std::to_string(i)));
+    lights.push_back(
+        parse_light((*list)[i], frame, source + ": light " + std::to_string(i), base_dir));
   return lights;
 }
 
@@ -108,7 +252,7 @@ std::vector<Light> read_lights_file(const std::filesystem::path& path, const Wor
   } catch (const json::parse_error& e) {
     throw Error(path.string() + ": not valid JSON: " + e.what());
   }
-  return parse_lights(j, frame, path.string());
+  return parse_lights(j, frame, path.string(), path.parent_path());
 }
 
 Light directional_light(const WorldFrame& frame, Vec3 dir_renderer, std::array<float, 3> color,

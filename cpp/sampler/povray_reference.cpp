@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include "image/image_io.h"
+#include "relight/environment.h"
 #include "sampler/povray_internal.h"
 #include "sampler/povray_sdl.h"
 #include "util/error.h"
@@ -21,8 +22,25 @@ void render_povray_reference(const PovrayReferenceOptions& o, const std::vector<
   fs::create_directories(out.parent_path());
   TempDir work(out.parent_path());
   fs::path setup = work.path() / "plenillum_lights.inc", wrapper = work.path() / "reference.pov";
-  write_text_atomically(
-      setup, povray_lights_include(s.camera, s.width, s.height, lights, s.light_distance));
+  // Environments become parallel lights; slides become linear EXRs POV-Ray reads.
+  std::vector<Light> expanded;
+  std::vector<SlideFile> slides;
+  for (const Light& l : lights) {
+    if (l.type == LightType::environment) {
+      for (const Light& d : environment_as_directional(l)) expanded.push_back(d);
+      continue;
+    }
+    slides.resize(expanded.size() + 1);
+    if (l.type == LightType::projector) {
+      Image slide = read_image_channels(l.image, 3);
+      slides.back().path = work.path() / ("slide_" + std::to_string(expanded.size()) + ".exr");
+      slides.back().aspect = double(slide.height) / slide.width;
+      write_image(slides.back().path, slide);
+    }
+    expanded.push_back(l);
+  }
+  write_text_atomically(setup, povray_lights_include(s.camera, s.width, s.height, expanded,
+                                                     s.light_distance, slides));
   write_text_atomically(wrapper, povray_wrapper_scene(setup, fs::absolute(s.scene),
                                                       "a reference render under a list of lights"));
   PovrayPool pool(invocation_for(s, exe, wrapper, std::max(1, o.threads)), work.path(), 1);

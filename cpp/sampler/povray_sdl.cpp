@@ -1,6 +1,7 @@
 // Generated POV-Ray includes and wrapper scenes (see povray_sdl.h).
 #include "sampler/povray_sdl.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -71,30 +72,116 @@ std::string povray_grid_include(const CameraModel& camera, int width, int height
   return s;
 }
 
+std::string povray_positional_light(const Light& l, const SlideFile& slide) {
+  auto r = l.radiance();
+  Vec3 color{r[0], r[1], r[2]};
+  std::string fade;
+  if (l.falloff == Falloff::inverse_square) {
+    color = color * 5e5;
+    fade = "  fade_distance 0.001 fade_power 2\n";
+  } else if (l.falloff == Falloff::povray_fade) {
+    fade = "  fade_distance " + number(l.fade_distance) + " fade_power " + number(l.fade_power) +
+           "\n";
+  }
+  std::string s = "light_source { " + povray_vector(l.position) + "\n  color rgb " +
+                  povray_vector(color) + "\n" + fade;
+  std::string post;  // statements after the light_source
+  switch (l.type) {
+    case LightType::spot:
+      s += "  spotlight point_at " + povray_vector(l.position + l.axis) + "\n  radius " +
+           number(l.cone_angle_deg * (1 - l.blend)) + " falloff " + number(l.cone_angle_deg) +
+           " tightness " + number(l.tightness) + "\n";
+      break;
+    case LightType::area: {
+      Vec3 u = l.edge_u, v = l.edge_v;
+      if (l.shape == AreaShape::disk) {
+        Vec3 helper = std::abs(l.axis.y) < 0.9 ? Vec3{0, 1, 0} : Vec3{1, 0, 0};
+        u = normalize(cross(helper, l.axis)) * (2 * l.radius);
+        v = normalize(cross(l.axis, u)) * (2 * l.radius);
+      }
+      s += "  area_light " + povray_vector(u) + ", " + povray_vector(v) +
+           ", 17, 17 adaptive 4\n  area_illumination on\n";
+      if (l.shape == AreaShape::disk) s += "  circular\n";
+      break;
+    }
+    case LightType::projector: {
+      // POV-Ray's projected_through masks but does not tint, so the slide is a real object: a
+      // filter-1 image map in the window of a small black housing around the light (no_image,
+      // no_reflection), which light leaves only through the slide, tinted by it.
+      if (slide.path.empty()) throw Error("projector light: no slide file for the reference render");
+      Vec3 right = normalize(cross(l.up, l.axis)), up = cross(l.axis, right);
+      const double tx = std::tan(l.fov_deg * std::numbers::pi / 360), ty = tx * slide.aspect;
+      const double e = 0.01, h = e * std::max({1.1, 1.1 * tx, 1.1 * ty});
+      const std::string E = number(e), hx = number(e * tx), hy = number(e * ty), Hs = number(h);
+      post = "union {  // the projector's slide and housing\n"
+             "  box { <0, 0, -1e-6>, <1, 1, 1e-6>\n"
+             "    pigment { image_map { exr " + povray_path_literal(slide.path) +
+             " filter all 1 interpolate 2 once } }\n"
+             "    finish { ambient 0 diffuse 0 }\n"
+             "    scale <" + number(2 * e * tx) + ", " + number(2 * e * ty) + ", 1> translate <-" +
+             hx + ", -" + hy + ", " + E + "> }\n"
+             "  difference {\n"
+             "    box { <-" + Hs + ", -" + Hs + ", -" + Hs + ">, <" + Hs + ", " + Hs + ", " + E +
+             "> }\n"
+             "    box { <-" + Hs + ", -" + Hs + ", -" + Hs + "> * 0.99, <" + Hs + ", " + Hs +
+             ", " + E + "> * 0.99 }\n"
+             "    box { <-" + hx + ", -" + hy + ", " + E + " * 0.9>, <" + hx + ", " + hy + ", " +
+             E + " * 1.1> }\n"
+             "    pigment { rgb 0 } finish { ambient 0 diffuse 0 } }\n"
+             "  matrix <" + number(right.x) + ", " + number(right.y) + ", " + number(right.z) +
+             ", " + number(up.x) + ", " + number(up.y) + ", " + number(up.z) + ", " +
+             number(l.axis.x) + ", " + number(l.axis.y) + ", " + number(l.axis.z) + ", " +
+             number(l.position.x) + ", " + number(l.position.y) + ", " + number(l.position.z) +
+             ">\n  no_image no_reflection\n}\n";
+      break;
+    }
+    default: break;
+  }
+  return s + "}\n" + post;
+}
+
 std::string povray_lights_include(const CameraModel& camera, int width, int height,
-                                  const std::vector<Light>& lights, double light_distance) {
+                                  const std::vector<Light>& lights, double light_distance,
+                                  const std::vector<SlideFile>& slides) {
   WorldFrame frame = povray_frame();
   std::string s = header("camera and lights of a reference render");
   s += povray_camera_declarations(camera, width, height);
   s += "#declare PL_Light_Distance = " + number(light_distance) + ";\n";
   s += "#declare PL_Mode = \"lights\";\n";
-  s += "#declare PL_Light_Count = " + std::to_string(lights.size()) + ";\n";
-  if (lights.empty()) return s;
-  std::string dirs, colors;
+  std::string dirs, colors, positional;
+  size_t count = 0;
   for (size_t i = 0; i < lights.size(); ++i) {
     const Light& l = lights[i];
-    if (l.type != LightType::directional) {
-      throw Error("light " + std::to_string(i) + ": type '" + to_string(l.type) +
-                  "' cannot be rendered by the POV-Ray reference renderer yet (directional only)");
+    if (l.type == LightType::environment)
+      throw Error("light " + std::to_string(i) +
+                  ": expand environment lights into directional lights first");
+    if (is_positional(l.type)) {
+      positional += povray_positional_light(l, i < slides.size() ? slides[i] : SlideFile{});
+      continue;
     }
     auto r = l.radiance();
-    std::string sep = i + 1 < lights.size() ? ",\n" : "\n";
-    dirs += "  " + povray_vector(normalize(frame.from_core(l.direction))) + sep;
-    colors += "  " + povray_vector(Vec3{r[0], r[1], r[2]}) + sep;
+    std::string sep = count ? ",\n  " : "  ";
+    dirs += sep + povray_vector(normalize(frame.from_core(l.direction)));
+    colors += sep + povray_vector(Vec3{r[0], r[1], r[2]});
+    ++count;
   }
-  std::string n = std::to_string(lights.size());
-  s += "#declare PL_Light_Directions = array[" + n + "] {\n" + dirs + "}\n";
-  s += "#declare PL_Light_Colors = array[" + n + "] {\n" + colors + "}\n";
+  std::string n = std::to_string(count);
+  s += "#declare PL_Light_Count = " + n + ";\n";
+  if (count) {
+    s += "#declare PL_Light_Directions = array[" + n + "] {\n" + dirs + "\n}\n";
+    s += "#declare PL_Light_Colors = array[" + n + "] {\n" + colors + "\n}\n";
+  }
+  if (!positional.empty()) s += "// Positional lights, POV-Ray coordinates.\n" + positional;
+  return s;
+}
+
+std::string povray_depth_include(const CameraModel& camera, int width, int height,
+                                 double depth_scale) {
+  std::string s = header("camera of this capture's depth pass (plenillum_depth.pov)");
+  s += povray_camera_declarations(camera, width, height);
+  s += "#declare PL_Light_Distance = 1;\n";
+  s += "#declare PL_Mode = \"depth\";\n";
+  s += "#declare PL_Depth_Scale = " + number(depth_scale) + ";\n";
   return s;
 }
 

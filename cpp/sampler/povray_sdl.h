@@ -32,10 +32,34 @@ std::string povray_camera_declarations(const CameraModel& camera, int width, int
 std::string povray_grid_include(const CameraModel& camera, int width, int height,
                                 const SphereGrid& grid, double light_distance);
 
-// A reference render's include: PL_Mode = "lights" with each light's renderer-frame direction
-// and colour × intensity. Only directional lights for now; others throw Error naming the light.
+// A reference render's include: PL_Mode = "lights" with each directional light's renderer-frame
+// direction and colour × intensity in arrays, and every positional light written out as its
+// POV-Ray light_source (povray_positional_light). Environment lights must have been expanded into
+// directional lights first (environment_as_directional); `slides[i]` is the linear EXR copy of
+// light i's slide (projectors only).
+struct SlideFile {
+  std::filesystem::path path;  // a linear EXR POV-Ray reads as an image_map
+  double aspect = 1;           // height / width
+};
 std::string povray_lights_include(const CameraModel& camera, int width, int height,
-                                  const std::vector<Light>& lights, double light_distance);
+                                  const std::vector<Light>& lights, double light_distance,
+                                  const std::vector<SlideFile>& slides = {});
+
+// The POV-Ray light_source matching a positional light (renderer = core coordinates):
+// point: light_source, inverse_square as fade_power 2 with fade_distance 1e-3 and colour ×
+//   5·10⁵ (POV-Ray's 2/(1 + (d/f)²) is then 1/(d² + 10⁻⁶)); none: no fade; povray_fade: as given.
+// spot: spotlight, radius cone·(1 − blend), falloff cone, tightness.
+// area: area_light over the rectangle (or a circular one over the disk), 17 × 17 lights,
+//   area_illumination on (each sub-light shades, not just shadows), adaptive 4.
+// projector: a point light inside a small black housing (no_image, no_reflection) whose only
+//   window is the slide, a filter-1 image_map (interpolate 2): light leaves tinted by the slide.
+//   (projected_through would mask but not tint.) The housing is 2 cm across: keep the projector
+//   that far from other objects.
+std::string povray_positional_light(const Light& light, const SlideFile& slide = {});
+
+// The depth pass's include: camera, PL_Mode = "depth" and PL_Depth_Scale (plenillum_depth.inc).
+std::string povray_depth_include(const CameraModel& camera, int width, int height,
+                                 double depth_scale);
 
 // The wrapper scene: declares PLENILLUM, includes `setup_include`, then the scene, then
 // plenillum.inc (found on POV-Ray's library path), whose camera and settings come last and win.

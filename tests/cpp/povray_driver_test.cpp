@@ -150,16 +150,32 @@ TEST(PovrayDriver, ErrorsNameTheCause) {
   EXPECT_NE(msg.find("undeclared_thing"), std::string::npos) << msg;  // POV-Ray's own message
 }
 
-TEST(PovrayDriver, ReferenceRejectsLightsItCannotRenderYet) {
-  TempFolder tmp("reference");
-  PovrayReferenceOptions o;
-  o.povray = cube_capture(tmp.path).povray;
-  o.output = tmp.path / "ref.exr";
+// Positional lights become their POV-Ray light_source (tests/python/test_lights_povray.py
+// renders them against plenillum's relighting).
+TEST(PovrayDriver, PositionalLightsBecomePovrayLightSources) {
+  Light spot;
+  spot.type = LightType::spot;
+  spot.position = {0, 2, 0};
+  spot.axis = {0, -1, 0};
+  spot.cone_angle_deg = 40;
+  spot.blend = 0.25;
+  spot.falloff = Falloff::none;
+  std::string sdl = povray_positional_light(spot);
+  EXPECT_NE(sdl.find("spotlight point_at <0, 1, 0>"), std::string::npos) << sdl;
+  EXPECT_NE(sdl.find("radius 30 falloff 40"), std::string::npos) << sdl;
+  EXPECT_EQ(sdl.find("fade_power"), std::string::npos) << sdl;
   Light point;
-  point.type = LightType::point;
-  EXPECT_NE(error_of([&] { render_povray_reference(o, {point}); }).find("light 0"),
+  point.type = LightType::point;  // inverse_square: 5e5 x colour, fade_distance 1e-3
+  EXPECT_NE(povray_positional_light(point).find("fade_distance 0.001 fade_power 2"),
             std::string::npos);
-  EXPECT_FALSE(fs::exists(o.output));
+  Light projector;
+  projector.type = LightType::projector;
+  EXPECT_NE(error_of([&] { povray_positional_light(projector); }).find("slide"),
+            std::string::npos);
+  Light env;
+  env.type = LightType::environment;
+  EXPECT_NE(error_of([&] { povray_lights_include({}, 8, 4, {env}, 1e5); }).find("light 0"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -1,0 +1,283 @@
+// Per-pixel relighting under positional lights (see positional.h).
+#include "relight/positional.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "camera/camera_model.h"
+#include "image/image_io.h"
+#include "util/error.h"
+
+namespace plenillum {
+
+namespace {
+
+constexpr double kNoSurface = 1e9;  // depths at or beyond this are the background
+
+void set3(float* dst, Vec3 v) {
+  dst[0] = float(v.x);
+  dst[1] = float(v.y);
+  dst[2] = float(v.z);
+}
+
+// A small deterministic hash in [0, 1): the jitter of stratified samples, so relights repeat.
+double jitter(uint32_t i, uint32_t salt) {
+  uint32_t h = i * 0x9E3779B9u ^ (salt + 0x7F4A7C15u);
+  h ^= h >> 16;
+  h *= 0x85EBCA6Bu;
+  h ^= h >> 13;
+  h *= 0xC2B2AE35u;
+  h ^= h >> 16;
+  return (h >> 8) * (1.0 / 16777216.0);
+}
+
+// Shirley–Chiu concentric map of the unit square onto the unit disk (keeps strata compact).
+void concentric_disk(double a, double b, double& x, double& y) {
+  a = 2 * a - 1;
+  b = 2 * b - 1;
+  if (a == 0 && b == 0) {
+    x = y = 0;
+    return;
+  }
+  double r, phi;
+  if (std::abs(a) > std::abs(b)) {
+    r = a;
+    phi = std::numbers::pi / 4 * (b / a);
+  } else {
+    r = b;
+    phi = std::numbers::pi / 2 - std::numbers::pi / 4 * (a / b);
+  }
+  x = r * std::cos(phi);
+  y = r * std::sin(phi);
+}
+
+Emitter point_emitter(const Light& l, Vec3 position, double share) {
+  Emitter e;
+  set3(e.pos, position);
+  auto rad = l.radiance();
+  for (int c = 0; c < 3; ++c) e.rgb[c] = float(rad[c] * share);
+  e.falloff = l.falloff;
+  e.fade_distance = float(l.fade_distance);
+  e.fade_power = float(l.fade_power);
+  return e;
+}
+
+// Bilinear lookup of a slide at image position (px, py), pixel centres at i + ½, edges clamped.
+inline void slide_rgb(const Image& img, float px, float py, float* rgb) {
+  float fx = std::clamp(px - 0.5f, 0.f, float(img.width - 1));
+  float fy = std::clamp(py - 0.5f, 0.f, float(img.height - 1));
+  int x0 = int(fx), y0 = int(fy);
+  int x1 = std::min(x0 + 1, img.width - 1), y1 = std::min(y0 + 1, img.height - 1);
+  float tx = fx - x0, ty = fy - y0;
+  for (int c = 0; c < 3; ++c) {
+    float top = img.at(x0, y0, c) * (1 - tx) + img.at(x1, y0, c) * tx;
+    float bottom = img.at(x0, y1, c) * (1 - tx) + img.at(x1, y1, c) * tx;
+    rgb[c] = top * (1 - ty) + bottom * ty;
+  }
+}
+
+inline float falloff_factor(const Emitter& e, float d2, float d) {
+  switch (e.falloff) {
+    case Falloff::inverse_square: return 1.f / d2;
+    case Falloff::none: return 1.f;
+    case Falloff::povray_fade:
+      if (e.fade_power <= 0) return 1.f;
+      if (e.fade_distance < 1e-10f) return std::pow(d, -e.fade_power);
+      return 2.f / (1.f + std::pow(d / e.fade_distance, e.fade_power));
+  }
+  return 1.f;
+}
+
+// POV-Ray's cubic_spline(low, high, pos).
+inline float cubic_edge(float low, float high, float pos) {
+  if (pos < low) return 0.f;
+  if (pos >= high) return 1.f;
+  float t = (pos - low) / (high - low);
+  return (3 - 2 * t) * t * t;
+}
+
+// The emitter's RGB factor at surface point x seen along unit direction (dx, dy, dz) towards
+// the light at distance d; false when it does not light x.
+inline bool emitter_factor(const Emitter& e, const float* x, float dx, float dy, float dz, float d2,
+                           float d, float* rgb) {
+  float f = falloff_factor(e, d2, d);
+  if (e.cone) {
+    float c = -(dx * e.axis[0] + dy * e.axis[1] + dz * e.axis[2]);
+    if (c <= 0) return false;
+    if (e.tightness > 0) f *= std::pow(c, e.tightness);
+    if (c < e.cos_inner) f *= cubic_edge(e.cos_outer, e.cos_inner, c);
+    if (f == 0.f) return false;
+  }
+  if (e.slide) {
+    float q[3] = {x[0] - e.pos[0], x[1] - e.pos[1], x[2] - e.pos[2]};
+    float z = q[0] * e.axis[0] + q[1] * e.axis[1] + q[2] * e.axis[2];
+    if (z <= 0) return false;
+    float u = (q[0] * e.right[0] + q[1] * e.right[1] + q[2] * e.right[2]) / (z * e.tan_x);
+    float v = (q[0] * e.up[0] + q[1] * e.up[1] + q[2] * e.up[2]) / (z * e.tan_y);
+    if (u < -1 || u > 1 || v < -1 || v > 1) return false;
+    float s[3];
+    slide_rgb(*e.slide, (u + 1) * 0.5f * e.slide->width, (1 - v) * 0.5f * e.slide->height, s);
+    for (int c = 0; c < 3; ++c) rgb[c] = e.rgb[c] * f * s[c];
+    return true;
+  }
+  for (int c = 0; c < 3; ++c) rgb[c] = e.rgb[c] * f;
+  return true;
+}
+
+}  // namespace
+
+SurfacePoints surface_points(const CameraModel& camera, const WorldFrame& frame, int width,
+                             int height, std::span<const float> depth) {
+  if (depth.size() != size_t(width) * height)
+    throw Error("depth: " + std::to_string(depth.size()) + " values for a " +
+                std::to_string(width) + "x" + std::to_string(height) + " image");
+  SurfacePoints sp;
+  sp.width = width;
+  sp.height = height;
+  sp.xyz.resize(depth.size() * 3);
+#pragma omp parallel for schedule(static)
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      size_t p = size_t(y) * width + x;
+      float* dst = sp.xyz.data() + p * 3;
+      double d = depth[p];
+      if (!(d >= 0 && d < kNoSurface)) {
+        dst[0] = dst[1] = dst[2] = NAN;
+        continue;
+      }
+      Vec3 ray = ray_direction(camera, width, height, x + 0.5, y + 0.5);
+      set3(dst, frame.to_core(camera.eye + ray * d));
+    }
+  return sp;
+}
+
+std::vector<Vec3> area_light_samples(const Light& l) {
+  const int nu = std::max(1, int(std::ceil(std::sqrt(double(l.samples)))));
+  const int nv = std::max(1, (l.samples + nu - 1) / nu);
+  std::vector<Vec3> out;
+  out.reserve(size_t(nu) * nv);
+  Vec3 a = l.shape == AreaShape::disk ? Vec3{} : l.edge_u, b = l.edge_v;
+  if (l.shape == AreaShape::disk) {  // an orthonormal pair in the disk's plane
+    Vec3 helper = std::abs(l.axis.y) < 0.9 ? Vec3{0, 1, 0} : Vec3{1, 0, 0};
+    a = normalize(cross(helper, l.axis));
+    b = cross(l.axis, a);
+  }
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      uint32_t id = uint32_t(j * nu + i);
+      double s = (i + jitter(id, 1)) / nu, t = (j + jitter(id, 2)) / nv;
+      if (l.shape == AreaShape::rectangle) {
+        out.push_back(l.position + a * (s - 0.5) + b * (t - 0.5));
+      } else {
+        double x, y;
+        concentric_disk(s, t, x, y);
+        out.push_back(l.position + a * (x * l.radius) + b * (y * l.radius));
+      }
+    }
+  return out;
+}
+
+std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Image>& slides) {
+  std::vector<Emitter> out;
+  size_t projectors = 0;
+  for (const Light& l : lights) projectors += l.type == LightType::projector ? 1 : 0;
+  slides.clear();
+  slides.reserve(projectors);  // emitters point into it: no reallocation below
+  for (const Light& l : lights) {
+    switch (l.type) {
+      case LightType::point: out.push_back(point_emitter(l, l.position, 1)); break;
+      case LightType::spot: {
+        Emitter e = point_emitter(l, l.position, 1);
+        const double k = std::numbers::pi / 180;
+        e.cone = true;
+        set3(e.axis, l.axis);
+        e.cos_outer = float(std::cos(l.cone_angle_deg * k));
+        e.cos_inner = float(std::cos(l.cone_angle_deg * (1 - l.blend) * k));
+        e.tightness = float(l.tightness);
+        out.push_back(e);
+        break;
+      }
+      case LightType::projector: {
+        slides.push_back(read_image_channels(l.image, 3));
+        Emitter e = point_emitter(l, l.position, 1);
+        e.slide = &slides.back();
+        Vec3 right = normalize(cross(l.up, l.axis));  // camera_basis: right = up × forward
+        Vec3 up = cross(l.axis, right);
+        set3(e.axis, l.axis);
+        set3(e.right, right);
+        set3(e.up, up);
+        e.tan_x = float(std::tan(l.fov_deg * std::numbers::pi / 360));
+        e.tan_y = e.tan_x * float(e.slide->height) / float(e.slide->width);
+        out.push_back(e);
+        break;
+      }
+      case LightType::area: {
+        auto samples = area_light_samples(l);
+        for (Vec3 p : samples) out.push_back(point_emitter(l, p, 1.0 / double(samples.size())));
+        break;
+      }
+      default: break;
+    }
+  }
+  return out;
+}
+
+void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters,
+                  const SurfacePoints& points, Image& out) {
+  if (emitters.empty()) return;
+  if (points.width != maps.width || points.height != maps.height)
+    throw Error("depth is " + std::to_string(points.width) + "x" + std::to_string(points.height) +
+                " but the coefficient maps are " + std::to_string(maps.width) + "x" +
+                std::to_string(maps.height));
+  if (out.width != maps.width || out.height != maps.height || out.channels != 3)
+    throw Error("add_emitters: the output image must be the maps' size, RGB");
+  const int K = maps.count();
+  const int channels = std::min(maps.channels, 3);
+  const long pixels = long(maps.pixels());
+  constexpr long kChunk = 64;  // a chunk's weights ([c][k][i]) stay in L1/L2
+  const long chunks = (pixels + kChunk - 1) / kChunk;
+  ShBasis basis(maps.lmax);
+#pragma omp parallel
+  {
+    std::vector<float> w(size_t(3) * K * kChunk), y(K);
+#pragma omp for schedule(dynamic, 16)
+    for (long chunk = 0; chunk < chunks; ++chunk) {
+      const long p0 = chunk * kChunk, n = std::min(kChunk, pixels - p0);
+      std::fill(w.begin(), w.end(), 0.f);
+      bool any = false;
+      for (long i = 0; i < n; ++i) {
+        const float* x = points.xyz.data() + (p0 + i) * 3;
+        if (std::isnan(x[0])) continue;
+        for (const Emitter& e : emitters) {
+          float dx = e.pos[0] - x[0], dy = e.pos[1] - x[1], dz = e.pos[2] - x[2];
+          float d2 = dx * dx + dy * dy + dz * dz;
+          if (d2 < 1e-20f) continue;
+          float d = std::sqrt(d2), inv = 1.f / d;
+          dx *= inv, dy *= inv, dz *= inv;
+          float rgb[3];
+          if (!emitter_factor(e, x, dx, dy, dz, d2, d, rgb)) continue;
+          basis.eval(dx, dy, dz, y.data());
+          for (int c = 0; c < channels; ++c) {
+            float* wc = w.data() + size_t(c) * K * kChunk + i;
+            for (int k = 0; k < K; ++k) wc[size_t(k) * kChunk] += rgb[c] * y[k];
+          }
+          any = true;
+        }
+      }
+      if (!any) continue;
+      for (int c = 0; c < channels; ++c) {
+        float acc[kChunk] = {};
+        for (int k = 0; k < K; ++k) {
+          const float* __restrict map = maps.map(c, k) + p0;
+          const float* __restrict wk = w.data() + (size_t(c) * K + k) * kChunk;
+          for (long i = 0; i < n; ++i) acc[i] += wk[i] * map[i];
+        }
+        float* dst = out.pixels.data() + p0 * 3 + c;
+        for (long i = 0; i < n; ++i) dst[i * 3] += acc[i];
+      }
+    }
+  }
+}
+
+}  // namespace plenillum

@@ -1,0 +1,56 @@
+// Positional lights (point, spot, projector, area) relit per pixel, the seed's eq. 6 and Fig. 6:
+// each pixel's surface point x = eye + ray·depth sees the light from the direction
+// L(x) = (p − x)/|p − x|, and its response is Σ_k Y_k(L(x))·map_k(x) times the light's radiance,
+// falloff, cone and slide at x. The SH basis is evaluated per pixel from the direction vector
+// (float, no trigonometry); pixels run in parallel (OpenMP).
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "capture/manifest.h"
+#include "codec/coefficient_maps.h"
+#include "image/image.h"
+#include "relight/lights.h"
+
+namespace plenillum {
+
+// Every pixel's surface point in the core frame, [y][x][xyz]; NaN where the ray hits nothing
+// (depth ≥ 1e9, the depth files' background).
+struct SurfacePoints {
+  int width = 0, height = 0;
+  std::vector<float> xyz;
+  bool empty() const { return xyz.empty(); }
+};
+
+// camera and depth in renderer coordinates (the capture's world frame); depth [y][x].
+SurfacePoints surface_points(const CameraModel& camera, const WorldFrame& frame, int width,
+                             int height, std::span<const float> depth);
+
+// One point emitter (an area light is many): everything per-pixel evaluation needs, in floats.
+struct Emitter {
+  float pos[3];
+  float rgb[3];
+  Falloff falloff = Falloff::inverse_square;
+  float fade_distance = 1, fade_power = 2;
+  bool cone = false;  // spot: POV-Ray's cos^tightness and cubic edge
+  float axis[3] = {0, -1, 0};
+  float cos_outer = 0, cos_inner = 1, tightness = 0;
+  const Image* slide = nullptr;  // projector
+  float right[3] = {1, 0, 0}, up[3] = {0, 1, 0};
+  float tan_x = 1, tan_y = 1;
+};
+
+// The positional lights of `lights` as emitters; projector slides are loaded into `slides`
+// (which must outlive the emitters). Area lights become their stratified samples.
+std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Image>& slides);
+
+// The stratified sample positions of an area light (core frame), for it and for its tests.
+std::vector<Vec3> area_light_samples(const Light& light);
+
+// out(x, y, c) += Σ over emitters of their contribution; out must be the maps' size, RGB.
+void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters,
+                  const SurfacePoints& points, Image& out);
+
+}  // namespace plenillum

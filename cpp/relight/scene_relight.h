@@ -1,0 +1,31 @@
+// Relighting under any mix of lights: distant lights (directional, environment) fold into one
+// weight vector per channel; positional lights (point, spot, projector, area) are evaluated per
+// pixel at the surface points the capture's depth gives. Without a positional light the depth
+// path is skipped entirely (no surface points are needed or computed).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <span>
+#include <string>
+
+#include "relight/positional.h"
+
+namespace plenillum {
+
+bool any_positional(std::span<const Light> lights);
+
+// The capture camera and world frame a .pif's meta (or a manifest's JSON) records.
+CameraModel camera_from_meta(const nlohmann::json& meta, const std::string& source);
+WorldFrame world_frame_from_meta(const nlohmann::json& meta, const std::string& source);
+
+// Surface points from a .pif's meta and depth; throws Error naming `source` when the depth is
+// missing (a positional light needs it) or of the wrong size.
+SurfacePoints surface_points_from_meta(const nlohmann::json& meta, int width, int height,
+                                       std::span<const float> depth, const std::string& source);
+
+// `points` may be null when no light is positional; otherwise a positional light throws an Error
+// saying why depth is needed and how to get it. `source` names the input in messages.
+Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
+                    const SurfacePoints* points, const std::string& source);
+
+}  // namespace plenillum
