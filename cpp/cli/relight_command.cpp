@@ -9,6 +9,8 @@
 #include "cli/progress_line.h"
 #include "container/pif.h"
 #include "image/image_io.h"
+#include "encode/write_options.h"
+#include "relight/compressed_relightable.h"
 #include "relight/interpolate.h"
 #include "relight/relight.h"
 #include "relight/scene_relight.h"
@@ -21,31 +23,56 @@ namespace fs = std::filesystem;
 namespace {
 
 struct RelightArgs {
-  std::string input, lights, output, interp;
+  std::string input, lights, output, interp, window;
 };
+
+PixelWindow parse_window(const std::string& text) {
+  PixelWindow w;
+  if (text.empty()) return w;
+  if (std::sscanf(text.c_str(), "%d,%d,%d,%d", &w.x0, &w.y0, &w.width, &w.height) != 4 ||
+      w.width <= 0 || w.height <= 0)
+    throw Error("--window: expected X,Y,WIDTH,HEIGHT in pixels, got '" + text + "'");
+  return w;
+}
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-WorldFrame frame_of_meta(const nlohmann::json& meta, const std::string& source) {
-  if (!meta.contains("world_frame")) return povray_frame();
-  const auto& f = meta["world_frame"];
-  std::string name = f.is_string() ? f.get<std::string>() : f.value("name", "");
-  return world_frame_by_name(name, source + ": field \"world_frame\"");
-}
-
-Image relight_pif(const RelightArgs& a, double& ms) {
+// Positional lights need every pixel's surface point: the maps and the depth section are read
+// whole, and the window is cut from the relit image.
+Image relight_pif_positional(const RelightArgs& a, const std::vector<Light>& lights, double& ms) {
   PifContents pif = read_pif(a.input);
-  auto lights = read_lights_file(a.lights, frame_of_meta(pif.header.meta, a.input));
-  // The depth path only when a positional light needs it (its error says why otherwise).
-  SurfacePoints points;
-  if (any_positional(lights) && !pif.depth.empty())
+  SurfacePoints points;  // stays empty without depth: relight_scene then says why it is needed
+  if (!pif.depth.empty())
     points = surface_points_from_meta(pif.header.meta, pif.maps.width, pif.maps.height, pif.depth,
                                       a.input);
   auto t0 = std::chrono::steady_clock::now();
-  Image out = relight_scene(pif.maps, lights, &points, a.input);
+  Image full = relight_scene(pif.maps, lights, &points, a.input);
   ms = ms_since(t0);
+  PixelWindow w = parse_window(a.window);
+  if (w.width == 0 || w.height == 0) return full;
+  if (w.x0 < 0 || w.y0 < 0 || w.x0 + w.width > full.width || w.y0 + w.height > full.height)
+    throw Error(a.input + ": --window is outside the " + std::to_string(full.width) + "x" +
+                std::to_string(full.height) + " image");
+  Image out(w.width, w.height, 3);
+  for (int y = 0; y < w.height; ++y)
+    for (int x = 0; x < w.width; ++x)
+      for (int c = 0; c < 3; ++c) out.at(x, y, c) = full.at(w.x0 + x, w.y0 + y, c);
+  return out;
+}
+
+// Relights straight from the compressed tiles the window touches (cache cold: a fresh open).
+Image relight_pif(const RelightArgs& a, double& ms) {
+  CompressedRelightable pif(a.input);
+  auto lights = read_lights_file(a.lights, world_frame_of_meta(pif.header().meta, a.input));
+  if (any_positional(lights)) return relight_pif_positional(a, lights, ms);
+  auto t0 = std::chrono::steady_clock::now();
+  Image out = pif.relight(lights, parse_window(a.window));
+  ms = ms_since(t0);
+  std::fprintf(stderr, "%s: %s codec, %d tiles decoded, %.2f MB in memory (%.2f MB compressed)\n",
+               a.input.c_str(), pif.header().codec.c_str(), pif.last_stats().tiles_touched,
+               pif.memory_in_use() / 1e6, pif.compressed_bytes() / 1e6);
   return out;
 }
 
@@ -65,6 +92,8 @@ Image relight_capture(const RelightArgs& a, double& ms) {
 void run_relight(const RelightArgs& a) {
   double ms = 0;
   bool is_capture = fs::is_directory(a.input);
+  if (is_capture && !a.window.empty())
+    throw Error("--window relights part of a .pif; it does not apply to a capture folder");
   if (!is_capture && !a.interp.empty())
     throw Error("--interp relights raw samples: give a capture folder, not " + a.input);
   Image out = is_capture ? relight_capture(a, ms) : relight_pif(a, ms);
@@ -85,6 +114,7 @@ void add_relight_command(CLI::App& app) {
   cmd->add_option("-o,--output", args->output, "Output image (.exr linear, .png sRGB)")
       ->required();
   cmd->add_option("--interp", args->interp, "nearest | bilinear | bicubic (capture folders)");
+  cmd->add_option("--window", args->window, "X,Y,WIDTH,HEIGHT: relight only this crop (.pif)");
   cmd->callback([args] { run_relight(*args); });
 }
 

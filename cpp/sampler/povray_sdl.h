@@ -61,8 +61,9 @@ std::string povray_positional_light(const Light& light, const SlideFile& slide =
 std::string povray_depth_include(const CameraModel& camera, int width, int height,
                                  double depth_scale);
 
-// The wrapper scene: declares PLENILLUM, includes `setup_include`, then the scene, then
-// plenillum.inc (found on POV-Ray's library path), whose camera and settings come last and win.
+// The wrapper scene: declares PLENILLUM, includes `setup_include`, plenillum_header.inc (linear
+// gamma, which POV-Ray only takes the first time), the scene, then plenillum.inc (found on
+// POV-Ray's library path), whose camera, light and settings come last and win.
 std::string povray_wrapper_scene(const std::filesystem::path& setup_include,
                                  const std::filesystem::path& scene, const std::string& purpose);
 
