@@ -11,5 +11,6 @@ void add_encode_command(CLI::App& app);
 void add_relight_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
+void add_view_command(CLI::App& app);
 
 }  // namespace plenillum::cli

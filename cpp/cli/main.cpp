@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   plenillum::cli::add_relight_command(app);
   plenillum::cli::add_info_command(app);
   plenillum::cli::add_compare_command(app);
+  plenillum::cli::add_view_command(app);
   plenillum::cli::install_interrupt_handler();
   try {
     app.parse(argc, argv);

@@ -224,7 +224,7 @@ std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Im
 }
 
 void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters,
-                  const SurfacePoints& points, Image& out) {
+                  const SurfacePoints& points, Image& out, const uint8_t* mask) {
   if (emitters.empty()) return;
   if (points.width != maps.width || points.height != maps.height)
     throw Error("depth is " + std::to_string(points.width) + "x" + std::to_string(points.height) +
@@ -248,7 +248,7 @@ void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters
       bool any = false;
       for (long i = 0; i < n; ++i) {
         const float* x = points.xyz.data() + (p0 + i) * 3;
-        if (std::isnan(x[0])) continue;
+        if (std::isnan(x[0]) || (mask && !mask[p0 + i])) continue;
         for (const Emitter& e : emitters) {
           float dx = e.pos[0] - x[0], dy = e.pos[1] - x[1], dz = e.pos[2] - x[2];
           float d2 = dx * dx + dy * dy + dz * dz;

@@ -5,6 +5,7 @@
 // (float, no trigonometry); pixels run in parallel (OpenMP).
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
@@ -50,7 +51,8 @@ std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Im
 std::vector<Vec3> area_light_samples(const Light& light);
 
 // out(x, y, c) += Σ over emitters of their contribution; out must be the maps' size, RGB.
+// With a mask ([y][x], the maps' size), only pixels whose mask is non-zero are relit.
 void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters,
-                  const SurfacePoints& points, Image& out);
+                  const SurfacePoints& points, Image& out, const uint8_t* mask = nullptr);
 
 }  // namespace plenillum

@@ -1,0 +1,167 @@
+// Perspective views of panoramas (see panorama_view.h).
+#include "views/panorama_view.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "camera/camera_model.h"
+#include "container/pif.h"
+#include "relight/environment.h"
+#include "relight/scene_relight.h"
+#include "util/error.h"
+
+namespace plenillum {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180;
+
+bool is_panorama(const CameraModel& c) { return c.model == "equirect" || c.model == "cylindrical"; }
+
+// The four panorama pixels (with weights) a bilinear sample at (px, py) reads; x wraps.
+struct Footprint {
+  int x[2], y[2];
+  float tx, ty;
+};
+inline Footprint footprint(float px, float py, int w, int h) {
+  float fx = px - 0.5f, fy = std::clamp(py - 0.5f, 0.f, float(h - 1));
+  int x0 = int(std::floor(fx)), y0 = int(fy);
+  Footprint f;
+  f.tx = fx - float(x0);
+  f.ty = fy - float(y0);
+  f.x[0] = ((x0 % w) + w) % w;
+  f.x[1] = (f.x[0] + 1) % w;
+  f.y[0] = y0;
+  f.y[1] = std::min(y0 + 1, h - 1);
+  return f;
+}
+
+}  // namespace
+
+CameraModel view_camera(const CameraModel& panorama, const ViewSpec& view) {
+  if (!(view.fov_deg > 0 && view.fov_deg < 180))
+    throw Error("view: field of view must be in (0, 180) degrees, got " +
+                std::to_string(view.fov_deg));
+  if (std::abs(view.pitch_deg) >= 89.9)
+    throw Error("view: pitch must be within ±89.9 degrees (the panorama's up is the view's sky)");
+  if (view.width < 1 || view.height < 1) throw Error("view: size must be positive");
+  CameraBasis b = camera_basis(panorama);
+  double yaw = view.yaw_deg * kDeg, pitch = view.pitch_deg * kDeg;
+  Vec3 forward = (b.right * std::sin(yaw) + b.forward * std::cos(yaw)) * std::cos(pitch) +
+                 b.up * std::sin(pitch);
+  CameraModel c;
+  c.model = "perspective";
+  c.eye = panorama.eye;
+  c.look_at = panorama.eye + forward;
+  c.up = b.up;
+  c.fov_deg = view.fov_deg;
+  return c;
+}
+
+ViewWarp view_warp(const CameraModel& panorama, int pano_width, int pano_height,
+                   const ViewSpec& view) {
+  if (!is_panorama(panorama))
+    throw Error("view: the capture's camera is '" + panorama.model +
+                "'; views are extracted from equirect or cylindrical panoramas");
+  CameraModel cam = view_camera(panorama, view);
+  ViewWarp w;
+  w.width = view.width;
+  w.height = view.height;
+  w.pano_width = pano_width;
+  w.pano_height = pano_height;
+  w.px.resize(size_t(view.width) * view.height);
+  w.py.resize(w.px.size());
+#pragma omp parallel for schedule(static)
+  for (int y = 0; y < view.height; ++y)
+    for (int x = 0; x < view.width; ++x) {
+      Vec3 ray = ray_direction(cam, view.width, view.height, x + 0.5, y + 0.5);
+      auto pos = pixel_position(panorama, pano_width, pano_height, ray);
+      size_t i = size_t(y) * view.width + x;
+      w.px[i] = pos ? float(pos->px) : NAN;
+      w.py[i] = pos ? float(pos->py) : NAN;
+    }
+  return w;
+}
+
+std::vector<uint8_t> needed_pixels(const ViewWarp& w) {
+  std::vector<uint8_t> mask(size_t(w.pano_width) * w.pano_height, 0);
+  for (size_t i = 0; i < w.px.size(); ++i) {
+    if (std::isnan(w.px[i])) continue;
+    Footprint f = footprint(w.px[i], w.py[i], w.pano_width, w.pano_height);
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b) mask[size_t(f.y[b]) * w.pano_width + f.x[a]] = 1;
+  }
+  return mask;
+}
+
+Image sample_view(const Image& pano, const ViewWarp& w) {
+  if (pano.width != w.pano_width || pano.height != w.pano_height || pano.channels < 3)
+    throw Error("view: the panorama image does not match the warp");
+  Image out(w.width, w.height, 3);
+#pragma omp parallel for schedule(static)
+  for (int y = 0; y < w.height; ++y)
+    for (int x = 0; x < w.width; ++x) {
+      size_t i = size_t(y) * w.width + x;
+      if (std::isnan(w.px[i])) continue;
+      Footprint f = footprint(w.px[i], w.py[i], pano.width, pano.height);
+      for (int c = 0; c < 3; ++c) {
+        float top = pano.at(f.x[0], f.y[0], c) * (1 - f.tx) + pano.at(f.x[1], f.y[0], c) * f.tx;
+        float bot = pano.at(f.x[0], f.y[1], c) * (1 - f.tx) + pano.at(f.x[1], f.y[1], c) * f.tx;
+        out.at(x, y, c) = top * (1 - f.ty) + bot * f.ty;
+      }
+    }
+  return out;
+}
+
+Image relight_view(const std::filesystem::path& file, std::span<const Light> lights,
+                   const ViewSpec& view, ViewReport* report) {
+  PifReader reader(file);
+  const PifHeader& h = reader.header();
+  const std::string source = file.string();
+  CameraModel pano = camera_from_meta(h.meta, source);
+  ViewWarp warp = view_warp(pano, h.width, h.height, view);
+  std::vector<uint8_t> mask = needed_pixels(warp);
+
+  CoefficientMaps maps(h.width, h.height, h.lmax, h.channels);
+  std::vector<uint8_t> tile_needed(size_t(h.tile_count()), 0);
+  for (int y = 0; y < h.height; ++y)
+    for (int x = 0; x < h.width; ++x)
+      if (mask[size_t(y) * h.width + x])
+        tile_needed[size_t(y / h.tile_size) * h.tiles_x() + x / h.tile_size] = 1;
+  ViewReport r;
+  r.tiles_total = h.tile_count();
+  for (int t = 0; t < h.tile_count(); ++t)
+    if (tile_needed[t]) {
+      reader.decode_tile(t, maps);
+      ++r.tiles_decoded;
+    }
+
+  // Distant lights: one dot product per needed pixel and channel.
+  ChannelWeights weights = fold_distant_lights(lights, h.lmax);
+  Image relit(h.width, h.height, 3);
+  const int K = maps.count(), channels = std::min(h.channels, 3);
+  const long pixels = long(maps.pixels());
+#pragma omp parallel for schedule(static)
+  for (long p = 0; p < pixels; ++p) {
+    if (!mask[p]) continue;
+    for (int c = 0; c < channels; ++c) {
+      float acc = 0;
+      for (int k = 0; k < K; ++k) acc += weights.w[c][k] * maps.map(c, k)[p];
+      relit.pixels[p * 3 + c] = acc;
+    }
+  }
+  if (any_positional(lights)) {
+    std::vector<float> depth = reader.read_depth();
+    SurfacePoints points = surface_points_from_meta(h.meta, h.width, h.height, depth, source);
+    std::vector<Image> slides;
+    std::vector<Emitter> emitters = make_emitters(lights, slides);
+    add_emitters(maps, emitters, points, relit, mask.data());
+  }
+  for (uint8_t m : mask) r.pixels_relit += m;
+  r.pixels_total = pixels;
+  if (report) *report = r;
+  return sample_view(relit, warp);
+}
+
+}  // namespace plenillum
