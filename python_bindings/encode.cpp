@@ -61,8 +61,9 @@ py::dict encode_capture(const std::string& capture_dir, const std::string& pif_p
     project_s = seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
     float peak = capture_peak(capture);
-    written = write_pif(pif_path, maps, pif_meta(capture.manifest, projector),
-                        pif_write_options(codec, maps.count(), peak));
+    PifWriteOptions write_options = pif_write_options(codec, maps.count(), peak);
+    write_options.depth = capture.depth;  // positional lights need it
+    written = write_pif(pif_path, maps, pif_meta(capture.manifest, projector), write_options);
     write_s = seconds_since(t0);
     width = capture.width, height = capture.height, directions = capture.grid.size();
   }

@@ -44,9 +44,10 @@ void run_encode(const EncodeArgs& a) {
   CoefficientMaps maps = project_capture(capture, projector, progress_line("encoding"));
   double t_project = seconds_since(t1);
   auto t2 = std::chrono::steady_clock::now();
+  PifWriteOptions options = pif_write_options(a.codec, maps.count(), capture_peak(capture));
+  options.depth = capture.depth;  // the depth section, when the capture has one
   PifWriteReport report = write_pif(a.output, maps, pif_meta(capture.manifest, projector),
-                                    pif_write_options(a.codec, maps.count(),
-                                                      capture_peak(capture)));
+                                    options);
   double t_write = seconds_since(t2);
   auto bytes = report.bytes;
   double raw = double(capture.samples.size()) * sizeof(float);

@@ -13,6 +13,7 @@
 #include "relight/compressed_relightable.h"
 #include "relight/interpolate.h"
 #include "relight/relight.h"
+#include "relight/scene_relight.h"
 #include "util/error.h"
 
 namespace plenillum::cli {
@@ -38,10 +39,34 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Positional lights need every pixel's surface point: the maps and the depth section are read
+// whole, and the window is cut from the relit image.
+Image relight_pif_positional(const RelightArgs& a, const std::vector<Light>& lights, double& ms) {
+  PifContents pif = read_pif(a.input);
+  SurfacePoints points;  // stays empty without depth: relight_scene then says why it is needed
+  if (!pif.depth.empty())
+    points = surface_points_from_meta(pif.header.meta, pif.maps.width, pif.maps.height, pif.depth,
+                                      a.input);
+  auto t0 = std::chrono::steady_clock::now();
+  Image full = relight_scene(pif.maps, lights, &points, a.input);
+  ms = ms_since(t0);
+  PixelWindow w = parse_window(a.window);
+  if (w.width == 0 || w.height == 0) return full;
+  if (w.x0 < 0 || w.y0 < 0 || w.x0 + w.width > full.width || w.y0 + w.height > full.height)
+    throw Error(a.input + ": --window is outside the " + std::to_string(full.width) + "x" +
+                std::to_string(full.height) + " image");
+  Image out(w.width, w.height, 3);
+  for (int y = 0; y < w.height; ++y)
+    for (int x = 0; x < w.width; ++x)
+      for (int c = 0; c < 3; ++c) out.at(x, y, c) = full.at(w.x0 + x, w.y0 + y, c);
+  return out;
+}
+
 // Relights straight from the compressed tiles the window touches (cache cold: a fresh open).
 Image relight_pif(const RelightArgs& a, double& ms) {
   CompressedRelightable pif(a.input);
   auto lights = read_lights_file(a.lights, world_frame_of_meta(pif.header().meta, a.input));
+  if (any_positional(lights)) return relight_pif_positional(a, lights, ms);
   auto t0 = std::chrono::steady_clock::now();
   Image out = pif.relight(lights, parse_window(a.window));
   ms = ms_since(t0);

@@ -5,7 +5,9 @@
 #include <atomic>
 
 #include "container/pif_format.h"
+#include "relight/environment.h"
 #include "relight/relight.h"
+#include "relight/scene_relight.h"
 #include "relight/tile_relight.h"
 #include "util/error.h"
 
@@ -77,7 +79,10 @@ Image CompressedRelightable::relight(std::span<const Light> lights, PixelWindow 
     throw Error(source_ + ": window " + std::to_string(w.width) + "x" + std::to_string(w.height) +
                 "+" + std::to_string(w.x0) + "+" + std::to_string(w.y0) + " is outside the " +
                 std::to_string(header_.width) + "x" + std::to_string(header_.height) + " image");
-  const ChannelWeights weights = fold_directional_lights(lights, header_.lmax);
+  if (any_positional(lights))
+    throw Error(source_ + ": point, spot, projector and area lights need every pixel's surface "
+                "point; relight them with relight_scene (the CLI does)");
+  const ChannelWeights weights = fold_distant_lights(lights, header_.lmax);  // + environments
   Image out(w.width, w.height, 3);
   std::vector<int> touched;
   for (int t = 0; t < header_.tile_count(); ++t) {
