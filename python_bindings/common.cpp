@@ -65,6 +65,11 @@ ProgressFn wrap_progress(const py::object& callable) {
   };
 }
 
+Vec3 vec3_arg(const DoubleArray& v, const std::string& what) {
+  if (v.size() != 3) throw Error(what + ": expected 3 components, got " + std::to_string(v.size()));
+  return {v.data()[0], v.data()[1], v.data()[2]};
+}
+
 WorldFrame world_frame_arg(const py::handle& frame, const std::string& field) {
   if (py::isinstance<py::str>(frame)) return world_frame_by_name(frame.cast<std::string>(), field);
   return frame.cast<WorldFrame>();

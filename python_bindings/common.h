@@ -89,6 +89,10 @@ std::vector<Light> lights_from_python(const py::handle& lights,
 // A world frame given as a name ("povray", "blender", "core") or a WorldFrame object.
 WorldFrame world_frame_arg(const py::handle& frame, const std::string& field);
 
+// A 3-vector from any array-like of 3 numbers; `what` names the argument in the error.
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+Vec3 vec3_arg(const DoubleArray& v, const std::string& what);
+
 // The renderer frame recorded in a .pif meta or manifest JSON ("world_frame": name or {name}).
 WorldFrame world_frame_of(const nlohmann::json& meta, const std::string& source);
 

@@ -14,13 +14,6 @@ namespace plenillum::python {
 
 namespace {
 
-using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
-Vec3 vec3_arg(const DoubleArray& v, const std::string& what) {
-  if (v.size() != 3) throw Error(what + ": expected 3 components, got " + std::to_string(v.size()));
-  return {v.data()[0], v.data()[1], v.data()[2]};
-}
-
 // The POV-Ray settings shared by captures and reference renders, from keyword arguments.
 PovraySettings settings(const std::string& scene, const std::string& camera,
                         std::pair<int, int> size, const DoubleArray& eye,

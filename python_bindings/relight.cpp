@@ -17,13 +17,6 @@ namespace plenillum::python {
 
 namespace {
 
-using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
-Vec3 vec3_arg(const DoubleArray& v, const std::string& what) {
-  if (v.size() != 3) throw Error(what + ": expected 3 components, got " + std::to_string(v.size()));
-  return {v.data()[0], v.data()[1], v.data()[2]};
-}
-
 py::tuple tuple_of(Vec3 v) { return py::make_tuple(v.x, v.y, v.z); }
 
 }  // namespace
