@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <limits>
+#include <new>
 
 #include "container/pif_format.h"
 #include "util/error.h"
@@ -211,7 +212,18 @@ void PifReader::decode_tile(int tile, CoefficientMaps& maps) {
 }
 
 CoefficientMaps PifReader::read_all() {
-  CoefficientMaps maps(header_.width, header_.height, header_.lmax, header_.channels);
+  // A small coded file may describe a huge image; failing to hold it is the user's error to
+  // read, not a crash.
+  CoefficientMaps maps;
+  try {
+    maps = CoefficientMaps(header_.width, header_.height, header_.lmax, header_.channels);
+  } catch (const std::bad_alloc&) {
+    throw Error(path_.string() + ": decoding needs " +
+                std::to_string(4.0 * header_.channels * sh_count(header_.lmax) * header_.width *
+                               header_.height / 1e9) +
+                " GB of memory for its coefficient maps, more than this machine can give; "
+                "relight it from compressed tiles instead (plenillum relight / view)");
+  }
   for (int t = 0; t < header_.tile_count(); ++t) decode_tile(t, maps);
   return maps;
 }
