@@ -59,12 +59,4 @@ class PLENILLUM_PT_preview(bpy.types.Panel):
 
 classes = (PLENILLUM_PT_bake, PLENILLUM_PT_preview)
 
-
-def register():
-    for c in classes:
-        bpy.utils.register_class(c)
-
-
-def unregister():
-    for c in reversed(classes):
-        bpy.utils.unregister_class(c)
+register, unregister = bpy.utils.register_classes_factory(classes)

@@ -142,12 +142,4 @@ class PLENILLUM_OT_render_reference(bpy.types.Operator):
 
 classes = (PLENILLUM_OT_bake, PLENILLUM_OT_render_reference)
 
-
-def register():
-    for c in classes:
-        bpy.utils.register_class(c)
-
-
-def unregister():
-    for c in reversed(classes):
-        bpy.utils.unregister_class(c)
+register, unregister = bpy.utils.register_classes_factory(classes)
