@@ -5,7 +5,6 @@ set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
 mapfile -t wanted < <(grep -v '^\s*#' "$here/debian-packages.txt" | grep -v '^\s*$')
-if [ "${1:-}" = "--with-blender" ]; then wanted+=(blender); fi
 
 missing=()
 for pkg in "${wanted[@]}"; do
