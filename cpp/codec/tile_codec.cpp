@@ -113,23 +113,24 @@ void decode_vq(const uint8_t* data, size_t size, int w, int h, int stored, const
     }
 }
 
-DctSettings dct_settings(const CodecConfig& cfg, int stored) {
+}  // namespace
+
+DctSettings dct_settings_for(const CodecConfig& cfg, int stored) {
   DctSettings s;
   s.matrix = cfg.matrix;
   s.zstd_level = cfg.zstd_level;
   for (int c = 0; c < cfg.channels; ++c)
-    for (int k = 0; k < stored; ++k) s.plane_steps.push_back(cfg.plane_steps.at(size_t(c) * cfg.count + k));
+    for (int k = 0; k < stored; ++k)
+      s.plane_steps.push_back(cfg.plane_steps.at(size_t(c) * cfg.count + k));
   return s;
 }
-
-}  // namespace
 
 std::vector<uint8_t> encode_tile_planes(const float* planes, int w, int h, int stored,
                                         const CodecConfig& cfg) {
   const int n = cfg.channels * stored;
   switch (cfg.kind) {
     case CodecKind::raw: return encode_raw(planes, size_t(n) * w * h);
-    case CodecKind::dct: return dct_encode_planes(planes, n, w, h, dct_settings(cfg, stored));
+    case CodecKind::dct: return dct_encode_planes(planes, n, w, h, dct_settings_for(cfg, stored));
     case CodecKind::vq: return encode_vq(planes, w, h, stored, cfg);
   }
   throw Error("unknown codec");
@@ -146,7 +147,7 @@ void decode_tile_planes(const uint8_t* data, size_t size, int w, int h, int stor
       std::memcpy(planes, data, size);
       return;
     case CodecKind::dct:
-      dct_decode_planes(data, size, n, w, h, dct_settings(cfg, stored), planes, where);
+      dct_decode_planes(data, size, n, w, h, dct_settings_for(cfg, stored), planes, where);
       return;
     case CodecKind::vq: decode_vq(data, size, w, h, stored, cfg, planes, where); return;
   }

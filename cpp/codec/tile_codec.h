@@ -43,6 +43,10 @@ struct CodecConfig {
 std::vector<float> steps_for_target_psnr(double peak, double target_db, int channels, int count,
                                          ColorSpace color);
 
+// The DCT settings of a tile that stores `stored` coefficients per channel: the matrix, and
+// the steps of its planes [c][k < stored] picked out of the file's full plane list.
+DctSettings dct_settings_for(const CodecConfig& config, int stored);
+
 // planes_in: `stored` coefficients per channel ([c][k<stored][y][x]) of a width × height tile.
 std::vector<uint8_t> encode_tile_planes(const float* planes_in, int width, int height, int stored,
                                         const CodecConfig& config);

@@ -60,9 +60,7 @@ std::vector<double> plane_bytes(const std::vector<uint8_t>& payload, const PifTi
   const size_t n = size_t(codec.channels) * stored, body = payload.size() - pif::kTileHeaderBytes;
   std::vector<double> out(n, n ? double(body) / n : 0.0);  // raw and vq: every plane alike
   if (codec.kind != CodecKind::dct || n == 0) return out;
-  DctSettings s;
-  for (int c = 0; c < codec.channels; ++c)
-    for (int k = 0; k < stored; ++k) s.plane_steps.push_back(codec.plane_steps.at(size_t(c) * codec.count + k));
+  const DctSettings s = dct_settings_for(codec, stored);
   auto stream = dct_unpack(payload.data() + pif::kTileHeaderBytes, body, int(n), rect.width,
                            rect.height, where);
   auto counts = dct_stream_plane_bytes(stream, int(n), rect.width, rect.height, s, where);

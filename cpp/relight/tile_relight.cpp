@@ -70,23 +70,11 @@ class DctDomainRelighter : public DctBlockVisitor {
 
 }  // namespace
 
-namespace {
-
-DctSettings stored_dct_settings(const CodecConfig& cfg, int stored) {
-  DctSettings s;
-  s.matrix = cfg.matrix;
-  for (int c = 0; c < cfg.channels; ++c)
-    for (int k = 0; k < stored; ++k) s.plane_steps.push_back(cfg.plane_steps.at(size_t(c) * cfg.count + k));
-  return s;
-}
-
-}  // namespace
-
 void relight_dct_stream(const std::vector<uint8_t>& stream, int width, int height, int stored,
                         const CodecConfig& cfg, const ChannelWeights& weights, float* out,
                         const std::string& where) {
   DctDomainRelighter relighter(width, height, plane_weights(cfg, stored, weights));
-  dct_visit_stream(stream, cfg.channels * stored, width, height, stored_dct_settings(cfg, stored),
+  dct_visit_stream(stream, cfg.channels * stored, width, height, dct_settings_for(cfg, stored),
                    relighter, where);
   relighter.write(out);
 }
