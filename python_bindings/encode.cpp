@@ -1,7 +1,6 @@
 // Bindings for cpp/encode/: a loaded capture -> SH coefficient maps, and the one call
-// load -> project -> write .pif that the CLI's encode verb also makes.
+// (streamed, optionally within a memory budget) capture -> .pif that the CLI's encode verb makes.
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <memory>
 
@@ -10,15 +9,12 @@
 #include "common.h"
 #include "container/pif.h"
 #include "encode/encoder.h"
+#include "encode/stream_encoder.h"
 #include "sh/projection.h"
 
 namespace plenillum::python {
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 FitOptions fit_options(int lmax, const std::string& fit, const std::string& regularizer,
                        double lam) {
@@ -42,41 +38,35 @@ std::shared_ptr<MapsWithMeta> encode(const CaptureStack& capture, int lmax, cons
 
 py::dict encode_capture(const std::string& capture_dir, const std::string& pif_path, int lmax,
                         const std::string& fit, const std::string& regularizer, double lam,
-                        const py::object& progress, bool allow_nonfinite, const CodecChoice& codec) {
-  FitOptions options = fit_options(lmax, fit, regularizer, lam);
-  ProgressFn report = wrap_progress(progress);
-  Projector projector;
-  double load_s = 0, project_s = 0, write_s = 0;
-  int width = 0, height = 0, directions = 0;
-  PifWriteReport written;
+                        const py::object& progress, bool allow_nonfinite, const CodecChoice& codec,
+                        const py::object& memory_budget) {
+  StreamEncodeOptions o;
+  o.fit = fit_options(lmax, fit, regularizer, lam);
+  o.codec = codec;
+  o.allow_nonfinite = allow_nonfinite;
+  if (!memory_budget.is_none())
+    o.memory_budget = py::isinstance<py::str>(memory_budget)
+                          ? parse_memory_size(memory_budget.cast<std::string>(), "memory_budget")
+                          : memory_budget.cast<uint64_t>();
+  o.progress = wrap_progress(progress);
+  StreamEncodeReport rep;
   {
     py::gil_scoped_release nogil;
-    // Refuse an unsupported l_max from the manifest alone, before loading any frame.
-    projector = make_projector(SphereGrid(read_manifest(capture_dir).grid), options);
-    auto t0 = std::chrono::steady_clock::now();
-    CaptureStack capture = load_capture(capture_dir, LoadOptions{allow_nonfinite, report});
-    load_s = seconds_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    CoefficientMaps maps = project_capture(capture, projector, report);
-    project_s = seconds_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    float peak = capture_peak(capture);
-    PifWriteOptions write_options = pif_write_options(codec, maps.count(), peak);
-    write_options.depth = capture.depth;  // positional lights need it
-    written = write_pif(pif_path, maps, pif_meta(capture.manifest, projector), write_options);
-    write_s = seconds_since(t0);
-    width = capture.width, height = capture.height, directions = capture.grid.size();
+    rep = encode_capture_to_pif(capture_dir, pif_path, o);
   }
-  py::dict r = pif_report_dict(written);
+  py::dict r = pif_report_dict(rep.written);
   r["path"] = pif_path;
   r["codec"] = codec.codec;
   r["lmax"] = lmax;
-  r["fit"] = to_string(options.method);
-  r["condition_number"] = projector.condition_number;
-  r["design_condition"] = projector.design_condition;
-  r["width"] = width, r["height"] = height, r["directions"] = directions;
-  r["load_seconds"] = load_s, r["project_seconds"] = project_s, r["write_seconds"] = write_s;
-  r["seconds"] = load_s + project_s + write_s;
+  r["fit"] = to_string(o.fit.method);
+  r["condition_number"] = rep.projector.condition_number;
+  r["design_condition"] = rep.projector.design_condition;
+  r["width"] = rep.width, r["height"] = rep.height, r["directions"] = rep.directions;
+  r["load_seconds"] = rep.read_seconds, r["project_seconds"] = rep.project_seconds;
+  r["write_seconds"] = rep.code_seconds, r["seconds"] = rep.seconds;
+  r["strips"] = rep.plan.strips, r["band_rows"] = rep.plan.band_rows;
+  r["passes"] = rep.plan.passes, r["buffer_bytes"] = rep.plan.bytes;
+  r["nonfinite_replaced"] = rep.nonfinite_replaced;
   return r;
 }
 
@@ -98,22 +88,27 @@ grid cannot support lmax.)doc");
          const std::string& fit, const std::string& regularizer, double lam,
          const py::object& progress, bool allow_nonfinite, int tile_size,
          const std::string& codec, double quality, const std::string& color,
-         const std::string& matrix, double adaptive_order) {
+         const std::string& matrix, double adaptive_order, const py::object& memory_budget) {
         return encode_capture(capture_dir, pif_path, lmax, fit, regularizer, lam, progress,
                               allow_nonfinite,
-                              CodecChoice{codec, color, matrix, quality, adaptive_order, tile_size});
+                              CodecChoice{codec, color, matrix, quality, adaptive_order, tile_size},
+                              memory_budget);
       },
       py::arg("capture_dir"), py::arg("pif_path"), py::arg("lmax") = 4,
       py::arg("fit") = "quadrature", py::arg("regularizer") = "none", py::arg("lam") = 0.0,
       py::arg("progress") = py::none(), py::arg("allow_nonfinite") = false,
       py::arg("tile_size") = 64, py::arg("codec") = "raw", py::arg("quality") = 50.0,
       py::arg("color") = "auto", py::arg("matrix") = "flat", py::arg("adaptive_order") = 0.0,
+      py::arg("memory_budget") = py::none(),
       R"doc(
 Loads a capture folder, encodes it and writes the .pif, with the GIL released, like the CLI's
 encode verb (codec options as in save_pif; dct's quality is relative to the capture's brightest
-sample). Returns a report: {"path", "bytes", "codec", "tiles", "reduced_order_tiles",
+sample). memory_budget (bytes, or a string such as "512M") bounds the encoder's buffers: the
+capture is then read and coded a strip of tile rows at a time, with the same .pif as without a
+bound. Returns a report: {"path", "bytes", "codec", "tiles", "reduced_order_tiles",
 "empty_tiles", "lmax", "fit", "condition_number", "design_condition", "width", "height",
-"directions", "load_seconds", "project_seconds", "write_seconds", "seconds"}.)doc");
+"directions", "load_seconds", "project_seconds", "write_seconds", "seconds", "strips",
+"band_rows", "passes", "buffer_bytes", "nonfinite_replaced"}.)doc");
 }
 
 }  // namespace plenillum::python

@@ -1,12 +1,14 @@
-// load_capture (see capture_stack.h): the manifest plus every frame through OpenImageIO,
-// validated frame by frame, read by two threads. Skipped directions stay exactly zero.
+// load_capture (see capture_stack.h) and its pieces (load_capture.h): the manifest plus every
+// frame through OpenImageIO, validated frame by frame, read by two threads. Skipped directions
+// stay exactly zero.
+#include "capture/load_capture.h"
+
 #include <omp.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <exception>
-#include <mutex>
 
 #include "capture/capture_stack.h"
 #include "image/image_io.h"
@@ -20,58 +22,64 @@ namespace {
 
 constexpr const char* kChannelNames[] = {"R", "G", "B"};
 
-// Copies RGB into `dst`; non-finite values are an Error unless `allow`, then zero and counted.
-size_t copy_checked(const Image& image, const fs::path& file, bool allow, float* dst) {
+// The one size check of frames and the depth image: `what` is "frame" or "depth image".
+void check_image_size(const fs::path& file, const Manifest& m, const char* what) {
+  ImageSpecInfo spec = read_image_spec(file);
+  if (spec.width != m.width || spec.height != m.height)
+    throw Error(file.string() + ": " + what + " is " + std::to_string(spec.width) + "x" +
+                std::to_string(spec.height) + " but the manifest's image size is " +
+                std::to_string(m.width) + "x" + std::to_string(m.height));
+  const int need = std::string(what) == "frame" ? 3 : 1;
+  if (spec.channels < need)
+    throw Error(file.string() + ": has " + std::to_string(spec.channels) + " channel" +
+                (spec.channels == 1 ? "" : "s") + ", needs at least " + std::to_string(need) +
+                (need == 3 ? " (RGB)" : ""));
+}
+
+std::string describe_value(float v) { return std::isnan(v) ? "NaN" : (v > 0 ? "+Inf" : "-Inf"); }
+
+}  // namespace
+
+void check_frame_file(const fs::path& dir, const Manifest& manifest, const SphereGrid& grid,
+                      int i) {
+  fs::path file = dir / manifest.frames[i].file;
+  std::error_code ec;
+  if (!fs::exists(file, ec))
+    throw Error(file.string() + ": missing frame for " + describe_grid_direction(grid, i) +
+                " (render it, or mark it skipped in the manifest)");
+  check_image_size(file, manifest, "frame");
+}
+
+size_t read_frame_rows(const fs::path& file, int y0, int y1, int width, bool allow_nonfinite,
+                       float* dst, std::vector<float>& scratch) {
+  read_image_rows(file, y0, y1, 3, dst, scratch);
   size_t replaced = 0;
-  for (int y = 0; y < image.height; ++y)
-    for (int x = 0; x < image.width; ++x)
-      for (int c = 0; c < 3; ++c) {
-        float v = image.at(x, y, c);
-        if (!std::isfinite(v)) {
-          if (!allow)
-            throw Error(file.string() + ": pixel (x=" + std::to_string(x) +
-                        ", y=" + std::to_string(y) + ") channel " + kChannelNames[c] + " is " +
-                        (std::isnan(v) ? "NaN" : (v > 0 ? "+Inf" : "-Inf")) +
-                        " (load with allow_nonfinite to replace such values by 0)");
-          v = 0;
-          ++replaced;
-        }
-        *dst++ = v;
-      }
+  const size_t n = size_t(y1 - y0) * width * 3;
+  for (size_t i = 0; i < n; ++i) {
+    if (std::isfinite(dst[i])) continue;
+    if (!allow_nonfinite) {
+      const size_t pixel = i / 3;
+      throw Error(file.string() + ": pixel (x=" + std::to_string(pixel % width) + ", y=" +
+                  std::to_string(y0 + pixel / width) + ") channel " + kChannelNames[i % 3] +
+                  " is " + describe_value(dst[i]) +
+                  " (load with allow_nonfinite to replace such values by 0)");
+    }
+    dst[i] = 0;
+    ++replaced;
+  }
   return replaced;
 }
 
-// Reads one frame into its slot of the stack; returns how many values it replaced.
-size_t load_frame(const CaptureStack& stack, int i, bool allow_nonfinite, float* dst) {
-  const FrameEntry& entry = stack.manifest.frames[i];
-  fs::path file = stack.dir / entry.file;
-  std::error_code ec;
-  if (!fs::exists(file, ec))
-    throw Error(file.string() + ": missing frame for " + describe_grid_direction(stack.grid, i) +
-                " (render it, or mark it skipped in the manifest)");
-  ImageSpecInfo spec = read_image_spec(file);
-  if (spec.width != stack.width || spec.height != stack.height)
-    throw Error(file.string() + ": frame is " + std::to_string(spec.width) + "x" +
-                std::to_string(spec.height) + " but the manifest's image size is " +
-                std::to_string(stack.width) + "x" + std::to_string(stack.height));
-  Image image = read_image_channels(file, 3);
-  return copy_checked(image, file, allow_nonfinite, dst);
-}
-
-// The depth file: channel 0 of an image of the capture's size, distances ≥ 0; +Inf → 1e10.
-std::vector<float> load_depth(const CaptureStack& stack, const std::string& name) {
-  fs::path file = stack.dir / name;
+std::vector<float> load_capture_depth(const fs::path& dir, const Manifest& manifest) {
+  if (!manifest.depth_file) return {};
+  fs::path file = dir / *manifest.depth_file;
   std::error_code ec;
   if (!fs::exists(file, ec))
     throw Error(file.string() + ": the manifest's depth_file is missing (render the depth pass "
                 "again, or remove depth_file from the manifest)");
-  ImageSpecInfo spec = read_image_spec(file);
-  if (spec.width != stack.width || spec.height != stack.height)
-    throw Error(file.string() + ": depth image is " + std::to_string(spec.width) + "x" +
-                std::to_string(spec.height) + " but the manifest's image size is " +
-                std::to_string(stack.width) + "x" + std::to_string(stack.height));
+  check_image_size(file, manifest, "depth image");
   Image image = read_image_channels(file, 1);
-  std::vector<float> depth(stack.pixels());
+  std::vector<float> depth(size_t(image.width) * image.height);
   for (int y = 0; y < image.height; ++y)
     for (int x = 0; x < image.width; ++x) {
       float d = image.at(x, y, 0);
@@ -84,8 +92,6 @@ std::vector<float> load_depth(const CaptureStack& stack, const std::string& name
   return depth;
 }
 
-}  // namespace
-
 CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
   CaptureStack stack;
   std::error_code ec;
@@ -96,7 +102,7 @@ CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
   stack.height = stack.manifest.height;
   const int n = stack.grid.size();
   stack.samples.assign(size_t(n) * stack.frame_floats(), 0.f);
-  if (stack.manifest.depth_file) stack.depth = load_depth(stack, *stack.manifest.depth_file);
+  stack.depth = load_capture_depth(stack.dir, stack.manifest);
 
   std::vector<int> todo;
   for (int i = 0; i < n; ++i)
@@ -113,25 +119,31 @@ CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
   std::atomic<long> first_failure{total};  // frames after a failure need not be read
   std::atomic<size_t> replaced{0};
   std::exception_ptr cancelled;
-#pragma omp parallel for num_threads(2) schedule(dynamic, 1)
-  for (long k = 0; k < total; ++k) {
-    if (stop.load() || k > first_failure.load()) continue;
-    int i = todo[k];
-    try {
-      replaced += load_frame(stack, i, options.allow_nonfinite, stack.frame(i));
-    } catch (...) {
-      errors[k] = std::current_exception();
-      long seen = first_failure.load();
-      while (k < seen && !first_failure.compare_exchange_weak(seen, k)) {
-      }
-    }
-    long now = ++done;
-    if (omp_get_thread_num() == 0 && !stop.load() && first_failure.load() == total) {
+#pragma omp parallel num_threads(2)
+  {
+    std::vector<float> scratch;
+#pragma omp for schedule(dynamic, 1)
+    for (long k = 0; k < total; ++k) {
+      if (stop.load() || k > first_failure.load()) continue;
+      int i = todo[k];
       try {
-        report_progress(options.progress, now, total, "loading frames");
+        check_frame_file(stack.dir, stack.manifest, stack.grid, i);
+        replaced += read_frame_rows(stack.dir / stack.manifest.frames[i].file, 0, stack.height,
+                                    stack.width, options.allow_nonfinite, stack.frame(i), scratch);
       } catch (...) {
-        cancelled = std::current_exception();
-        stop = true;
+        errors[k] = std::current_exception();
+        long seen = first_failure.load();
+        while (k < seen && !first_failure.compare_exchange_weak(seen, k)) {
+        }
+      }
+      long now = ++done;
+      if (omp_get_thread_num() == 0 && !stop.load() && first_failure.load() == total) {
+        try {
+          report_progress(options.progress, now, total, "loading frames");
+        } catch (...) {
+          cancelled = std::current_exception();
+          stop = true;
+        }
       }
     }
   }

@@ -1,14 +1,10 @@
-// plenillum encode DIR -o FILE.pif: load a capture, project every pixel onto SH, write the .pif.
-#include <chrono>
+// plenillum encode DIR -o FILE.pif: stream a capture through the SH projection into a .pif
+// (encode/stream_encoder.h), optionally within --memory-budget.
 #include <cstdio>
-#include <filesystem>
 
-#include "capture/capture_stack.h"
 #include "cli/commands.h"
 #include "cli/progress_line.h"
-#include "container/pif.h"
-#include "encode/encoder.h"
-#include "encode/write_options.h"
+#include "encode/stream_encoder.h"
 #include "util/error.h"
 
 namespace plenillum::cli {
@@ -22,43 +18,41 @@ struct EncodeArgs {
   double lambda = 0;
   bool allow_nonfinite = false;
   CodecChoice codec;
+  std::string memory_budget;  // empty: no bound
 };
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 void run_encode(const EncodeArgs& a) {
-  auto t0 = std::chrono::steady_clock::now();
-  FitOptions fit{a.lmax, parse_fit_method(a.fit, "--fit"),
-                 parse_regularizer(a.regularizer, "--regularizer"), a.lambda};
-  LoadOptions load{a.allow_nonfinite, progress_line("loading frames")};
-  CaptureStack capture = load_capture(a.capture_dir, load);
-  double t_load = seconds_since(t0);
-  if (capture.nonfinite_replaced > 0)
+  StreamEncodeOptions o;
+  o.fit = FitOptions{a.lmax, parse_fit_method(a.fit, "--fit"),
+                     parse_regularizer(a.regularizer, "--regularizer"), a.lambda};
+  o.codec = a.codec;
+  o.allow_nonfinite = a.allow_nonfinite;
+  if (!a.memory_budget.empty()) o.memory_budget = parse_memory_size(a.memory_budget, "--memory-budget");
+  o.progress = progress_line("encoding");
+  StreamEncodeReport r = encode_capture_to_pif(a.capture_dir, a.output, o);
+  if (r.nonfinite_replaced > 0)
     std::fprintf(stderr, "%s: %zu non-finite sample values (NaN/Inf) replaced by 0 "
-                 "(--allow-nonfinite)\n", a.capture_dir.c_str(), capture.nonfinite_replaced);
-  Projector projector = make_projector(capture.grid, fit);
-  std::fprintf(stderr, "fit: %s\n", projector.summary().c_str());
-  auto t1 = std::chrono::steady_clock::now();
-  CoefficientMaps maps = project_capture(capture, projector, progress_line("encoding"));
-  double t_project = seconds_since(t1);
-  auto t2 = std::chrono::steady_clock::now();
-  PifWriteOptions options = pif_write_options(a.codec, maps.count(), capture_peak(capture));
-  options.depth = capture.depth;  // the depth section, when the capture has one
-  PifWriteReport report = write_pif(a.output, maps, pif_meta(capture.manifest, projector),
-                                    options);
-  double t_write = seconds_since(t2);
-  auto bytes = report.bytes;
-  double raw = double(capture.samples.size()) * sizeof(float);
+                 "(--allow-nonfinite)\n", a.capture_dir.c_str(), r.nonfinite_replaced);
+  std::fprintf(stderr, "fit: %s\n", r.projector.summary().c_str());
+  std::fprintf(stderr, "plan: %d strip%s of %d rows read in bands of %d rows, %d pass%s%s, "
+               "buffers about %.1f MiB\n", r.plan.strips, r.plan.strips == 1 ? "" : "s",
+               r.plan.strip_rows, r.plan.band_rows, r.plan.passes, r.plan.passes == 1 ? "" : "es",
+               r.plan.passes == 2 && r.plan.scan_rows != r.plan.band_rows
+                   ? (" (the first in bands of " + std::to_string(r.plan.scan_rows) + " rows)").c_str()
+                   : "",
+               double(r.plan.bytes) / (1 << 20));
+  const PifWriteReport& w = r.written;
+  const int count = r.projector.options.lmax >= 0 ? sh_count(r.projector.options.lmax) : 0;
+  const double pixels = double(r.width) * r.height;
+  const double raw = pixels * 3 * r.directions * sizeof(float);
   std::printf("%s: %dx%d, %d directions, l_max %d (%d coefficients), codec %s, %llu bytes "
               "(%.3f bytes/pixel), %.1f:1 against raw float32 samples; %d of %d tiles at a "
-              "lower order, %d empty; load %.2f s, project %.2f s, code+write %.2f s, total %.2f s\n",
-              a.output.c_str(), capture.width, capture.height, capture.grid.size(), maps.lmax,
-              maps.count(), a.codec.codec.c_str(), static_cast<unsigned long long>(bytes),
-              double(bytes) / double(capture.pixels()), raw / double(bytes),
-              report.reduced_order_tiles, report.tiles, report.empty_tiles, t_load, t_project,
-              t_write, seconds_since(t0));
+              "lower order, %d empty; read %.2f s, project %.2f s, code+write %.2f s, "
+              "total %.2f s\n",
+              a.output.c_str(), r.width, r.height, r.directions, r.projector.options.lmax, count,
+              a.codec.codec.c_str(), static_cast<unsigned long long>(w.bytes),
+              double(w.bytes) / pixels, raw / double(w.bytes), w.reduced_order_tiles, w.tiles,
+              w.empty_tiles, r.read_seconds, r.project_seconds, r.code_seconds, r.seconds);
 }
 
 }  // namespace
@@ -84,6 +78,9 @@ void add_encode_command(CLI::App& app) {
   cmd->add_option("--adaptive-order", args->codec.adaptive_order,
                   "Per tile, drop the highest bands while they hold at most this energy fraction")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--memory-budget", args->memory_budget,
+                  "Bound the encoder's buffers (e.g. 512M, 4G): frames are read and coded a strip "
+                  "of tile rows at a time; the .pif is the same as without a bound");
   cmd->add_flag("--allow-nonfinite", args->allow_nonfinite,
                 "Replace NaN/Inf pixels by 0 (and report them) instead of failing");
   cmd->callback([args] { run_encode(*args); });

@@ -1,13 +1,20 @@
-// project_capture and pif_meta (see encoder.h). The projection is a float GEMM of the K × N
-// projector with the N × 3P stack of frames, done in pixel chunks so the temporary stays small.
+// project_capture and pif_meta (see encoder.h). The projection goes through apply_projector in
+// pixel chunks (so the temporary stays small), with the same per-pixel arithmetic as the
+// streamed encoder: both give bit-identical coefficient maps.
 #include "encode/encoder.h"
 
-#include <Eigen/Core>
 #include <algorithm>
 
+#include "encode/apply_projector.h"
 #include "util/error.h"
 
 namespace plenillum {
+
+std::vector<bool> kept_directions(const Manifest& manifest) {
+  std::vector<bool> keep(manifest.frames.size());
+  for (size_t i = 0; i < keep.size(); ++i) keep[i] = !manifest.frames[i].skipped;
+  return keep;
+}
 
 CoefficientMaps project_capture(const CaptureStack& capture, const Projector& projector,
                                 const ProgressFn& progress) {
@@ -15,21 +22,25 @@ CoefficientMaps project_capture(const CaptureStack& capture, const Projector& pr
   if (projector.matrix.cols() != n)
     throw Error("projector has " + std::to_string(projector.matrix.cols()) +
                 " columns but the capture has " + std::to_string(n) + " directions");
-  const int K = int(projector.matrix.rows());
+  std::vector<bool> keep = kept_directions(capture.manifest);
+  keep.resize(n, true);
+  const FloatProjector p = float_projector(projector, keep);
+  const int K = p.rows;
   CoefficientMaps maps(capture.width, capture.height, projector.options.lmax);
   const long pixels = long(capture.pixels());
-  using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  Eigen::Map<const RowMajor> stack(capture.samples.data(), n, pixels * 3);
-  const Eigen::MatrixXf P = projector.matrix.cast<float>();
   constexpr long kChunk = 16384;
-  RowMajor coeffs;
+  std::vector<float> interleaved(size_t(K) * 3 * std::min(kChunk, pixels));
+  std::vector<const float*> rows(p.cols);
+  std::vector<float*> out(K);
   for (long p0 = 0; p0 < pixels; p0 += kChunk) {
     const long m = std::min(kChunk, pixels - p0);
-    coeffs.noalias() = P * stack.middleCols(p0 * 3, m * 3);
+    for (int j = 0; j < p.cols; ++j) rows[j] = capture.frame(p.directions[j]) + p0 * 3;
+    for (int k = 0; k < K; ++k) out[k] = interleaved.data() + size_t(k) * 3 * m;
+    apply_projector(p, rows.data(), size_t(m) * 3, out.data());
     for (int c = 0; c < 3; ++c)
       for (int k = 0; k < K; ++k) {
         float* dst = maps.map(c, k) + p0;
-        const float* src = coeffs.row(k).data() + c;
+        const float* src = out[k] + c;
         for (long i = 0; i < m; ++i) dst[i] = src[i * 3];
       }
     report_progress(progress, p0 + m, pixels, "projecting pixels onto SH");

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "capture/capture_stack.h"
 #include "codec/coefficient_maps.h"
@@ -10,6 +11,9 @@
 #include "util/progress.h"
 
 namespace plenillum {
+
+// Which grid directions the manifest keeps (not skipped); skipped ones are exactly zero.
+std::vector<bool> kept_directions(const Manifest& manifest);
 
 CoefficientMaps project_capture(const CaptureStack& capture, const Projector& projector,
                                 const ProgressFn& progress = {});

@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -53,32 +54,39 @@ std::unique_ptr<OIIO::ImageInput> open_input(const fs::path& path) {
 }
 
 // 8-bit files such as PNG carry sRGB-encoded values; the core works on linear radiance.
-void linearize_if_srgb(const OIIO::ImageSpec& spec, Image& image) {
+// `first` is the file channel of data's channel 0.
+void linearize_if_srgb(const OIIO::ImageSpec& spec, float* data, size_t pixels, int channels,
+                       int first = 0) {
   if (lower(spec.get_string_attribute("oiio:ColorSpace")) != "srgb") return;
   if (spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF)
     return;
-  for (size_t p = 0; p < image.pixel_count(); ++p)
-    for (int c = 0; c < image.channels; ++c)
-      if (c != spec.alpha_channel) {
-        float& v = image.pixels[p * image.channels + c];
+  for (size_t p = 0; p < pixels; ++p)
+    for (int c = 0; c < channels; ++c)
+      if (first + c != spec.alpha_channel) {
+        float& v = data[p * channels + c];
         v = srgb_to_linear(v);
       }
+}
+
+// Refuses a file with fewer than `channels` channels.
+void check_channels(const fs::path& path, const OIIO::ImageSpec& spec, int channels) {
+  if (spec.nchannels < channels)
+    throw Error(path.string() + ": has " + std::to_string(spec.nchannels) + " channel" +
+                (spec.nchannels == 1 ? "" : "s") + ", needs at least " + std::to_string(channels) +
+                (channels == 3 ? " (RGB)" : ""));
 }
 
 Image read_first_channels(const fs::path& path, int channels) {
   auto in = open_input(path);
   const OIIO::ImageSpec spec = in->spec();
   if (channels <= 0) channels = spec.nchannels;
-  if (spec.nchannels < channels)
-    throw Error(path.string() + ": has " + std::to_string(spec.nchannels) + " channel" +
-                (spec.nchannels == 1 ? "" : "s") + ", needs at least " + std::to_string(channels) +
-                (channels == 3 ? " (RGB)" : ""));
+  check_channels(path, spec, channels);
   Image image(spec.width, spec.height, channels);
   if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, image.pixels.data()))
     throw Error(path.string() +
                 ": cannot read pixels (truncated or corrupt file?): " + oiio_error(in.get()));
   if (!in->close()) oiio_error(in.get());  // a close failure after a full read loses nothing
-  linearize_if_srgb(spec, image);
+  linearize_if_srgb(spec, image.pixels.data(), image.pixel_count(), channels);
   return image;
 }
 
@@ -123,6 +131,37 @@ Image read_image_channels(const fs::path& path, int channels) {
   if (channels <= 0)
     throw Error(path.string() + ": asked for " + std::to_string(channels) + " channels");
   return read_first_channels(path, channels);
+}
+
+void read_image_rows(const fs::path& path, int y0, int y1, int channels, float* dst,
+                     std::vector<float>& scratch) {
+  auto in = open_input(path);
+  const OIIO::ImageSpec& spec = in->spec();
+  check_channels(path, spec, channels);
+  if (y0 < 0 || y1 > spec.height || y0 >= y1)
+    throw Error(path.string() + ": rows " + std::to_string(y0) + ".." + std::to_string(y1) +
+                " are outside its " + std::to_string(spec.height) + " rows");
+  const OIIO::stride_t pixel = OIIO::stride_t(channels) * sizeof(float);
+  bool ok;
+  if (spec.tile_width > 0) {
+    // Tiles must be read whole: the rows of the tiles that hold [y0, y1), then the rows asked.
+    const int th = std::max(spec.tile_height, 1);
+    const int t0 = (y0 / th) * th, t1 = std::min(spec.height, ((y1 + th - 1) / th) * th);
+    scratch.resize(size_t(t1 - t0) * spec.width * channels);
+    ok = in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + t0, spec.y + t1, spec.z,
+                        spec.z + 1, 0, channels, OIIO::TypeDesc::FLOAT, scratch.data(), pixel);
+    if (ok)
+      std::memcpy(dst, scratch.data() + size_t(y0 - t0) * spec.width * channels,
+                  size_t(y1 - y0) * spec.width * pixel);
+  } else {
+    ok = in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, spec.z, 0, channels,
+                            OIIO::TypeDesc::FLOAT, dst, pixel);
+  }
+  if (!ok)
+    throw Error(path.string() + ": cannot read rows " + std::to_string(y0) + ".." +
+                std::to_string(y1) + " (truncated or corrupt file?): " + oiio_error(in.get()));
+  if (!in->close()) oiio_error(in.get());  // a close failure after a full read loses nothing
+  linearize_if_srgb(spec, dst, size_t(y1 - y0) * spec.width, channels);
 }
 
 void write_image(const fs::path& path, const Image& image, ExrPixelType exr_type) {

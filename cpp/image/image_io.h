@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "image/image.h"
 
@@ -21,6 +22,12 @@ ImageSpecInfo read_image_spec(const std::filesystem::path& path);
 Image read_image(const std::filesystem::path& path);
 // Reads the first `channels` channels (RGB from RGBA); throws if the file has fewer.
 Image read_image_channels(const std::filesystem::path& path, int channels);
+
+// Rows [y0, y1) of the first `channels` channels into dst ([y - y0][x][c], float), reading only
+// the scanline chunks or tiles that hold them (scanline and tiled files; `scratch` holds the
+// tiles' extra rows). Throws Error naming the file, like read_image_channels.
+void read_image_rows(const std::filesystem::path& path, int y0, int y1, int channels, float* dst,
+                     std::vector<float>& scratch);
 
 enum class ExrPixelType { half, single };
 void write_image(const std::filesystem::path& path, const Image& image,

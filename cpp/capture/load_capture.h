@@ -1,0 +1,28 @@
+// The pieces load_capture is made of, shared with the streamed encoder (encode/stream_encoder.h),
+// which reads the same frames a strip of rows at a time: one check per frame file, one row reader
+// with the NaN/Inf check, and the depth file.
+#pragma once
+
+#include <filesystem>
+#include <vector>
+
+#include "capture/manifest.h"
+#include "sphere/grid.h"
+
+namespace plenillum {
+
+// The frame of direction i: exists (else names the grid direction), opens, has the manifest's
+// size and at least RGB. Throws Error naming the file.
+void check_frame_file(const std::filesystem::path& dir, const Manifest& manifest,
+                      const SphereGrid& grid, int i);
+
+// Rows [y0, y1) of a frame's RGB into dst ([y - y0][x][rgb]). A NaN/Inf value is an Error
+// naming the file, pixel and channel, unless `allow_nonfinite`: then it becomes 0 and counts in
+// the returned number. `scratch` is reused between calls (tiled files need it).
+size_t read_frame_rows(const std::filesystem::path& file, int y0, int y1, int width,
+                       bool allow_nonfinite, float* dst, std::vector<float>& scratch);
+
+// The manifest's depth file ([y][x], +Inf read as 1e10), validated; empty without one.
+std::vector<float> load_capture_depth(const std::filesystem::path& dir, const Manifest& manifest);
+
+}  // namespace plenillum
