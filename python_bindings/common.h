@@ -59,10 +59,14 @@ Image image_from_numpy(const py::array_t<float, py::array::c_style | py::array::
                        const std::string& what);
 
 // plenillum.CoefficientMaps: the core's maps and the .pif meta that travels with them (the
-// manifest subset: renderer, world frame, camera, grid, fit).
+// manifest subset: renderer, world frame, camera, grid, fit), and the depth when there is one.
+// depth: the capture's [y][x] distances along each ray (the .pif's depth section), empty without;
+// positional lights need it. source names where the maps came from, for error messages.
 struct MapsWithMeta {
   CoefficientMaps maps;
   nlohmann::json meta = nlohmann::json::object();
+  std::vector<float> depth;
+  std::string source = "CoefficientMaps";
 };
 
 // save_pif/encode_capture's codec keywords map onto the core's CodecChoice

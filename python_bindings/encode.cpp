@@ -37,6 +37,8 @@ std::shared_ptr<MapsWithMeta> encode(const CaptureStack& capture, int lmax, cons
     out->maps = project_capture(capture, projector, report);
   }
   out->meta = pif_meta(capture.manifest, projector);
+  out->depth = capture.depth;  // positional lights need it
+  out->source = capture.dir.string();
   return out;
 }
 

@@ -31,6 +31,7 @@ void declare_pif(py::module_& m) {
         CodecChoice args{codec, color, matrix, quality, adaptive_order, tile_size};
         PifWriteOptions options =
             pif_write_options(args, maps.maps.count(), peak.is_none() ? 1.0 : peak.cast<double>());
+        options.depth = maps.depth;  // a depth section when the maps carry one
         PifWriteReport report;
         {
           py::gil_scoped_release nogil;
@@ -42,8 +43,9 @@ void declare_pif(py::module_& m) {
       py::arg("codec") = "raw", py::arg("quality") = 50.0, py::arg("peak") = py::none(),
       py::arg("color") = "auto", py::arg("matrix") = "flat", py::arg("adaptive_order") = 0.0,
       R"doc(
-Writes maps to a .pif file atomically, with `meta` (default: maps.meta) in its header, and
-returns what was written ({"bytes", "tiles", "reduced_order_tiles", "empty_tiles", ...}).
+Writes maps to a .pif file atomically, with `meta` (default: maps.meta) in its header and
+maps.depth (when set) as its depth section, and returns what was written ({"bytes", "tiles",
+"reduced_order_tiles", "empty_tiles", ...}).
 
 codec "raw" (exact float32), "dct" (8x8 DCT; quality = target noise PSNR in dB against peak,
 the capture's brightest sample) or "vq"; color "auto" (ycocg for dct/vq), "rgb" or "ycocg";
@@ -58,12 +60,15 @@ at most this fraction of the energy.)doc");
           PifContents contents = read_pif(path);
           out->maps = std::move(contents.maps);
           out->meta = std::move(contents.header.meta);
+          out->depth = std::move(contents.depth);
+          out->source = path;
         }
         return out;
       },
       py::arg("path"),
       "Reads a whole .pif (checking every tile's checksum) as CoefficientMaps with .meta from its "
-      "header. Unknown versions and failed checksums raise PlenillumError.");
+      "header and .depth from its depth section (None without one). Unknown versions and failed "
+      "checksums raise PlenillumError.");
   m.def(
       "pif_info",
       [](const std::string& path) { return json_to_python(describe_pif(PifReader(path))); },

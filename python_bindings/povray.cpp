@@ -71,7 +71,7 @@ py::dict capture_povray_py(const std::string& scene, const std::string& output_d
                            const DoubleArray& look_at, const DoubleArray& up, double fov_deg,
                            double vertical_fov_deg, const py::object& frames, int jobs, bool probe,
                            const std::vector<std::string>& declares, const std::string& povray,
-                           const py::object& progress, const py::object& log) {
+                           const py::object& progress, const py::object& log, bool depth) {
   PovrayCaptureOptions o;
   o.povray = settings(scene, camera, size, eye, look_at, up, fov_deg, vertical_fov_deg, declares,
                       povray);
@@ -80,6 +80,7 @@ py::dict capture_povray_py(const std::string& scene, const std::string& output_d
   o.frames = frames_arg(frames);
   o.jobs = jobs;
   o.probe = probe;
+  o.depth = depth;  // the depth pass positional lights need (docs/povray.md)
   o.progress = wrap_progress(progress);
   o.log = wrap_log(log);
   PovrayCaptureReport r;
@@ -94,6 +95,7 @@ py::dict capture_povray_py(const std::string& scene, const std::string& output_d
   d["probed"] = r.probed, d["skipped_black"] = r.skipped_black;
   d["rendered"] = r.rendered, d["povray_runs"] = r.povray_runs, d["seconds"] = r.seconds;
   d["renderer_version"] = r.renderer_version;
+  d["depth_rendered"] = r.depth_rendered;
   return d;
 }
 
@@ -140,11 +142,13 @@ void declare_povray(py::module_& m) {
         py::arg("vertical_fov_deg") = 90.0, py::arg("frames") = py::none(), py::arg("jobs") = 2,
         py::arg("probe") = false, py::arg("declares") = std::vector<std::string>{},
         py::arg("povray") = "povray", py::arg("progress") = py::none(),
-        py::arg("log") = py::none(), R"doc(
+        py::arg("log") = py::none(), py::arg("depth") = false, R"doc(
 Renders a geometry-only POV-Ray scene once per light direction of the grid (a SphereGrid or
 (n_theta, n_phi[, layout])) into output_dir and writes its manifest; resumes (valid frames are kept). camera is
 "equirect", "cylindrical" or "perspective"; size is (width, height); eye, look_at and up are POV-Ray
-coordinates. frames "A-B" or (A, B) renders a subset. Returns a report dict.)doc");
+coordinates. frames "A-B" or (A, B) renders a subset. depth=True also renders the depth pass
+(depth.exr; point, spot, projector and area lights need it), like the CLI's --depth. Returns a
+report dict.)doc");
   m.def("render_povray_reference", &render_reference_py, py::arg("scene"), py::arg("output"),
         py::arg("lights"), py::arg("camera") = "equirect",
         py::arg("size") = std::make_pair(512, 256), py::arg("eye") = std::vector<double>{0, 0, 0},

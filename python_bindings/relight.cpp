@@ -1,16 +1,19 @@
 // Bindings for cpp/relight/: lights (JSON dicts in a renderer's frame, or Light objects in the
-// core frame), relighting from SH coefficient maps, and the seed's Fig. 4 interpolation of the
-// raw samples for comparison.
+// core frame), relighting from SH coefficient maps under every light type (the CLI's
+// relight_scene, with the maps' depth for positional lights), and the seed's Fig. 4
+// interpolation of the raw samples for comparison.
 #include <pybind11/stl.h>
 
 #include <functional>
 #include <optional>
+#include <span>
 
 #include "capture/capture_stack.h"
 #include "common.h"
 #include "relight/interpolate.h"
 #include "relight/lights.h"
 #include "relight/relight.h"
+#include "relight/scene_relight.h"
 #include "util/error.h"
 
 namespace plenillum::python {
@@ -123,6 +126,52 @@ core frame. A direction points from the scene towards the light; colour is linea
       "A directional Light towards `direction` (in `frame`'s coordinates).");
 }
 
+// relight()'s lights: a lights file (what the CLI's --lights reads) or Python lights, both in
+// the maps' renderer frame unless `frame` names another.
+std::vector<Light> relight_lights(const MapsWithMeta& maps, const py::object& lights,
+                                  const py::object& frame) {
+  auto renderer_frame = [&] {
+    return frame.is_none() ? world_frame_of(maps.meta, maps.source)
+                           : world_frame_arg(frame, "frame");
+  };
+  py::object path_type = py::module_::import("os").attr("PathLike");
+  if (py::isinstance<py::str>(lights) || py::isinstance(lights, path_type))
+    return read_lights_file(py::str(lights).cast<std::string>(), renderer_frame());
+  return lights_from_python(lights, renderer_frame);
+}
+
+// Says why a positional light needs depth, and where Python gets it, when the maps carry none.
+void require_depth(const MapsWithMeta& maps, std::span<const Light> lights) {
+  if (!maps.depth.empty()) return;
+  for (size_t i = 0; i < lights.size(); ++i)
+    if (is_positional(lights[i].type))
+      throw Error(maps.source + ": light " + std::to_string(i) + " is a " +
+                  to_string(lights[i].type) +
+                  " light, which needs depth: it lights each pixel from its surface point (eye + "
+                  "ray direction x depth, the seed's eq. 6), and these maps have no depth. Use "
+                  "load_pif() of a .pif encoded from a capture made with `plenillum capture povray "
+                  "--depth`, encode() a Capture that has depth, or set maps.depth; directional and "
+                  "environment lights need no depth.");
+}
+
+// The CLI's relight of a whole .pif: relight_scene with the surface points from the maps' meta
+// (camera, world frame) and depth, computed only when a light is positional.
+py::array_t<float> relight_maps(const MapsWithMeta& maps, const py::object& lights,
+                                const py::object& frame) {
+  std::vector<Light> ls = relight_lights(maps, lights, frame);
+  require_depth(maps, ls);
+  Image out;
+  {
+    py::gil_scoped_release nogil;
+    SurfacePoints points;
+    if (any_positional(ls))
+      points = surface_points_from_meta(maps.meta, maps.maps.width, maps.maps.height, maps.depth,
+                                        maps.source);
+    out = relight_scene(maps.maps, ls, &points, maps.source);
+  }
+  return image_to_numpy(std::move(out));
+}
+
 void declare_relighting(py::module_& m) {
   m.def(
       "fold_lights",
@@ -135,26 +184,22 @@ void declare_relighting(py::module_& m) {
       },
       py::arg("lights"), py::arg("lmax"), py::arg("frame") = "core",
       "The per-channel SH weights (3, K) that the lights fold into: w_c[k] = sum_i L_i,c Y_k(L_i).");
-  m.def(
-      "relight",
-      [](const MapsWithMeta& maps, const py::object& lights, const py::object& frame) {
-        std::vector<Light> ls = lights_from_python(lights, [&] {
-          return frame.is_none() ? world_frame_of(maps.meta, "maps.meta")
-                                 : world_frame_arg(frame, "frame");
-        });
-        Image out;
-        {
-          py::gil_scoped_release nogil;
-          out = relight(maps.maps, ls);
-        }
-        return image_to_numpy(std::move(out));
-      },
-      py::arg("maps"), py::arg("lights"), py::arg("frame") = py::none(), R"doc(
-Relights coefficient maps (the seed's eq. 5): returns linear float32 (H, W, 3).
+  m.def("relight", &relight_maps, py::arg("maps"), py::arg("lights"),
+        py::arg("frame") = py::none(), R"doc(
+Relights coefficient maps under any lights the CLI's `relight --lights` takes (the seed's eq. 5
+and, for positional lights, eq. 6): returns linear float32 (H, W, 3), the same numbers as
+`plenillum relight FILE.pif --lights L.json`.
 
-lights: a list of dicts {"type": "directional", "direction": [x, y, z], "color": [r, g, b],
-"intensity": 1} in the capture's renderer frame (maps.meta's world frame unless frame= names
-another), and/or Light objects (core frame). A unit light is the capture's own unit light.)doc");
+lights: a lights JSON file path (str or Path, image paths relative to it), or a list of dicts in
+the JSON form (docs/lights.md: "directional", "environment", "point", "spot", "projector",
+"area"; image paths relative to the working directory) in the capture's renderer frame
+(maps.meta's world frame unless frame= names another), and/or Light objects (core frame), or
+{"frame": name, "lights": [...]}. A unit light is the capture's own unit light.
+
+Point, spot, projector and area lights light each pixel from its surface point (eye + ray x
+depth), so they need maps.depth (load_pif of a .pif with a depth section, or encode of a Capture
+with depth) and the camera in maps.meta; without depth they raise PlenillumError saying so.
+Directional and environment lights never touch the depth.)doc");
   m.def(
       "relight_samples",
       [](const CaptureStack& capture, const py::object& lights, const std::string& interp,
