@@ -176,7 +176,8 @@ LIGHTS = {
 def test_python_relight_is_the_cli_relight(cube_pif, name):
     lights_file = cube_pif / f"{name}.json"
     lights_file.write_text(json.dumps(LIGHTS[name]))
-    run_cli("relight", cube_pif / "cube.pif", "--lights", lights_file, "-o", cube_pif / f"{name}.exr")
+    run_cli("relight", cube_pif / "cube.pif", "--lights", lights_file,
+            "-o", cube_pif / f"{name}.exr")
     cli = read_exr(cube_pif / f"{name}.exr")
     maps = plenillum.load_pif(str(cube_pif / "cube.pif"))
     from_file = plenillum.relight(maps, lights_file)  # a path, as the CLI's --lights
