@@ -6,6 +6,10 @@ list(FILTER CORE_SOURCES EXCLUDE REGEX "/cli/")
 add_library(plenillum_core STATIC ${CORE_SOURCES})
 target_include_directories(plenillum_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(plenillum_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# Its batch loops take square roots and select on float comparisons: g++ vectorises those only
+# without errno and trapping maths (the file reads neither).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/relight/positional_batch.cpp
+  PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 target_compile_definitions(plenillum_core PUBLIC
   PLENILLUM_VERSION="${PROJECT_VERSION}"
   PLENILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

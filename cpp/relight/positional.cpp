@@ -7,6 +7,7 @@
 
 #include "camera/camera_model.h"
 #include "image/image_io.h"
+#include "relight/emitter_factor.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -61,68 +62,6 @@ Emitter point_emitter(const Light& l, Vec3 position, double share) {
   e.fade_distance = float(l.fade_distance);
   e.fade_power = float(l.fade_power);
   return e;
-}
-
-// Bilinear lookup of a slide at image position (px, py), pixel centres at i + ½, edges clamped.
-inline void slide_rgb(const Image& img, float px, float py, float* rgb) {
-  float fx = std::clamp(px - 0.5f, 0.f, float(img.width - 1));
-  float fy = std::clamp(py - 0.5f, 0.f, float(img.height - 1));
-  int x0 = int(fx), y0 = int(fy);
-  int x1 = std::min(x0 + 1, img.width - 1), y1 = std::min(y0 + 1, img.height - 1);
-  float tx = fx - x0, ty = fy - y0;
-  for (int c = 0; c < 3; ++c) {
-    float top = img.at(x0, y0, c) * (1 - tx) + img.at(x1, y0, c) * tx;
-    float bottom = img.at(x0, y1, c) * (1 - tx) + img.at(x1, y1, c) * tx;
-    rgb[c] = top * (1 - ty) + bottom * ty;
-  }
-}
-
-inline float falloff_factor(const Emitter& e, float d2, float d) {
-  switch (e.falloff) {
-    case Falloff::inverse_square: return 1.f / d2;
-    case Falloff::none: return 1.f;
-    case Falloff::povray_fade:
-      if (e.fade_power <= 0) return 1.f;
-      if (e.fade_distance < 1e-10f) return std::pow(d, -e.fade_power);
-      return 2.f / (1.f + std::pow(d / e.fade_distance, e.fade_power));
-  }
-  return 1.f;
-}
-
-// POV-Ray's cubic_spline(low, high, pos).
-inline float cubic_edge(float low, float high, float pos) {
-  if (pos < low) return 0.f;
-  if (pos >= high) return 1.f;
-  float t = (pos - low) / (high - low);
-  return (3 - 2 * t) * t * t;
-}
-
-// The emitter's RGB factor at surface point x seen along unit direction (dx, dy, dz) towards
-// the light at distance d; false when it does not light x.
-inline bool emitter_factor(const Emitter& e, const float* x, float dx, float dy, float dz, float d2,
-                           float d, float* rgb) {
-  float f = falloff_factor(e, d2, d);
-  if (e.cone) {
-    float c = -(dx * e.axis[0] + dy * e.axis[1] + dz * e.axis[2]);
-    if (c <= 0) return false;
-    if (e.tightness > 0) f *= std::pow(c, e.tightness);
-    if (c < e.cos_inner) f *= cubic_edge(e.cos_outer, e.cos_inner, c);
-    if (f == 0.f) return false;
-  }
-  if (e.slide) {
-    float q[3] = {x[0] - e.pos[0], x[1] - e.pos[1], x[2] - e.pos[2]};
-    float z = q[0] * e.axis[0] + q[1] * e.axis[1] + q[2] * e.axis[2];
-    if (z <= 0) return false;
-    float u = (q[0] * e.right[0] + q[1] * e.right[1] + q[2] * e.right[2]) / (z * e.tan_x);
-    float v = (q[0] * e.up[0] + q[1] * e.up[1] + q[2] * e.up[2]) / (z * e.tan_y);
-    if (u < -1 || u > 1 || v < -1 || v > 1) return false;
-    float s[3];
-    slide_rgb(*e.slide, (u + 1) * 0.5f * e.slide->width, (1 - v) * 0.5f * e.slide->height, s);
-    for (int c = 0; c < 3; ++c) rgb[c] = e.rgb[c] * f * s[c];
-    return true;
-  }
-  for (int c = 0; c < 3; ++c) rgb[c] = e.rgb[c] * f;
-  return true;
 }
 
 }  // namespace
@@ -223,15 +162,22 @@ std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Im
   return out;
 }
 
-void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters,
-                  const SurfacePoints& points, Image& out, const uint8_t* mask) {
-  if (emitters.empty()) return;
+void check_emitter_inputs(const CoefficientMaps& maps, const SurfacePoints& points,
+                          const Image& out) {
   if (points.width != maps.width || points.height != maps.height)
     throw Error("depth is " + std::to_string(points.width) + "x" + std::to_string(points.height) +
                 " but the coefficient maps are " + std::to_string(maps.width) + "x" +
                 std::to_string(maps.height));
   if (out.width != maps.width || out.height != maps.height || out.channels != 3)
     throw Error("add_emitters: the output image must be the maps' size, RGB");
+}
+
+// The first implementation: one pixel at a time, the basis per pixel and emitter. Kept as the
+// bench's "previous" row and the tests' float reference for the batched add_emitters.
+void add_emitters_per_pixel(const CoefficientMaps& maps, std::span<const Emitter> emitters,
+                            const SurfacePoints& points, Image& out, const uint8_t* mask) {
+  if (emitters.empty()) return;
+  check_emitter_inputs(maps, points, out);
   const int K = maps.count();
   const int channels = std::min(maps.channels, 3);
   const long pixels = long(maps.pixels());
@@ -256,7 +202,7 @@ void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters
           float d = std::sqrt(d2), inv = 1.f / d;
           dx *= inv, dy *= inv, dz *= inv;
           float rgb[3];
-          if (!emitter_factor(e, x, dx, dy, dz, d2, d, rgb)) continue;
+          if (!detail::emitter_factor(e, x, dx, dy, dz, d2, d, rgb)) continue;
           basis.eval(dx, dy, dz, y.data());
           for (int c = 0; c < channels; ++c) {
             float* wc = w.data() + size_t(c) * K * kChunk + i;

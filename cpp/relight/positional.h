@@ -1,8 +1,11 @@
 // Positional lights (point, spot, projector, area) relit per pixel, the seed's eq. 6 and Fig. 6:
 // each pixel's surface point x = eye + ray·depth sees the light from the direction
 // L(x) = (p − x)/|p − x|, and its response is Σ_k Y_k(L(x))·map_k(x) times the light's radiance,
-// falloff, cone and slide at x. The SH basis is evaluated per pixel from the direction vector
-// (float, no trigonometry); pixels run in parallel (OpenMP).
+// falloff, cone and slide at x. Pixels are relit in batches of consecutive pixels held as
+// structure-of-arrays (positional_batch.cpp): the batch's light directions and factors, then
+// the SH basis for the whole batch (the trig-free recurrence of sh/basis.h, float, vectorised,
+// the factor folded into its seed), summed over every emitter into per-pixel weights, then one
+// streaming pass over the maps for all emitters together. Batches run in parallel (OpenMP).
 #pragma once
 
 #include <cstdint>
@@ -52,7 +55,19 @@ std::vector<Vec3> area_light_samples(const Light& light);
 
 // out(x, y, c) += Σ over emitters of their contribution; out must be the maps' size, RGB.
 // With a mask ([y][x], the maps' size), only pixels whose mask is non-zero are relit.
+// Pixels with no surface (NaN points), masked out or (spots) outside every cone cost nothing
+// beyond the test: a batch with none lit is skipped before the basis and the maps.
 void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters,
                   const SurfacePoints& points, Image& out, const uint8_t* mask = nullptr);
+
+// The first, per-pixel implementation (the basis per pixel and emitter): the bench's row to
+// beat and the tests' float reference. Same contract as add_emitters.
+void add_emitters_per_pixel(const CoefficientMaps& maps, std::span<const Emitter> emitters,
+                            const SurfacePoints& points, Image& out,
+                            const uint8_t* mask = nullptr);
+
+// Throws Error unless points and out are the maps' size (out RGB).
+void check_emitter_inputs(const CoefficientMaps& maps, const SurfacePoints& points,
+                          const Image& out);
 
 }  // namespace plenillum
