@@ -12,3 +12,9 @@ gtest_discover_tests(plenillum_tests DISCOVERY_TIMEOUT 60)
 if(PLENILLUM_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The LD_PRELOAD shim that lets valgrind run plenillum on hosts without RDTSCP
+# (tests/valgrind/hwy_timer_shim.cpp; used by tests/python/test_valgrind.py).
+add_library(plenillum_valgrind_shim SHARED valgrind/hwy_timer_shim.cpp)
+set_target_properties(plenillum_valgrind_shim PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
