@@ -9,6 +9,7 @@
 #include "cli/progress_line.h"
 #include "relight/lights.h"
 #include "sampler/povray_driver.h"
+#include "sampler/povray_lightfield.h"
 #include "util/error.h"
 
 namespace plenillum::cli {
@@ -19,6 +20,8 @@ struct CaptureArgs {
   std::string scene, output, grid = "10x20", layout = "gauss_legendre", camera = "equirect";
   std::string size = "512x256", eye, look_at, up = "0,1,0", frames, reference, povray = "povray";
   double fov = 0;  // 0: the model's default
+  std::string views, plane;  // two_plane: SxT views, the plane's extent W,H between outer eyes
+  double focus = 0;          // two_plane: focal-plane distance; 0: |look_at - eye|
   int jobs = 2, frames_per_run = 0;
   bool probe = false, depth = false;
   double depth_scale = kDefaultDepthScale;
@@ -77,6 +80,9 @@ PovraySettings settings_from(const CaptureArgs& a) {
   c.look_at = c.eye + Vec3{0, 0, 1};
   if (!a.look_at.empty()) parse_vec3(a.look_at, c.look_at);
   parse_vec3(a.up, c.up);
+  // A two_plane reference render is one of its perspective views (at --eye, facing the plane's
+  // direction), which is what a novel view of the light field is compared with.
+  if (c.model == "two_plane") c.model = "perspective";
   if (a.fov > 0 && c.model == "perspective") c.fov_deg = a.fov;
   if (a.fov > 0 && c.model == "cylindrical") c.vertical_fov_deg = a.fov;
   return s;
@@ -107,6 +113,43 @@ void run_reference(const CaptureArgs& a) {
               lights.size());
 }
 
+// The camera plane of a two_plane capture from --eye (its centre), --look-at (the views'
+// common direction; its distance is the default focus), --up, --fov, --views, --plane, --size.
+TwoPlaneGeometry geometry_from(const CaptureArgs& a, const PovraySettings& s) {
+  TwoPlaneGeometry g;
+  g.center = s.camera.eye;
+  Vec3 ahead = s.camera.look_at - s.camera.eye;
+  if (length(ahead) < 1e-12) throw Error("--look-at: must differ from --eye");
+  g.forward = normalize(ahead);
+  g.up = s.camera.up;
+  g.fov_deg = s.camera.fov_deg;
+  g.focus_distance = a.focus > 0 ? a.focus : length(ahead);
+  if (a.views.empty()) throw Error("--views: a two_plane capture needs --views SxT");
+  parse_pair(a.views, g.views_s, g.views_t);
+  if (g.views_s * g.views_t > 1 && a.plane.empty())
+    throw Error("--plane: a two_plane capture of several views needs --plane W,H (the distance "
+                "between the outer eyes along the plane's right and up)");
+  if (!a.plane.empty() &&
+      std::sscanf(a.plane.c_str(), "%lf,%lf", &g.extent_s, &g.extent_t) != 2)
+    throw Error("--plane: expected W,H (scene units), got '" + a.plane + "'");
+  g.width = s.width;
+  g.height = s.height;
+  validate_geometry(g, "--views/--plane");
+  return g;
+}
+
+void run_light_field(const CaptureArgs& a, PovrayCaptureOptions o) {
+  PovrayLightFieldOptions lo;
+  lo.geometry = geometry_from(a, o.povray);
+  lo.capture = std::move(o);
+  PovrayLightFieldReport r = capture_povray_light_field(lo);
+  const TwoPlaneGeometry& g = lo.geometry;
+  std::printf("%s: two-plane light field, %dx%d views of %dx%d, plane %gx%g; %d frames rendered, "
+              "%d already present, %d skipped (probe: black); %d POV-Ray runs, %.2f s\n",
+              a.output.c_str(), g.views_s, g.views_t, g.width, g.height, g.extent_s, g.extent_t,
+              r.rendered, r.already_present, r.skipped_black, r.povray_runs, r.seconds);
+}
+
 void run_capture(const CaptureArgs& a) {
   PovrayCaptureOptions o;
   o.povray = settings_from(a);
@@ -121,6 +164,7 @@ void run_capture(const CaptureArgs& a) {
   o.frames_per_run = a.frames_per_run;
   o.progress = progress_line("povray");
   o.log = [](const std::string& m) { std::fprintf(stderr, "note: %s\n", m.c_str()); };
+  if (a.camera == "two_plane") return run_light_field(a, std::move(o));
   PovrayCaptureReport r = capture_povray(o);
   std::printf(
       "%s: %zu rendered, %d already present, %d skipped (probe: black), %d skipped "
@@ -153,8 +197,10 @@ void add_capture_command(CLI::App& app) {
       ->check(CLI::IsMember(
           {"gauss_legendre", "fejer", "clenshaw_curtis", "driscoll_healy", "upper_hemisphere"}))
       ->capture_default_str();
-  cmd->add_option("--camera", a->camera, "equirect | cylindrical | perspective")
-      ->check(CLI::IsMember({"equirect", "cylindrical", "perspective"}))
+  cmd->add_option("--camera", a->camera,
+                  "equirect | cylindrical | perspective | two_plane (a light field of "
+                  "perspective views, docs/lightfield.md)")
+      ->check(CLI::IsMember({"equirect", "cylindrical", "perspective", "two_plane"}))
       ->capture_default_str();
   cmd->add_option("--size", a->size, "Image size WxH")
       ->check(pair_check("WxH"))
@@ -171,6 +217,16 @@ void add_capture_command(CLI::App& app) {
                   "Degrees: perspective horizontal field of view (default 60); cylindrical "
                   "vertical extent (default 90)")
       ->check(CLI::Range(0.001, 179.999));
+  cmd->add_option("--views", a->views,
+                  "two_plane: SxT views on the camera plane (S along its right, T along its up)")
+      ->check(pair_check("SxT"));
+  cmd->add_option("--plane", a->plane,
+                  "two_plane: W,H distance between the outer views' eyes along the plane's right "
+                  "and up (the plane is centred on --eye, facing --look-at)");
+  cmd->add_option("--focus", a->focus,
+                  "two_plane: distance of the focal (uv) plane used without depth (default: "
+                  "|look-at - eye|)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--frames", a->frames, "Render only grid indices A-B (inclusive)");
   cmd->add_option("--jobs", a->jobs, "POV-Ray processes at once (one thread each)")
       ->check(CLI::Range(1, 256))

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "capture/capture_stack.h"
+#include "capture/lightfield.h"
 #include "cli/commands.h"
 #include "cli/progress_line.h"
 #include "container/pif.h"
@@ -28,7 +29,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void run_encode(const EncodeArgs& a) {
+void encode_one(const EncodeArgs& a) {
   auto t0 = std::chrono::steady_clock::now();
   FitOptions fit{a.lmax, parse_fit_method(a.fit, "--fit"),
                  parse_regularizer(a.regularizer, "--regularizer"), a.lambda};
@@ -61,14 +62,42 @@ void run_encode(const EncodeArgs& a) {
               t_write, seconds_since(t0));
 }
 
+// A two-plane light field: every view folder becomes OUT/view_SS_TT.pif, then OUT/lightfield.json
+// indexes them (docs/lightfield.md). Each view is encoded exactly as a single capture is.
+void encode_light_field(const EncodeArgs& a) {
+  namespace fs = std::filesystem;
+  LightField lf = read_light_field(a.capture_dir);
+  fs::path out(a.output);
+  if (out.extension() == ".pif")
+    throw Error(a.capture_dir + " is a two-plane light field: -o names an output folder (one .pif "
+                "per view and lightfield.json), not a .pif file");
+  if (fs::exists(out) && !fs::is_directory(out))
+    throw Error(a.output + ": exists and is not a folder");
+  fs::create_directories(out);
+  LightField encoded = make_light_field(lf.geometry, lf.depth, "pif");
+  for (size_t i = 0; i < lf.views.size(); ++i) {
+    EncodeArgs view = a;
+    view.capture_dir = (light_field_dir(a.capture_dir) / lf.views[i].path).string();
+    view.output = (out / encoded.views[i].path).string();
+    encode_one(view);
+  }
+  write_light_field(encoded, out);
+  std::printf("%s: light field of %zu views indexed in %s\n", a.output.c_str(), lf.views.size(),
+              (out / kLightFieldFile).c_str());
+}
+
+void run_encode(const EncodeArgs& a) {
+  is_light_field(a.capture_dir) ? encode_light_field(a) : encode_one(a);
+}
+
 }  // namespace
 
 void add_encode_command(CLI::App& app) {
   auto args = std::make_shared<EncodeArgs>();
   CLI::App* cmd = app.add_subcommand("encode", "Project a capture onto spherical harmonics (.pif)");
-  cmd->add_option("capture", args->capture_dir, "Capture folder (with manifest.json)")
+  cmd->add_option("capture", args->capture_dir, "Capture folder (with manifest.json), or a two-plane light field (lightfield.json)")
       ->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("-o,--output", args->output, "Output .pif file")->required();
+  cmd->add_option("-o,--output", args->output, "Output .pif file (a light field: output folder)")->required();
   cmd->add_option("--lmax", args->lmax, "Highest SH band")->check(CLI::Range(0, 64));
   cmd->add_option("--fit", args->fit, "quadrature | lsq");
   cmd->add_option("--regularizer", args->regularizer, "none | tikhonov | laplace_beltrami (lsq)");

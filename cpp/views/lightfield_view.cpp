@@ -1,0 +1,356 @@
+// Novel views of a two-plane light field: (s, t) weights, depth-corrected (u, v), blending
+// (see lightfield_view.h; docs/lightfield.md, "Novel views").
+#include "views/lightfield_view.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "camera/camera_model.h"
+#include "container/pif.h"
+#include "relight/scene_relight.h"
+#include "util/error.h"
+
+namespace plenillum {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kFixedPointSteps = 12;
+// A tap whose converged point is farther along the ray than the nearest tap's, by more than
+// this parallax in its view (pixels), sees a surface the novel ray never reaches: it is hidden
+// behind a nearer one.
+constexpr double kOcclusionParallax = 1.0;
+constexpr float kBackgroundDepth = 1e9f;  // depth files hold 1e10 where a ray hits nothing
+
+// A view's pinhole projection without clipping to its frame (the fixed point may wander
+// outside while it converges). Same mapping as camera_model's perspective pixel_position.
+struct Pinhole {
+  CameraModel camera;
+  CameraBasis basis;
+  int width = 0, height = 0;
+  double scale_x = 0, scale_y = 0;  // image units per unit of tangent
+
+  Pinhole(const CameraModel& c, int w, int h)
+      : camera(c), basis(camera_basis(c)), width(w), height(h) {
+    double t = std::tan(c.fov_deg * kPi / 360);
+    scale_x = 0.5 / t * w;  // x0 = tan_x / (2t), px = (x0 + ½)·W
+    scale_y = 0.5 / t * w;  // square pixels: the same scale in y
+  }
+  // Image position of a scene point; false behind the camera.
+  bool project(Vec3 p, double& px, double& py) const {
+    Vec3 d = p - camera.eye;
+    double z = dot(d, basis.forward);
+    if (z <= 1e-12) return false;
+    px = dot(d, basis.right) / z * scale_x + 0.5 * width;
+    py = 0.5 * height - dot(d, basis.up) / z * scale_y;
+    return std::isfinite(px) && std::isfinite(py);
+  }
+  bool inside(double px, double py) const {
+    return px >= 0 && px <= width && py >= 0 && py <= height;
+  }
+  Vec3 ray(double px, double py) const { return ray_direction(camera, width, height, px, py); }
+};
+
+// A view's depth as inverse planar depth 1/z (z along the view's forward): affine across the
+// image for any plane, so bilinear interpolation of it is exact on planes, and 0 where the ray
+// hits nothing (infinitely far, which is what the background is).
+std::vector<float> inverse_planar_depth(const Pinhole& c, const std::vector<float>& depth) {
+  std::vector<float> out(depth.size());
+  for (int y = 0; y < c.height; ++y)
+    for (int x = 0; x < c.width; ++x) {
+      float d = depth[size_t(y) * c.width + x];
+      double cosine = dot(c.ray(x + 0.5, y + 0.5), c.basis.forward);
+      out[size_t(y) * c.width + x] =
+          d >= kBackgroundDepth || !(d > 0) ? 0.f : float(1 / (d * cosine));
+    }
+  return out;
+}
+
+// Inverse planar depth at an image position: bilinear where the four samples are one surface
+// (their parallax across `edge_scale` — baseline × focal length in pixels — differs by less
+// than a pixel), the nearest sample across a depth edge (never a point between two surfaces).
+float sample_inverse_depth(const std::vector<float>& zinv, int w, int h, double px, double py,
+                           double edge_scale) {
+  double fx = std::clamp(px - 0.5, 0.0, double(w - 1)),
+         fy = std::clamp(py - 0.5, 0.0, double(h - 1));
+  int x0 = int(fx), y0 = int(fy), x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
+  double tx = fx - x0, ty = fy - y0;
+  float a = zinv[size_t(y0) * w + x0], b = zinv[size_t(y0) * w + x1];
+  float c = zinv[size_t(y1) * w + x0], d = zinv[size_t(y1) * w + x1];
+  float lo = std::min({a, b, c, d}), hi = std::max({a, b, c, d});
+  if ((hi - lo) * edge_scale < 1)
+    return float((a * (1 - tx) + b * tx) * (1 - ty) + (c * (1 - tx) + d * tx) * ty);
+  int nx = tx < 0.5 ? x0 : x1, ny = ty < 0.5 ? y0 : y1;
+  return zinv[size_t(ny) * w + nx];
+}
+
+// Continuous camera-plane coordinate along one axis, clamped to the grid.
+double grid_coordinate(double offset, double spacing, int views) {
+  if (views <= 1 || spacing <= 0) return 0;
+  return std::clamp(offset / spacing + 0.5 * (views - 1), 0.0, double(views - 1));
+}
+
+struct PlaneTaps {
+  int view[kTapsPerPixel];
+  double weight[kTapsPerPixel];
+};
+
+// Bilinear (s, t) weights of the ray E + λr where its line crosses the camera plane (at E
+// itself when E lies on the plane or the ray runs parallel to it).
+PlaneTaps plane_taps(const TwoPlaneGeometry& g, Vec3 right, Vec3 up, Vec3 eye, Vec3 ray) {
+  double height = dot(eye - g.center, g.forward), along = dot(ray, g.forward);
+  Vec3 x = eye;
+  if (std::abs(height) > 1e-12 && std::abs(along) > 1e-6) x = eye - ray * (height / along);
+  double a = grid_coordinate(dot(x - g.center, right), spacing_s(g), g.views_s);
+  double b = grid_coordinate(dot(x - g.center, up), spacing_t(g), g.views_t);
+  int s0 = std::min(int(a), std::max(g.views_s - 2, 0)),
+      t0 = std::min(int(b), std::max(g.views_t - 2, 0));
+  int s1 = std::min(s0 + 1, g.views_s - 1), t1 = std::min(t0 + 1, g.views_t - 1);
+  double ws = a - s0, wt = b - t0;
+  PlaneTaps p;
+  int ss[4] = {s0, s1, s0, s1}, tt[4] = {t0, t0, t1, t1};
+  double w[4] = {(1 - ws) * (1 - wt), ws * (1 - wt), (1 - ws) * wt, ws * wt};
+  for (int k = 0; k < 4; ++k) {
+    p.view[k] = tt[k] * g.views_s + ss[k];
+    p.weight[k] = w[k];
+  }
+  // A single view along an axis puts the same view in two taps: merge them.
+  for (int k = 1; k < 4; ++k)
+    for (int j = 0; j < k; ++j)
+      if (p.view[j] == p.view[k] && p.weight[k] > 0) {
+        p.weight[j] += p.weight[k];
+        p.weight[k] = 0;
+      }
+  return p;
+}
+
+// The focal-plane point of the ray (Gortler's uv plane), or a far point along it when the ray
+// never meets the plane in front of the camera plane.
+double focal_lambda(const TwoPlaneGeometry& g, double focus, Vec3 eye, Vec3 ray) {
+  double along = dot(ray, g.forward), height = dot(eye - g.center, g.forward);
+  double lambda = along > 1e-6 ? (focus - height) / along : -1;
+  return lambda > 0 ? lambda : 1e6 * focus;
+}
+
+}  // namespace
+
+CameraModel novel_camera(const TwoPlaneGeometry& g, const NovelView& v) {
+  CameraModel c = two_plane_camera(g, v.eye);
+  if (v.look_at) c.look_at = *v.look_at;
+  if (v.fov_deg > 0) c.fov_deg = v.fov_deg;
+  validate_camera_model(c, "novel view");
+  return c;
+}
+
+std::vector<int> needed_views(const LightField& lf, const NovelView& v) {
+  const TwoPlaneGeometry& g = lf.geometry;
+  CameraModel cam = novel_camera(g, v);
+  int w = v.width > 0 ? v.width : g.width, h = v.height > 0 ? v.height : g.height;
+  Vec3 right = plane_right(g), up = plane_up(g);
+  std::vector<char> used(lf.views.size(), 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      PlaneTaps p = plane_taps(g, right, up, cam.eye, ray_direction(cam, w, h, x + 0.5, y + 0.5));
+      for (int k = 0; k < 4; ++k)
+        if (p.weight[k] > 0) used[size_t(p.view[k])] = 1;
+    }
+  std::vector<int> out;
+  for (size_t i = 0; i < used.size(); ++i)
+    if (used[i]) out.push_back(int(i));
+  return out;
+}
+
+BlendPlan plan_blend(const LightField& lf, const NovelView& v,
+                     std::span<const std::vector<float>> depth) {
+  const TwoPlaneGeometry& g = lf.geometry;
+  if (depth.size() != lf.views.size() && !depth.empty())
+    throw Error("novel view: one depth entry per light-field view expected");
+  CameraModel cam = novel_camera(g, v);
+  BlendPlan plan;
+  plan.width = v.width > 0 ? v.width : g.width;
+  plan.height = v.height > 0 ? v.height : g.height;
+  if (plan.width < 1 || plan.height < 1 || plan.width > 65536 || plan.height > 65536)
+    throw Error("novel view: size must be 1 to 65536 pixels per side");
+  plan.taps.assign(size_t(plan.width) * plan.height * kTapsPerPixel, BlendTap{});
+  const double focus = v.focus_distance > 0 ? v.focus_distance : g.focus_distance;
+  const size_t expected = size_t(g.width) * g.height;
+  for (size_t i = 0; i < depth.size(); ++i)
+    if (!depth[i].empty() && depth[i].size() != expected)
+      throw Error("novel view: the depth of view " + lf.views[i].path + " is not " +
+                  std::to_string(g.width) + "x" + std::to_string(g.height));
+  auto has_depth = [&](int view) {
+    return v.depth_correction && !depth.empty() && !depth[size_t(view)].empty();
+  };
+  std::vector<Pinhole> views;
+  for (const auto& view : lf.views)
+    views.emplace_back(two_plane_camera(g, view.eye), g.width, g.height);
+  std::vector<std::vector<float>> zinv(lf.views.size());
+  for (size_t i = 0; i < depth.size(); ++i)
+    if (has_depth(int(i))) zinv[i] = inverse_planar_depth(views[i], depth[i]);
+  // Parallax per unit of inverse depth between neighbouring views, in pixels.
+  const double edge_scale = std::max(spacing_s(g), spacing_t(g)) * views.front().scale_x;
+  const Vec3 right = plane_right(g), up = plane_up(g);
+  const double pixel_angle = 2 * std::tan(g.fov_deg * kPi / 360) / g.width;
+  long occluded = 0, unresolved = 0, outside = 0, corrected = 0;
+
+#pragma omp parallel for schedule(dynamic, 4) reduction(+ : occluded, unresolved, outside, corrected)
+  for (int y = 0; y < plan.height; ++y)
+    for (int x = 0; x < plan.width; ++x) {
+      Vec3 ray = ray_direction(cam, plan.width, plan.height, x + 0.5, y + 0.5);
+      PlaneTaps p = plane_taps(g, right, up, cam.eye, ray);
+      const double lambda_f = focal_lambda(g, focus, cam.eye, ray);
+      double lambda[4], px[4], py[4];
+      bool ok[4] = {false, false, false, false}, resolved[4] = {false, false, false, false};
+      double nearest = INFINITY;
+      for (int k = 0; k < 4; ++k) {
+        if (p.weight[k] <= 0) continue;
+        const Pinhole& c = views[size_t(p.view[k])];
+        lambda[k] = lambda_f;
+        if (has_depth(p.view[k])) {
+          // Fixed point: the ray's point → its image position in view c → c's surface point
+          // there → that point's distance along the novel ray.
+          const std::vector<float>& d = zinv[size_t(p.view[k])];
+          double residual = INFINITY;
+          for (int step = 0; step < kFixedPointSteps; ++step) {
+            double qx, qy;
+            if (!c.project(cam.eye + ray * lambda[k], qx, qy)) break;
+            float w = sample_inverse_depth(d, g.width, g.height, qx, qy, edge_scale);
+            Vec3 r = c.ray(qx, qy);
+            double distance = w > 0 ? 1 / (w * dot(r, c.basis.forward)) : 1e10;
+            Vec3 q = c.camera.eye + r * distance;
+            double next = dot(q - cam.eye, ray);
+            residual = length(q - (cam.eye + ray * next)) / std::max(next, 1e-12);
+            bool settled = std::abs(next - lambda[k]) <= 1e-5 * std::abs(lambda[k]);
+            if (next <= 0) break;
+            lambda[k] = next;
+            if (settled) break;
+          }
+          resolved[k] = residual <= 1.5 * pixel_angle;
+          if (resolved[k])
+            nearest = std::min(nearest, lambda[k]);
+          else
+            ++unresolved;
+          ++corrected;
+        } else {
+          resolved[k] = true;
+        }
+        ok[k] = c.project(cam.eye + ray * lambda[k], px[k], py[k]) && c.inside(px[k], py[k]);
+        if (!ok[k]) ++outside;
+      }
+      // Hidden taps: farther than the nearest agreed surface by more than a pixel of parallax.
+      bool hidden[4] = {false, false, false, false};
+      for (int k = 0; k < 4; ++k) {
+        if (!ok[k] || p.weight[k] <= 0 || !has_depth(p.view[k]) || !resolved[k]) continue;
+        double baseline = length(views[size_t(p.view[k])].camera.eye - cam.eye);
+        double parallax = (1 / nearest - 1 / lambda[k]) * baseline * views.front().scale_x;
+        hidden[k] = parallax > kOcclusionParallax;
+      }
+      double total = 0;
+      bool any_resolved = false;
+      for (int k = 0; k < 4; ++k) any_resolved = any_resolved || (ok[k] && resolved[k]);
+      for (int k = 0; k < 4; ++k) {
+        if (!ok[k] || p.weight[k] <= 0) continue;
+        if (any_resolved && !resolved[k]) continue;
+        if (hidden[k]) {
+          ++occluded;
+          continue;
+        }
+        total += p.weight[k];
+      }
+      BlendTap* out = &plan.taps[(size_t(y) * plan.width + x) * kTapsPerPixel];
+      for (int k = 0; k < 4; ++k) {
+        if (!ok[k] || p.weight[k] <= 0 || total <= 0) continue;
+        if (any_resolved && !resolved[k]) continue;
+        if (hidden[k]) continue;
+        out[k] = {p.view[k], float(px[k]), float(py[k]), float(p.weight[k] / total)};
+      }
+    }
+  plan.depth_corrected = corrected > 0;
+  plan.taps_occluded = occluded;
+  plan.taps_unresolved = unresolved;
+  plan.taps_outside = outside;
+  return plan;
+}
+
+Image blend_views(const BlendPlan& plan, std::span<const Image> views) {
+  Image out(plan.width, plan.height, 3);
+  for (const BlendTap& t : plan.taps)
+    if (t.view >= 0 && (size_t(t.view) >= views.size() || views[size_t(t.view)].channels < 3 ||
+                        views[size_t(t.view)].pixels.empty()))
+      throw Error("novel view: the plan samples view " + std::to_string(t.view) +
+                  ", which was not relit");
+#pragma omp parallel for schedule(static)
+  for (int y = 0; y < plan.height; ++y)
+    for (int x = 0; x < plan.width; ++x) {
+      const BlendTap* taps = &plan.taps[(size_t(y) * plan.width + x) * kTapsPerPixel];
+      for (int k = 0; k < kTapsPerPixel; ++k) {
+        const BlendTap& t = taps[k];
+        if (t.view < 0) continue;
+        const Image& im = views[size_t(t.view)];
+        float fx = std::clamp(t.px - 0.5f, 0.f, float(im.width - 1));
+        float fy = std::clamp(t.py - 0.5f, 0.f, float(im.height - 1));
+        int x0 = int(fx), y0 = int(fy);
+        int x1 = std::min(x0 + 1, im.width - 1), y1 = std::min(y0 + 1, im.height - 1);
+        float tx = fx - float(x0), ty = fy - float(y0);
+        for (int c = 0; c < 3; ++c) {
+          float top = im.at(x0, y0, c) * (1 - tx) + im.at(x1, y0, c) * tx;
+          float bottom = im.at(x0, y1, c) * (1 - tx) + im.at(x1, y1, c) * tx;
+          out.at(x, y, c) += t.weight * (top * (1 - ty) + bottom * ty);
+        }
+      }
+    }
+  return out;
+}
+
+Image relight_light_field_view(const fs::path& index, std::span<const Light> lights,
+                               const NovelView& view, LightFieldViewReport* report) {
+  LightField lf = read_light_field(index);
+  const fs::path dir = light_field_dir(index);
+  if (lf.kind != "pif")
+    throw Error(index.string() +
+                ": this light field holds capture folders; encode it first "
+                "(plenillum encode " +
+                dir.string() + " -o OUT_DIR)");
+  LightFieldViewReport r;
+  r.views_total = int(lf.views.size());
+  r.views_relit = needed_views(lf, view);
+
+  using Clock = std::chrono::steady_clock;
+  auto ms = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
+  std::vector<Image> relit(lf.views.size());
+  std::vector<std::vector<float>> depth(lf.views.size());
+  const bool positional = any_positional(lights);
+  for (int i : r.views_relit) {
+    fs::path file = dir / lf.views[size_t(i)].path;
+    auto t_read = Clock::now();
+    PifContents pif = read_pif(file);
+    auto t_relight = Clock::now();
+    r.load_ms += ms(t_read, t_relight);
+    if (pif.maps.width != lf.geometry.width || pif.maps.height != lf.geometry.height)
+      throw Error(file.string() + ": is " + std::to_string(pif.maps.width) + "x" +
+                  std::to_string(pif.maps.height) + ", the light-field index says " +
+                  std::to_string(lf.geometry.width) + "x" + std::to_string(lf.geometry.height));
+    SurfacePoints points;
+    if (positional && !pif.depth.empty())
+      points = surface_points_from_meta(pif.header.meta, pif.maps.width, pif.maps.height, pif.depth,
+                                        file.string());
+    relit[size_t(i)] = relight_scene(pif.maps, lights, &points, file.string());
+    r.relight_ms += ms(t_relight, Clock::now());
+    depth[size_t(i)] = std::move(pif.depth);
+  }
+  auto t1 = Clock::now();
+  BlendPlan plan = plan_blend(lf, view, depth);
+  Image out = blend_views(plan, relit);
+  r.blend_ms = ms(t1, Clock::now());
+  plan.taps.clear();
+  r.plan = std::move(plan);
+  if (report) *report = std::move(r);
+  return out;
+}
+
+}  // namespace plenillum
