@@ -1,7 +1,9 @@
 // plenillum encode DIR -o FILE.pif: stream a capture through the SH projection into a .pif
 // (encode/stream_encoder.h), optionally within --memory-budget.
 #include <cstdio>
+#include <filesystem>
 
+#include "capture/lightfield.h"
 #include "cli/commands.h"
 #include "cli/progress_line.h"
 #include "encode/stream_encoder.h"
@@ -21,7 +23,7 @@ struct EncodeArgs {
   std::string memory_budget;  // empty: no bound
 };
 
-void run_encode(const EncodeArgs& a) {
+void encode_one(const EncodeArgs& a) {
   StreamEncodeOptions o;
   o.fit = FitOptions{a.lmax, parse_fit_method(a.fit, "--fit"),
                      parse_regularizer(a.regularizer, "--regularizer"), a.lambda};
@@ -55,14 +57,42 @@ void run_encode(const EncodeArgs& a) {
               w.empty_tiles, r.read_seconds, r.project_seconds, r.code_seconds, r.seconds);
 }
 
+// A two-plane light field: every view folder becomes OUT/view_SS_TT.pif, then OUT/lightfield.json
+// indexes them (docs/lightfield.md). Each view is encoded exactly as a single capture is.
+void encode_light_field(const EncodeArgs& a) {
+  namespace fs = std::filesystem;
+  LightField lf = read_light_field(a.capture_dir);
+  fs::path out(a.output);
+  if (out.extension() == ".pif")
+    throw Error(a.capture_dir + " is a two-plane light field: -o names an output folder (one .pif "
+                "per view and lightfield.json), not a .pif file");
+  if (fs::exists(out) && !fs::is_directory(out))
+    throw Error(a.output + ": exists and is not a folder");
+  fs::create_directories(out);
+  LightField encoded = make_light_field(lf.geometry, lf.depth, "pif");
+  for (size_t i = 0; i < lf.views.size(); ++i) {
+    EncodeArgs view = a;
+    view.capture_dir = (light_field_dir(a.capture_dir) / lf.views[i].path).string();
+    view.output = (out / encoded.views[i].path).string();
+    encode_one(view);
+  }
+  write_light_field(encoded, out);
+  std::printf("%s: light field of %zu views indexed in %s\n", a.output.c_str(), lf.views.size(),
+              (out / kLightFieldFile).c_str());
+}
+
+void run_encode(const EncodeArgs& a) {
+  is_light_field(a.capture_dir) ? encode_light_field(a) : encode_one(a);
+}
+
 }  // namespace
 
 void add_encode_command(CLI::App& app) {
   auto args = std::make_shared<EncodeArgs>();
   CLI::App* cmd = app.add_subcommand("encode", "Project a capture onto spherical harmonics (.pif)");
-  cmd->add_option("capture", args->capture_dir, "Capture folder (with manifest.json)")
+  cmd->add_option("capture", args->capture_dir, "Capture folder (with manifest.json), or a two-plane light field (lightfield.json)")
       ->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("-o,--output", args->output, "Output .pif file")->required();
+  cmd->add_option("-o,--output", args->output, "Output .pif file (a light field: output folder)")->required();
   cmd->add_option("--lmax", args->lmax, "Highest SH band")->check(CLI::Range(0, 64));
   cmd->add_option("--fit", args->fit, "quadrature | lsq");
   cmd->add_option("--regularizer", args->regularizer, "none | tikhonov | laplace_beltrami (lsq)");
