@@ -1,5 +1,7 @@
 // plenillum encode DIR -o FILE.pif: stream a capture through the SH projection into a .pif
 // (encode/stream_encoder.h), optionally within --memory-budget.
+#include <malloc.h>
+
 #include <cstdio>
 #include <filesystem>
 
@@ -7,6 +9,7 @@
 #include "cli/commands.h"
 #include "cli/progress_line.h"
 #include "encode/stream_encoder.h"
+#include "image/image_io.h"
 #include "util/error.h"
 
 namespace plenillum::cli {
@@ -23,7 +26,21 @@ struct EncodeArgs {
   std::string memory_budget;  // empty: no bound
 };
 
+// Process settings that speed up reading hundreds of EXR frames band by band (measured on a
+// 1024x256 x 200 capture: system time halved): malloc keeps blocks under 8 MiB in its heap and
+// does not hand freed memory back below 256 MiB, so the per-file buffers of OpenEXR and OIIO are
+// reused instead of being mapped, faulted in and unmapped again for every band of every frame
+// (the encoder's large buffers are still mapped and returned); and OpenEXR decodes on the calling
+// thread, since the encoder already reads two frames at once. The CLI only: the library leaves a
+// host process's (Python's) allocator and OIIO settings alone.
+void tune_process_for_encoding() {
+  ::mallopt(M_MMAP_THRESHOLD, 8 << 20);
+  ::mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  set_exr_decode_threads(1);
+}
+
 void encode_one(const EncodeArgs& a) {
+  tune_process_for_encoding();
   StreamEncodeOptions o;
   o.fit = FitOptions{a.lmax, parse_fit_method(a.fit, "--fit"),
                      parse_regularizer(a.regularizer, "--regularizer"), a.lambda};

@@ -25,7 +25,8 @@ namespace {
 
 constexpr size_t kVqSamples = 4096;  // training blocks per plane (VqTraining's default)
 constexpr uint64_t kReaderRows = 64;
-constexpr int kExrChunkRows = 16;     // rows per chunk of a ZIP-compressed scanline EXR  // what OpenEXR/OIIO may hold per open file, in rows
+constexpr int kExrChunkRows = 16;
+constexpr uint64_t kDefaultBandBytes = uint64_t(96) << 20;  // frames per band without a budget     // rows per chunk of a ZIP-compressed scanline EXR  // what OpenEXR/OIIO may hold per open file, in rows
 
 int threads() { return std::max(1, omp_get_max_threads()); }
 
@@ -277,7 +278,21 @@ StreamPlan plan_stream(int W, int H, int loaded, int lmax, const CodecChoice& co
     }
     return plan;
   };
-  if (budget == 0 || bytes(H, H) <= budget) return make(H, H);
+  if (budget == 0) {
+    // No bound: all the maps at once (one pass whatever the codec), the frames in bands of
+    // about kDefaultBandBytes, on EXR chunks. Reusing one band buffer instead of holding every
+    // frame saves touching hundreds of MB of fresh pages (page faults and the kernel's zeroing
+    // cost more than the projection on a 1024×256 × 200 capture).
+    const uint64_t per_row = uint64_t(loaded) * W * 12;
+    int band = int(std::min<uint64_t>(H, std::max<uint64_t>(1, kDefaultBandBytes / per_row)));
+    if (band < H && band >= kExrChunkRows) band -= band % kExrChunkRows;
+    return make(H, band);
+  }
+  if (bytes(H, H) <= budget) return make(H, H);
+  // All the maps and bands of at least a chunk (one pass), before strips (two for dct, vq).
+  for (int band = (H - 1) / kExrChunkRows * kExrChunkRows; band >= kExrChunkRows;
+       band -= kExrChunkRows)
+    if (bytes(H, band) <= budget) return make(H, band);
   for (int r = tiles_y - 1; r >= 1; --r)
     if (bytes(r * T, r * T) <= budget) return make(r * T, r * T);
   for (int band = T - 1; band >= 1; --band)

@@ -133,6 +133,8 @@ Image read_image_channels(const fs::path& path, int channels) {
   return read_first_channels(path, channels);
 }
 
+void set_exr_decode_threads(int threads) { OIIO::attribute("exr_threads", threads); }
+
 void read_image_rows(const fs::path& path, int y0, int y1, int channels, float* dst,
                      std::vector<float>& scratch) {
   auto in = open_input(path);

@@ -29,6 +29,9 @@ Image read_image_channels(const std::filesystem::path& path, int channels);
 void read_image_rows(const std::filesystem::path& path, int y0, int y1, int channels, float* dst,
                      std::vector<float>& scratch);
 
+// OpenEXR's decoding threads for this process (OIIO's "exr_threads"; 0: one per core).
+void set_exr_decode_threads(int threads);
+
 enum class ExrPixelType { half, single };
 void write_image(const std::filesystem::path& path, const Image& image,
                  ExrPixelType exr_type = ExrPixelType::single);

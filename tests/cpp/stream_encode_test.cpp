@@ -192,6 +192,7 @@ TEST(StreamPlan, FitsTheBudgetOrNamesTheSmallestThatWorks) {
   const auto plans = plans_down_to_the_smallest(64, 50, 30, 2, codec);
   EXPECT_EQ(plans[0].strips, 1);
   EXPECT_EQ(plans[0].band_rows, 50);
+  EXPECT_EQ(plan_stream(1024, 256, 200, 6, codec, false, 0).band_rows, 32);  // ~96 MiB of frames
   ASSERT_GE(plans.size(), 3u);
   for (const StreamPlan& p : plans) {
     EXPECT_TRUE(p.strip_rows % 16 == 0 || p.strips == 1);
@@ -267,6 +268,7 @@ TEST(StreamEncode, TightBudgetsGiveTheSameFileAsNoBudget) {
     const fs::path ref = cap.t.dir / "ref.pif";
     StreamEncodeReport r0 = encode_capture_to_pif(cap.t.dir, ref, o);
     EXPECT_EQ(r0.plan.strips, 1);
+    EXPECT_EQ(r0.plan.band_rows, 30);
     EXPECT_EQ(r0.loaded, 31);
     const std::string expected = bytes_of(ref);
     const auto plans = plans_down_to_the_smallest(40, 30, 31, 3, o.codec);
@@ -278,7 +280,7 @@ TEST(StreamEncode, TightBudgetsGiveTheSameFileAsNoBudget) {
       StreamEncodeReport r = encode_capture_to_pif(cap.t.dir, out, o);
       EXPECT_EQ(r.plan.strip_rows, plans[i].strip_rows);
       EXPECT_EQ(r.plan.band_rows, plans[i].band_rows);
-      EXPECT_EQ(r.plan.passes, std::string(codec) == "raw" ? 1 : 2);
+      EXPECT_EQ(r.plan.passes, r.plan.strips > 1 && std::string(codec) != "raw" ? 2 : 1);
       EXPECT_TRUE(bytes_of(out) == expected)
           << "strips " << r.plan.strips << ", band " << r.plan.band_rows;
     }
