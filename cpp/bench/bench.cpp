@@ -8,6 +8,7 @@
 #include <fstream>
 #include <thread>
 
+#include "bench/bench_positional.h"
 #include "relight/relight_kernel.h"
 
 namespace plenillum {
@@ -89,6 +90,8 @@ BenchReport run_bench(const BenchOptions& options) {
                                          sm["relight_1024x256_l4_f32_best_ms"].get<double>();
   sm["speedup_vs_seed_f32"] = 661.0 / sm["relight_1024x256_l4_f32_best_ms"].get<double>();
   sm["speedup_vs_seed_f16"] = 661.0 / sm["relight_1024x256_l4_f16_best_ms"].get<double>();
+  if (options.log) options.log("positional lights on synthetic maps");
+  bench_positional(report.bandwidth, report);
   if (!options.kernels_only) bench_methods(options, report.bandwidth, report);
   mark_pareto(report.rows);
   nlohmann::json vs;

@@ -7,12 +7,14 @@
 #include <functional>
 
 #include "bench/bench.h"
+#include "bench/bench_positional.h"
 #include "bench/bench_scene.h"
 #include "capture/capture_stack.h"
 #include "container/pif.h"
 #include "encode/encoder.h"
 #include "image/metrics.h"
 #include "relight/half_maps.h"
+#include "relight/compressed_relightable.h"
 #include "relight/interpolate.h"
 #include "relight/relight.h"
 #include "sh/projection.h"
@@ -118,6 +120,35 @@ PifWriteOptions codec_options(CodecKind kind, double quality_db, const CaptureSt
   return o;
 }
 
+// Relighting straight from compressed memory (CompressedRelightable: DCT tiles relit in the
+// DCT domain), cache cold and warm, next to relighting the same file's decoded maps: issue 3
+// asks for cold ≤ 3× decoded.
+void compressed_rows(const CoefficientMaps& maps, const fs::path& path, const std::string& name,
+                     const std::vector<ReferenceRender>& refs, const Bandwidth& bw,
+                     BenchReport& report) {
+  CoefficientMaps decoded = read_pif(path).maps;
+  const double bytes = double(fs::file_size(path));
+  const double decoded_bytes = double(decoded.data.size()) * 4;
+  double decoded_ms = relight_ms(decoded, refs[0].lights);
+  report.rows.push_back(row("compressed", name + ", relight from decoded maps", decoded_ms,
+                            maps_psnr(decoded, refs), decoded_bytes, bound_ms(decoded_bytes, bw),
+                            "maps decoded beforehand (decode not timed)"));
+  CompressedRelightable pif(path);
+  double psnr = mean_psnr(refs, [&](auto& l) { return pif.relight(l); });
+  double cold = best_ms_after([&] { pif.clear_cache(); }, [&] { pif.relight(refs[0].lights); });
+  double warm = best_ms([&] { pif.relight(refs[0].lights); });
+  char note[160];
+  std::snprintf(note, sizeof note, "%.1fx the decoded-maps time (issue 3: cold <= 3x); %.1f MB "
+                "in memory", cold / decoded_ms, double(pif.memory_in_use()) / 1e6);
+  report.rows.push_back(row("compressed", name + ", relight from compressed memory, cache cold",
+                            cold, psnr, bytes, bound_ms(bytes, bw), note));
+  std::snprintf(note, sizeof note, "%.1fx the decoded-maps time", warm / decoded_ms);
+  report.rows.push_back(row("compressed", name + ", relight from compressed memory, cache warm",
+                            warm, psnr, bytes, bound_ms(bytes, bw), note));
+  report.summary["compressed_cold_x_decoded"] = cold / decoded_ms;
+  report.summary["compressed_warm_x_decoded"] = warm / decoded_ms;
+}
+
 void log(const BenchOptions& o, const std::string& m) {
   if (o.log) o.log(m);
 }
@@ -139,7 +170,9 @@ void bench_methods(const BenchOptions& options, const Bandwidth& bw, BenchReport
                                     {{20, 40}, "attic_20x40"}};
   if (options.quick) densities.resize(3);
   std::vector<BenchCapture> captures;
-  for (auto& d : densities) captures.push_back(ensure_capture(options, d.grid, false, d.name));
+  // The 200-direction capture also gets its depth pass, for the positional-light rows.
+  for (auto& d : densities)
+    captures.push_back(ensure_capture(options, d.grid, false, d.name, d.name == "attic_10x20"));
   BenchCapture probed = ensure_capture(options, {10, 20}, true, "attic_10x20_probe");
   std::vector<ReferenceRender> refs = ensure_references(options);
 
@@ -203,28 +236,57 @@ void bench_methods(const BenchOptions& options, const Bandwidth& bw, BenchReport
   report.rows.push_back(pif_row("method", "pif vq l6", codec_base, meta,
                                 codec_options(CodecKind::vq, 0, main, count), scratch / "vq.pif",
                                 refs, bw));
+  compressed_rows(codec_base, scratch / "dct45.pif", "pif dct 45 dB l6", refs, bw, report);
 
-  // Skip what the scene doesn't need: lower-order and empty tiles.
+  // Positional lights on the same maps and the capture's depth, against POV-Ray.
+  log(options, "positional lights");
+  bench_positional_scene(options, bw, main, codec_base, "SH l6 quadrature", report);
+
+  // Skip what the scene doesn't need: lower-order and empty tiles, each setting encoded with the
+  // skip off (fraction 0) and on, so bytes, encode time, relight time and PSNR are compared.
   log(options, "adaptive order");
-  double full_psnr = kNoValue;
-  for (double fraction : {0.0, 1e-4, 1e-3, 1e-2}) {
-    PifWriteOptions o = codec_options(CodecKind::raw, 0, main, count);
-    o.tile_size = 16;
-    o.order_energy_fraction = fraction;
-    PifWriteReport rep;
-    char name[96];
-    std::snprintf(name, sizeof name, "order_energy_fraction %g (raw l6, 16px tiles)", fraction);
-    BenchRow r = pif_row("skip", name, codec_base, meta, o, scratch / "order.pif", refs, bw, &rep);
-    if (fraction == 0) full_psnr = r.psnr_db;
-    char note[200];
-    std::snprintf(note, sizeof note,
-                  "%d of %d tiles lower order, %d empty; %.1f%% of coefficients stored; "
-                  "PSNR cost %.3f dB",
-                  rep.reduced_order_tiles, rep.tiles, rep.empty_tiles,
-                  100.0 * double(rep.coefficients_stored) / double(rep.coefficients_full),
-                  full_psnr - r.psnr_db);
-    r.note = note;
-    report.rows.push_back(r);
+  struct SkipCodec {
+    const char* name;
+    CodecKind kind;
+    double quality_db;
+    std::vector<double> fractions;
+  };
+  for (const SkipCodec& sc : {SkipCodec{"raw", CodecKind::raw, 0, {0.0, 1e-4, 1e-3, 1e-2}},
+                              SkipCodec{"dct 45 dB", CodecKind::dct, 45, {0.0, 1e-3}}}) {
+    BenchRow off;
+    double off_encode = kNoValue;
+    for (double fraction : sc.fractions) {
+      PifWriteOptions o = codec_options(sc.kind, sc.quality_db, main, count);
+      o.tile_size = 16;
+      o.order_energy_fraction = fraction;
+      PifWriteReport rep;
+      char name[96];
+      std::snprintf(name, sizeof name, "order_energy_fraction %g (%s l6, 16px tiles)", fraction,
+                    sc.name);
+      const fs::path path = scratch / "order.pif";
+      double encode_ms = best_ms([&] { write_pif(path, codec_base, meta, o); }, 1, 0, 2);
+      BenchRow r = pif_row("skip", name, codec_base, meta, o, path, refs, bw, &rep);
+      if (sc.kind == CodecKind::dct) {  // what the viewer does: relight from compressed memory
+        CompressedRelightable pif(path);
+        r.ms = best_ms_after([&] { pif.clear_cache(); }, [&] { pif.relight(refs[0].lights); });
+        r.note = "relight from compressed memory, cache cold";
+      }
+      if (fraction == 0) {
+        off = r;
+        off_encode = encode_ms;
+      }
+      char note[320];
+      std::snprintf(note, sizeof note,
+                    "%d of %d tiles lower order, %d empty; %.1f%% of coefficients stored; vs off: "
+                    "%.0f bytes saved, encode %.0f ms (%+.0f), relight %+.2f ms, PSNR cost %.3f dB",
+                    rep.reduced_order_tiles, rep.tiles, rep.empty_tiles,
+                    100.0 * double(rep.coefficients_stored) / double(rep.coefficients_full),
+                    off.bytes - r.bytes, encode_ms, encode_ms - off_encode, r.ms - off.ms,
+                    off.psnr_db - r.psnr_db);
+      r.note = note + (sc.kind == CodecKind::dct ? "; relight from compressed memory, cold"
+                                                 : std::string("; relight after decoding"));
+      report.rows.push_back(r);
+    }
   }
 
   // Skip what the scene doesn't need: renders the probe found black.

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "bench/bench_positional.h"
 #include "capture/manifest.h"
 #include "image/image_io.h"
 
@@ -26,7 +27,7 @@ PovraySettings bench_povray_settings(const BenchOptions& options) {
 }
 
 BenchCapture ensure_capture(const BenchOptions& options, GridSpec grid, bool probe,
-                            const std::string& name) {
+                            const std::string& name, bool depth) {
   BenchCapture c;
   c.dir = options.out_dir / name;
   PovrayCaptureOptions o;
@@ -35,6 +36,7 @@ BenchCapture ensure_capture(const BenchOptions& options, GridSpec grid, bool pro
   o.output_dir = c.dir;
   o.jobs = 2;
   o.probe = probe;
+  o.depth = depth;
   if (options.log) o.log = options.log;
   if (options.log) options.log("capture " + name + " (" + std::to_string(grid.n_theta * grid.n_phi) +
                                " directions" + (probe ? ", probe" : "") + ")");
@@ -110,6 +112,37 @@ std::vector<ReferenceRender> ensure_references(const BenchOptions& options) {
       render_povray_reference(o, lights);
     }
     refs.push_back({lights, read_image(path)});
+  }
+  return refs;
+}
+
+std::vector<ReferenceRender> ensure_positional_references(const BenchOptions& options,
+                                                          std::vector<std::string>& names) {
+  const fs::path dir = options.out_dir / "references";
+  fs::create_directories(dir);
+  const std::vector<std::pair<std::string, Light>> lights = {
+      {"point", bench_point_light(0, 1)}, {"spot", bench_spot_light()},
+      {"area16", bench_area_light(16)}};
+  std::vector<ReferenceRender> refs;
+  names.clear();
+  for (const auto& [name, light] : lights) {
+    // The file name says what the light is, so a change of the bench's lights renders anew.
+    char key[160];
+    std::snprintf(key, sizeof key, "%s_%.2f_%.2f_%.2f_i%.2f", name.c_str(), light.position.x,
+                  light.position.y, light.position.z, light.intensity);
+    const fs::path path = dir / ("positional_" + std::string(key) + "_" +
+                                 std::to_string(options.width) + "x" +
+                                 std::to_string(options.height) + ".exr");
+    if (!fs::exists(path)) {
+      if (options.log) options.log("reference render " + path.filename().string());
+      PovrayReferenceOptions o;
+      o.povray = bench_povray_settings(options);
+      o.output = path;
+      o.threads = 2;
+      render_povray_reference(o, {light});
+    }
+    refs.push_back({{light}, read_image(path)});
+    names.push_back(name);
   }
   return refs;
 }

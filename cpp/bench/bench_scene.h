@@ -25,10 +25,15 @@ struct ReferenceRender {
 };
 
 PovraySettings bench_povray_settings(const BenchOptions& options);
-// Renders what is missing of the capture in `dir` (kept when complete).
+// Renders what is missing of the capture in `dir` (kept when complete); with `depth`, also its
+// depth pass (one extra render; positional lights need it).
 BenchCapture ensure_capture(const BenchOptions& options, GridSpec grid, bool probe,
-                            const std::string& name);
+                            const std::string& name, bool depth = false);
 // The off-grid light settings and their POV-Ray renders.
 std::vector<ReferenceRender> ensure_references(const BenchOptions& options);
+// POV-Ray renders under the bench's point, spot and area light (bench_positional.h), in that
+// order, named by `names`.
+std::vector<ReferenceRender> ensure_positional_references(const BenchOptions& options,
+                                                          std::vector<std::string>& names);
 
 }  // namespace plenillum
