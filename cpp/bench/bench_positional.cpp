@@ -129,8 +129,8 @@ void bench_positional(const Bandwidth& bw, BenchReport& report) {
         if (per_pixel)
           return best_ms([&] { add_emitters_per_pixel(s.maps, e, s.points, out); }, 5, 0.3, 10);
         const bool slow = e.size() > 8;
-        return best_ms([&] { add_emitters(s.maps, e, s.points, out); }, slow ? 5 : 40,
-                       slow ? 0.3 : 1.0, slow ? 20 : 400);
+        return best_ms([&] { add_emitters(s.maps, e, s.points, out); }, slow ? 5 : 60,
+                       slow ? 0.3 : 1.5, slow ? 20 : 600);
       };
       const std::string tail = " " + size + " l" + std::to_string(lmax);
       double point = time({bench_point_light(0, 1)});
