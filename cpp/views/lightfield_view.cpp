@@ -30,11 +30,12 @@ constexpr float kBackgroundDepth = 1e9f;  // depth files hold 1e10 where a ray h
 struct Pinhole {
   CameraModel camera;
   CameraBasis basis;
+  CameraVectors vectors;  // POV-Ray's, computed once (ray_direction recomputes them per call)
   int width = 0, height = 0;
   double scale_x = 0, scale_y = 0;  // image units per unit of tangent
 
   Pinhole(const CameraModel& c, int w, int h)
-      : camera(c), basis(camera_basis(c)), width(w), height(h) {
+      : camera(c), basis(camera_basis(c)), vectors(camera_vectors(c, w, h)), width(w), height(h) {
     double t = std::tan(c.fov_deg * kPi / 360);
     scale_x = 0.5 / t * w;  // x0 = tan_x / (2t), px = (x0 + ½)·W
     scale_y = 0.5 / t * w;  // square pixels: the same scale in y
@@ -51,7 +52,12 @@ struct Pinhole {
   bool inside(double px, double py) const {
     return px >= 0 && px <= width && py >= 0 && py <= height;
   }
-  Vec3 ray(double px, double py) const { return ray_direction(camera, width, height, px, py); }
+  // ray_direction's perspective formula with the vectors kept (a novel eye at a captured view
+  // reproduces it exactly only if the two agree: tests/cpp/lightfield_test.cpp).
+  Vec3 ray(double px, double py) const {
+    return normalize(vectors.direction + vectors.right * (px / width - 0.5) +
+                     vectors.up * (0.5 - py / height));
+  }
 };
 
 // A view's depth as inverse planar depth 1/z (z along the view's forward): affine across the
@@ -149,11 +155,12 @@ std::vector<int> needed_views(const LightField& lf, const NovelView& v) {
   const TwoPlaneGeometry& g = lf.geometry;
   CameraModel cam = novel_camera(g, v);
   int w = v.width > 0 ? v.width : g.width, h = v.height > 0 ? v.height : g.height;
+  const Pinhole novel(cam, w, h);
   Vec3 right = plane_right(g), up = plane_up(g);
   std::vector<char> used(lf.views.size(), 0);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      PlaneTaps p = plane_taps(g, right, up, cam.eye, ray_direction(cam, w, h, x + 0.5, y + 0.5));
+      PlaneTaps p = plane_taps(g, right, up, cam.eye, novel.ray(x + 0.5, y + 0.5));
       for (int k = 0; k < 4; ++k)
         if (p.weight[k] > 0) used[size_t(p.view[k])] = 1;
     }
@@ -175,6 +182,7 @@ BlendPlan plan_blend(const LightField& lf, const NovelView& v,
   if (plan.width < 1 || plan.height < 1 || plan.width > 65536 || plan.height > 65536)
     throw Error("novel view: size must be 1 to 65536 pixels per side");
   plan.taps.assign(size_t(plan.width) * plan.height * kTapsPerPixel, BlendTap{});
+  const Pinhole novel(cam, plan.width, plan.height);
   const double focus = v.focus_distance > 0 ? v.focus_distance : g.focus_distance;
   const size_t expected = size_t(g.width) * g.height;
   for (size_t i = 0; i < depth.size(); ++i)
@@ -199,7 +207,7 @@ BlendPlan plan_blend(const LightField& lf, const NovelView& v,
 #pragma omp parallel for schedule(dynamic, 4) reduction(+ : occluded, unresolved, outside, corrected)
   for (int y = 0; y < plan.height; ++y)
     for (int x = 0; x < plan.width; ++x) {
-      Vec3 ray = ray_direction(cam, plan.width, plan.height, x + 0.5, y + 0.5);
+      Vec3 ray = novel.ray(x + 0.5, y + 0.5);
       PlaneTaps p = plane_taps(g, right, up, cam.eye, ray);
       const double lambda_f = focal_lambda(g, focus, cam.eye, ray);
       double lambda[4], px[4], py[4];
@@ -208,7 +216,9 @@ BlendPlan plan_blend(const LightField& lf, const NovelView& v,
       for (int k = 0; k < 4; ++k) {
         if (p.weight[k] <= 0) continue;
         const Pinhole& c = views[size_t(p.view[k])];
-        lambda[k] = lambda_f;
+        // The first tap starts at the focal plane; the others where a tap already found the
+        // surface (they then settle in a step or two instead of a dozen).
+        lambda[k] = std::isfinite(nearest) ? nearest : lambda_f;
         if (has_depth(p.view[k])) {
           // Fixed point: the ray's point → its image position in view c → c's surface point
           // there → that point's distance along the novel ray.

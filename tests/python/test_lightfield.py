@@ -26,7 +26,7 @@ CENTER, LOOK = "0,1.6,-3.2", "0,0.4,0"
 FOV, SIZE = 50, "48x36"
 LIGHTS = [{"type": "directional", "direction": [0.55, 0.8, -0.35], "intensity": 0.9}]
 
-# Measured (POV-Ray 3.7, l_max 4): novel view 20.5 dB (49 % within 5 %) depth-corrected, 18.6 dB
+# Measured (POV-Ray 3.7, l_max 4): novel view 20.5 dB (48 % within 5 %) depth-corrected, 18.6 dB
 # (34 %) at the focal plane; nearest view alone 11.5-11.7 dB; the captured view relit 26.6 dB.
 PSNR_FLOOR, SHARE_FLOOR = 19.5, 0.44
 DEPTH_GAIN_FLOOR = 1.0
