@@ -16,4 +16,5 @@ PYBIND11_MODULE(_core, m) {
   declare_encode(m);
   declare_relight(m);
   declare_povray(m);
+  declare_lightfield(m);
 }

@@ -147,3 +147,19 @@ def test_probe_and_bad_input(tmp_path):
                   "2.5,1.5,-2", "-o", tmp_path / "v.exr", check=False)
     assert r.returncode != 0 and "encode it first" in r.stderr, r.stderr
     assert not (tmp_path / "v.exr").exists()
+
+
+def test_python_matches_the_cli(light_field):
+    plenillum_py = pytest.importorskip("plenillum")
+    d = light_field
+    c, r, u, f = plane_frame(d)
+    eye = c + 0.05 * r - 0.12 * u  # another cell: views (1..2, 0..1)
+    cli, out = novel_view(d, eye, "novel_cli.exr")
+    image, report = plenillum_py.light_field_view(str(d / "encoded"), LIGHTS, eye)
+    assert sorted(report["views_relit"]) == sorted(re.search(r"\(([^)]*\.pif[^)]*)\)", out)
+                                                   .group(1).split()), (report, out)
+    assert report["depth_corrected"] and image.shape == (36, 48, 3)
+    assert np.abs(image - cli).max() < 1e-6 * max(cli.max(), 1e-3)
+    flat, _ = plenillum_py.light_field_view(str(d / "encoded"), LIGHTS, eye,
+                                            depth_correction=False)
+    assert np.abs(flat - image).max() > 1e-3  # the option reaches the core
