@@ -26,7 +26,7 @@ CENTER, LOOK = "0,1.6,-3.2", "0,0.4,0"
 FOV, SIZE = 50, "48x36"
 LIGHTS = [{"type": "directional", "direction": [0.55, 0.8, -0.35], "intensity": 0.9}]
 
-# Measured (POV-Ray 3.7, l_max 4): novel view 20.5 dB (49 % within 5 %) depth-corrected, 18.6 dB
+# Measured (POV-Ray 3.7, l_max 4): novel view 20.5 dB (48 % within 5 %) depth-corrected, 18.6 dB
 # (34 %) at the focal plane; nearest view alone 11.5-11.7 dB; the captured view relit 26.6 dB.
 PSNR_FLOOR, SHARE_FLOOR = 19.5, 0.44
 DEPTH_GAIN_FLOOR = 1.0
@@ -147,3 +147,19 @@ def test_probe_and_bad_input(tmp_path):
                   "2.5,1.5,-2", "-o", tmp_path / "v.exr", check=False)
     assert r.returncode != 0 and "encode it first" in r.stderr, r.stderr
     assert not (tmp_path / "v.exr").exists()
+
+
+def test_python_matches_the_cli(light_field):
+    plenillum_py = pytest.importorskip("plenillum")
+    d = light_field
+    c, r, u, f = plane_frame(d)
+    eye = c + 0.05 * r - 0.12 * u  # another cell: views (1..2, 0..1)
+    cli, out = novel_view(d, eye, "novel_cli.exr")
+    image, report = plenillum_py.light_field_view(str(d / "encoded"), LIGHTS, eye)
+    assert sorted(report["views_relit"]) == sorted(re.search(r"\(([^)]*\.pif[^)]*)\)", out)
+                                                   .group(1).split()), (report, out)
+    assert report["depth_corrected"] and image.shape == (36, 48, 3)
+    assert np.abs(image - cli).max() < 1e-6 * max(cli.max(), 1e-3)
+    flat, _ = plenillum_py.light_field_view(str(d / "encoded"), LIGHTS, eye,
+                                            depth_correction=False)
+    assert np.abs(flat - image).max() > 1e-3  # the option reaches the core
