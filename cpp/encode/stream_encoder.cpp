@@ -34,9 +34,11 @@ double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Tiles coded at once by the writer (plan_bytes counts them): a strip's width, at least two per thread, at most 16.
-int writer_batch(int tiles_x) {
-  return int(std::min<uint64_t>(16, std::max<uint64_t>(2 * threads(), tiles_x)));
+// Tiles coded at once by the writer (plan_bytes counts them): two per thread within a budget;
+// without one, a strip's width, at most 16.
+int writer_batch(int tiles_x, bool budget) {
+  const int two_each = 2 * threads();
+  return budget ? two_each : std::min(16, std::max(two_each, tiles_x));
 }
 
 // A band of `band` rows of every loaded frame (planar float) and the readers' buffers (each
@@ -48,7 +50,7 @@ uint64_t frame_bytes(int W, int loaded, int band) {
 
 // The bytes a plan with strips of `strip` rows read in bands of `band` rows holds at most.
 uint64_t plan_bytes(int W, int loaded, int K, const CodecChoice& codec, int strip, int band,
-                    int tiles_x) {
+                    int tiles_x, bool budget) {
   const uint64_t row = uint64_t(W) * 3 * 4;  // one row of RGB float
   const uint64_t t = uint64_t(threads()), T = uint64_t(codec.tile_size);
   uint64_t fixed = 0;
@@ -56,7 +58,11 @@ uint64_t plan_bytes(int W, int loaded, int K, const CodecChoice& codec, int stri
   const uint64_t frames = frame_bytes(W, loaded, band);
   const uint64_t maps = uint64_t(K) * strip * row;
   const uint64_t tile = uint64_t(3) * K * T * T * 4;
-  const uint64_t writer = (uint64_t(writer_batch(tiles_x)) + 4 * t) * tile;
+  // The batch's payloads, and per thread the tile's planes, their stored copy and the codec's
+  // own buffers (a zstd context at level 6 holds several MiB for a large tile; zstd shrinks its
+  // tables for small inputs).
+  const uint64_t writer = (uint64_t(writer_batch(tiles_x, budget)) + 4 * t) * tile +
+                          t * std::min(uint64_t(8) << 20, 4 * tile);
   return fixed + frames + maps + writer;
 }
 
@@ -257,7 +263,7 @@ StreamPlan plan_stream(int W, int H, int loaded, int lmax, const CodecChoice& co
   const int K = sh_count(lmax), T = codec.tile_size, tiles_x = (W + T - 1) / T;
   const int tiles_y = (H + T - 1) / T;
   auto bytes = [&](int strip, int band) {
-    return plan_bytes(W, loaded, K, codec, strip, band, tiles_x) +
+    return plan_bytes(W, loaded, K, codec, strip, band, tiles_x, budget != 0) +
            (depth ? uint64_t(W) * H * 4 : 0);
   };
   StreamPlan plan;
@@ -327,7 +333,7 @@ StreamEncodeReport encode_capture_to_pif(const fs::path& dir, const fs::path& ou
   const StreamPlan plan = plan_stream(W, H, p.cols, lmax, o.codec, !spec.options.depth.empty(),
                                       o.memory_budget);
   report.plan = plan;
-  spec.batch = writer_batch((W + o.codec.tile_size - 1) / o.codec.tile_size);
+  spec.batch = writer_batch((W + o.codec.tile_size - 1) / o.codec.tile_size, o.memory_budget != 0);
 
   StripReader reader(root, manifest, p, plan, o.allow_nonfinite, report);
   const bool vq = o.codec.codec == "vq";
@@ -367,6 +373,7 @@ StreamEncodeReport encode_capture_to_pif(const fs::path& dir, const fs::path& ou
     }
     if (!gather) {
       reader.scan(0, H);
+      reader.use_bands_of(0);  // the scan's longer bands go before the strips' maps come
       done += plan.strips;
       report_progress(o.progress, done, total, "whole-capture pass");
     }

@@ -174,7 +174,7 @@ TEST(ApplyProjector, ResultsDoNotDependOnChunkingAndMatchADoubleSum) {
 std::vector<StreamPlan> plans_down_to_the_smallest(int w, int h, int loaded, int lmax,
                                                    const CodecChoice& codec) {
   std::vector<StreamPlan> plans = {plan_stream(w, h, loaded, lmax, codec, true, 0)};
-  for (uint64_t b = plans[0].bytes - 1;; b = b * 9 / 10) {
+  for (uint64_t b = plans[0].bytes - 1;; b = b * 99 / 100) {
     try {
       StreamPlan p = plan_stream(w, h, loaded, lmax, codec, true, b);
       EXPECT_LE(p.bytes, b);
@@ -298,7 +298,7 @@ TEST(StreamEncode, BadPixelsAndFramesAreNamedAndLeaveNoFile) {
   StreamEncodeOptions o;
   o.fit.lmax = 2;
   o.codec.tile_size = 8;
-  o.memory_budget = 300 << 10;
+  o.memory_budget = 400 << 10;
   const fs::path out = cap.t.dir / "out.pif";
   try {
     encode_capture_to_pif(cap.t.dir, out, o);
