@@ -98,21 +98,25 @@ grid cannot support lmax.)doc");
          const std::string& fit, const std::string& regularizer, double lam,
          const py::object& progress, bool allow_nonfinite, int tile_size,
          const std::string& codec, double quality, const std::string& color,
-         const std::string& matrix, double adaptive_order) {
+         const std::string& matrix, double adaptive_order, bool constant_pixels,
+         double constant_threshold) {
         return encode_capture(capture_dir, pif_path, lmax, fit, regularizer, lam, progress,
                               allow_nonfinite,
-                              CodecChoice{codec, color, matrix, quality, adaptive_order, tile_size});
+                              CodecChoice{codec, color, matrix, quality, adaptive_order, tile_size,
+                                          constant_pixels ? constant_threshold : 0.0});
       },
       py::arg("capture_dir"), py::arg("pif_path"), py::arg("lmax") = 4,
       py::arg("fit") = "quadrature", py::arg("regularizer") = "none", py::arg("lam") = 0.0,
       py::arg("progress") = py::none(), py::arg("allow_nonfinite") = false,
       py::arg("tile_size") = 64, py::arg("codec") = "raw", py::arg("quality") = 50.0,
       py::arg("color") = "auto", py::arg("matrix") = "flat", py::arg("adaptive_order") = 0.0,
+      py::arg("constant_pixels") = true, py::arg("constant_threshold") = kDefaultConstantFraction,
       R"doc(
 Loads a capture folder, encodes it and writes the .pif, with the GIL released, like the CLI's
 encode verb (codec options as in save_pif; dct's quality is relative to the capture's brightest
-sample). Returns a report: {"path", "bytes", "codec", "tiles", "reduced_order_tiles",
-"empty_tiles", "lmax", "fit", "condition_number", "design_condition", "width", "height",
+sample; constant_pixels / constant_threshold as in save_pif). Returns a report: {"path",
+"bytes", "codec", "tiles", "reduced_order_tiles", "empty_tiles", "constant_pixels", "lmax",
+"fit", "condition_number", "design_condition", "width", "height",
 "directions", "load_seconds", "project_seconds", "write_seconds", "seconds"}.)doc");
 }
 

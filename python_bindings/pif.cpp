@@ -15,6 +15,7 @@ py::dict pif_report_dict(const PifWriteReport& r) {
   d["bytes"] = r.bytes, d["tiles"] = r.tiles, d["reduced_order_tiles"] = r.reduced_order_tiles;
   d["empty_tiles"] = r.empty_tiles, d["coefficients_stored"] = r.coefficients_stored;
   d["coefficients_full"] = r.coefficients_full;
+  d["constant_pixels"] = r.constant_pixels;
   return d;
 }
 
@@ -23,12 +24,15 @@ void declare_pif(py::module_& m) {
       "save_pif",
       [](const std::string& path, const MapsWithMeta& maps, const py::object& meta,
          int tile_size, const std::string& codec, double quality, const py::object& peak,
-         const std::string& color, const std::string& matrix, double adaptive_order) {
+         const std::string& color, const std::string& matrix, double adaptive_order,
+         bool constant_pixels, double constant_threshold) {
         nlohmann::json j = meta.is_none() ? maps.meta : python_to_json(meta);
         if (codec == "dct" && peak.is_none())
           throw Error("save_pif: codec 'dct' needs peak= (the capture's brightest sample), which "
                       "its quality target is relative to");
-        CodecChoice args{codec, color, matrix, quality, adaptive_order, tile_size};
+        CodecChoice args{codec,     color,     matrix,
+                         quality,   adaptive_order, tile_size,
+                         constant_pixels ? constant_threshold : 0.0};
         PifWriteOptions options =
             pif_write_options(args, maps.maps.count(), peak.is_none() ? 1.0 : peak.cast<double>());
         PifWriteReport report;
@@ -41,6 +45,7 @@ void declare_pif(py::module_& m) {
       py::arg("path"), py::arg("maps"), py::arg("meta") = py::none(), py::arg("tile_size") = 64,
       py::arg("codec") = "raw", py::arg("quality") = 50.0, py::arg("peak") = py::none(),
       py::arg("color") = "auto", py::arg("matrix") = "flat", py::arg("adaptive_order") = 0.0,
+      py::arg("constant_pixels") = true, py::arg("constant_threshold") = kDefaultConstantFraction,
       R"doc(
 Writes maps to a .pif file atomically, with `meta` (default: maps.meta) in its header, and
 returns what was written ({"bytes", "tiles", "reduced_order_tiles", "empty_tiles", ...}).
@@ -48,7 +53,9 @@ returns what was written ({"bytes", "tiles", "reduced_order_tiles", "empty_tiles
 codec "raw" (exact float32), "dct" (8x8 DCT; quality = target noise PSNR in dB against peak,
 the capture's brightest sample) or "vq"; color "auto" (ycocg for dct/vq), "rgb" or "ycocg";
 matrix "flat" or "jpeg" (dct); adaptive_order: per tile, drop the highest bands while they hold
-at most this fraction of the energy.)doc");
+at most this fraction of the energy; constant_pixels: store pixels whose k >= 1 energy is at most
+constant_threshold of their k = 0 energy as their constant (report["constant_pixels"] counts
+them).)doc");
   m.def(
       "load_pif",
       [](const std::string& path) {

@@ -20,7 +20,7 @@ struct EncodeArgs {
   int lmax = 4;
   std::string fit = "quadrature", regularizer = "none";
   double lambda = 0;
-  bool allow_nonfinite = false;
+  bool allow_nonfinite = false, no_constant_pixels = false;
   CodecChoice codec;
 };
 
@@ -44,7 +44,9 @@ void run_encode(const EncodeArgs& a) {
   CoefficientMaps maps = project_capture(capture, projector, progress_line("encoding"));
   double t_project = seconds_since(t1);
   auto t2 = std::chrono::steady_clock::now();
-  PifWriteOptions options = pif_write_options(a.codec, maps.count(), capture_peak(capture));
+  CodecChoice choice = a.codec;
+  if (a.no_constant_pixels) choice.constant_fraction = 0;
+  PifWriteOptions options = pif_write_options(choice, maps.count(), capture_peak(capture));
   options.depth = capture.depth;  // the depth section, when the capture has one
   PifWriteReport report = write_pif(a.output, maps, pif_meta(capture.manifest, projector),
                                     options);
@@ -53,11 +55,13 @@ void run_encode(const EncodeArgs& a) {
   double raw = double(capture.samples.size()) * sizeof(float);
   std::printf("%s: %dx%d, %d directions, l_max %d (%d coefficients), codec %s, %llu bytes "
               "(%.3f bytes/pixel), %.1f:1 against raw float32 samples; %d of %d tiles at a "
-              "lower order, %d empty; load %.2f s, project %.2f s, code+write %.2f s, total %.2f s\n",
+              "lower order, %d empty; %llu constant pixels; load %.2f s, project %.2f s, "
+              "code+write %.2f s, total %.2f s\n",
               a.output.c_str(), capture.width, capture.height, capture.grid.size(), maps.lmax,
               maps.count(), a.codec.codec.c_str(), static_cast<unsigned long long>(bytes),
               double(bytes) / double(capture.pixels()), raw / double(bytes),
-              report.reduced_order_tiles, report.tiles, report.empty_tiles, t_load, t_project,
+              report.reduced_order_tiles, report.tiles, report.empty_tiles,
+              static_cast<unsigned long long>(report.constant_pixels), t_load, t_project,
               t_write, seconds_since(t0));
 }
 
@@ -84,6 +88,12 @@ void add_encode_command(CLI::App& app) {
   cmd->add_option("--adaptive-order", args->codec.adaptive_order,
                   "Per tile, drop the highest bands while they hold at most this energy fraction")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--constant-threshold", args->codec.constant_fraction,
+                  "Store a pixel as its constant when its k >= 1 energy is at most this fraction "
+                  "of its k = 0 energy")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("--no-constant-pixels", args->no_constant_pixels,
+                "Never store a pixel as its constant (same as --constant-threshold 0)");
   cmd->add_flag("--allow-nonfinite", args->allow_nonfinite,
                 "Replace NaN/Inf pixels by 0 (and report them) instead of failing");
   cmd->callback([args] { run_encode(*args); });

@@ -102,6 +102,10 @@ void print_contents(const json& c, int channels) {
   const auto& s = c["stored_coefficients"];
   std::printf("\n  stored per tile  min %d, median %d, max %d coefficients\n", s["min"].get<int>(),
               s["median"].get<int>(), s["max"].get<int>());
+  const auto& m = c["constant_masks"];
+  std::printf("  constant-pixel masks  %d tiles, %llu pixels, %s\n", m["tiles"].get<int>(),
+              static_cast<unsigned long long>(m["pixels"].get<uint64_t>()),
+              bytes_field(m["bytes"]).c_str());
 }
 
 void print_text(const std::string& file, const json& d) {
@@ -120,6 +124,14 @@ void print_text(const std::string& file, const json& d) {
   if (!t.empty())
     std::printf("  tile bytes  min %s, median %s, max %s\n", bytes_field(t["min"]).c_str(),
                 bytes_field(t["median"]).c_str(), bytes_field(t["max"]).c_str());
+  if (d["constant_threshold"].get<double>() > 0)
+    std::printf("  constant    %llu of %d pixels stored as their constant (k >= 1 energy <= "
+                "%g of k = 0)\n",
+                static_cast<unsigned long long>(d["constant_pixels"].get<uint64_t>()),
+                d["width"].get<int>() * d["height"].get<int>(),
+                d["constant_threshold"].get<double>());
+  else
+    std::printf("  constant    off (no pixel stored as its constant)\n");
   const json& b = d["bytes"];
   std::printf("  sections    header %s, index %s, payload %s\n",
               bytes_field(b["fixed_and_header"]).c_str(), bytes_field(b["index"]).c_str(),

@@ -15,7 +15,13 @@
 
 namespace plenillum {
 
-constexpr uint32_t kPifVersion = 1;
+// Version 2 added the constant-pixel mask (a tile-header flag, docs/format.md §2.4); this build
+// writes 2 and reads 1 and 2.
+constexpr uint32_t kPifVersion = 2;
+constexpr uint32_t kPifOldestVersion = 1;
+// The default constant-pixel threshold: the k ≥ 1 energy fraction below which a pixel is stored
+// as its constant (docs/format.md §2.4 gives the measurement that set it).
+constexpr double kDefaultConstantFraction = 1e-6;
 
 struct PifTileRect {
   int x0 = 0, y0 = 0, width = 0, height = 0;
@@ -49,6 +55,9 @@ struct PifWriteOptions {
   // Per-tile adaptive order: a tile keeps the fewest bands whose dropped higher bands carry at
   // most this fraction of the tile's coefficient energy (0: every tile keeps every band).
   double order_energy_fraction = 0;
+  // Constant pixels: a pixel whose coefficients k ≥ 1 carry at most this fraction of its k = 0
+  // energy (all channels) is stored as its constant (0: no pixel is).
+  double constant_fraction = kDefaultConstantFraction;
   // Optional: the capture's depth ([y][x] distances along each ray, width·height values), stored
   // as the "depth" section (docs/format.md) so positional lights can relight the file.
   std::vector<float> depth;
@@ -58,6 +67,7 @@ struct PifWriteOptions {
 struct PifWriteReport {
   uint64_t bytes = 0;
   int tiles = 0, reduced_order_tiles = 0, empty_tiles = 0;
+  uint64_t constant_pixels = 0;  // stored as their constant (k ≥ 1 zero)
   uint64_t coefficients_stored = 0, coefficients_full = 0;  // per channel, summed over pixels
 };
 
@@ -70,6 +80,7 @@ class PifReader {
  public:
   explicit PifReader(const std::filesystem::path& path);
   const PifHeader& header() const { return header_; }
+  uint32_t version() const { return version_; }  // of the file, kPifOldestVersion..kPifVersion
   const std::vector<PifTileEntry>& index() const { return index_; }
   uint64_t file_size() const { return file_size_; }
   uint64_t payload_start() const { return payload_start_; }  // first byte after the index
@@ -90,16 +101,20 @@ class PifReader {
   PifHeader header_;
   std::vector<PifTileEntry> index_;
   uint64_t file_size_ = 0;
+  uint32_t version_ = 0;
   uint64_t payload_start_ = 0;
   CodecConfig codec_;
   int depth_entry_ = -1;  // index entry of the depth section, −1 without one
   void read_sections();
 };
 
-// A tile payload's 8-byte header: which codec and how many coefficients per channel it stores.
+// A tile payload's 8-byte header: which codec (low 8 bits of the first word), the tile's flags
+// (its upper 24 bits) and how many coefficients per channel it stores.
+constexpr uint32_t kTileFlagConstantMask = 1;  // a constant-pixel mask follows the header
 struct TileHeader {
   CodecKind codec = CodecKind::raw;
   int stored = 0;
+  uint32_t flags = 0;
 };
 // Parses and checks a payload's tile header against the file's codec and order.
 TileHeader parse_tile_header(const uint8_t* data, size_t size, const CodecConfig& codec,

@@ -27,9 +27,13 @@ json describe_pif(const PifReader& reader) {
   }
   const uint64_t index_start =
       reader.payload_start() - 4 - 8 - pif::kIndexEntryBytes * reader.index().size();
+  // Checked by the reader: an object with a count and a threshold, when present.
+  const json constant = h.codec_params.value("constant_pixels", json::object());
   const uint64_t raw = uint64_t(4) * h.channels * sh_count(h.lmax) * h.width * h.height;
   return {{"file_size", reader.file_size()},
-          {"version", kPifVersion},
+          {"version", reader.version()},
+          {"constant_pixels", constant.value("count", uint64_t(0))},
+          {"constant_threshold", constant.value("threshold", 0.0)},
           {"codec", h.codec},
           {"codec_params", h.codec_params},
           {"width", h.width},
@@ -54,15 +58,15 @@ json describe_pif(const PifReader& reader) {
 
 namespace {
 
-// Bytes each of a tile's planes takes ([c][k < stored]); the tile header is not counted.
-std::vector<double> plane_bytes(const std::vector<uint8_t>& payload, const PifTileRect& rect,
-                                const CodecConfig& codec, int stored, const std::string& where) {
-  const size_t n = size_t(codec.channels) * stored, body = payload.size() - pif::kTileHeaderBytes;
+// Bytes each of a tile's planes takes ([c][k < stored]); the tile header and mask not counted.
+std::vector<double> plane_bytes(const pif::TilePayload& tile, const PifTileRect& rect,
+                                const CodecConfig& codec, const std::string& where) {
+  const int stored = tile.header.stored;
+  const size_t n = size_t(codec.channels) * stored, body = tile.body_size;
   std::vector<double> out(n, n ? double(body) / n : 0.0);  // raw and vq: every plane alike
   if (codec.kind != CodecKind::dct || n == 0) return out;
   const DctSettings s = dct_settings_for(codec, stored);
-  auto stream = dct_unpack(payload.data() + pif::kTileHeaderBytes, body, int(n), rect.width,
-                           rect.height, where);
+  auto stream = dct_unpack(tile.body, body, int(n), rect.width, rect.height, where);
   auto counts = dct_stream_plane_bytes(stream, int(n), rect.width, rect.height, s, where);
   double total = 0;
   for (size_t v : counts) total += double(v);
@@ -77,12 +81,19 @@ json describe_pif_contents(PifReader& reader) {
   const CodecConfig& codec = reader.codec();
   std::vector<double> by_band(h.lmax + 1, 0.0), by_channel(h.channels, 0.0);
   std::vector<int> stored_counts;
+  uint64_t mask_bytes = 0, masked_pixels = 0, masked_tiles = 0;
   for (int t = 0; t < h.tile_count(); ++t) {
     const std::string where = "tile " + std::to_string(t) + " of the file";
     std::vector<uint8_t> payload = reader.read_payload(t);
-    int stored = parse_tile_header(payload.data(), payload.size(), codec, where).stored;
+    const PifTileRect rect = h.tile_rect(t);
+    const pif::TilePayload tile =
+        pif::split_tile_payload(payload.data(), payload.size(), rect, codec, where);
+    const int stored = tile.header.stored;
     stored_counts.push_back(stored);
-    auto bytes = plane_bytes(payload, h.tile_rect(t), codec, stored, where);
+    mask_bytes += uint64_t(tile.body - payload.data()) - pif::kTileHeaderBytes;
+    masked_pixels += tile.mask.count;
+    masked_tiles += tile.mask.empty() ? 0 : 1;
+    auto bytes = plane_bytes(tile, rect, codec, where);
     for (int c = 0; c < h.channels; ++c)
       for (int k = 0; k < stored; ++k) {
         int l = int(std::sqrt(double(k)));
@@ -98,6 +109,8 @@ json describe_pif_contents(PifReader& reader) {
            {{"min", stored_counts.empty() ? 0 : stored_counts.front()},
             {"median", stored_counts.empty() ? 0 : stored_counts[stored_counts.size() / 2]},
             {"max", stored_counts.empty() ? 0 : stored_counts.back()}}},
+          {"constant_masks",
+           {{"tiles", masked_tiles}, {"pixels", masked_pixels}, {"bytes", mask_bytes}}},
           {"exact", codec.kind != CodecKind::dct}};
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "container/constant_pixels.h"
 #include "container/pif.h"
 
 namespace plenillum::pif {
@@ -55,9 +56,27 @@ std::vector<float> tile_planes(const CoefficientMaps& maps, const PifTileRect& r
 int adaptive_count(const std::vector<float>& planes, int channels, int lmax, size_t pixels,
                    double fraction);
 
-// Tile header + the codec's data for `stored` coefficients per channel of `planes`.
+// Tile header (+ the constant-pixel mask when `mask` has pixels and stored ≥ 2) + the codec's
+// data for `stored` coefficients per channel of `planes`, whose masked pixels' k ≥ 1 values
+// must already be zero (zero_constant_pixels).
 std::vector<uint8_t> encode_tile(const std::vector<float>& planes, const PifTileRect& rect,
-                                 int stored, const CodecConfig& codec);
+                                 int stored, const CodecConfig& codec, const TileMask& mask = {});
+
+// A payload split into its parts: the tile header, the constant-pixel mask (empty without one)
+// and the codec's body (for raw and vq as stored: see unpack_body).
+struct TilePayload {
+  TileHeader header;
+  TileMask mask;
+  const uint8_t* body = nullptr;
+  size_t body_size = 0;
+};
+TilePayload split_tile_payload(const uint8_t* data, size_t size, const PifTileRect& rect,
+                               const CodecConfig& codec, const std::string& where);
+
+// Decodes a split payload into planes [c][k < stored][y][x] (stored colour space), the masked
+// pixels' k ≥ 1 values zero.
+std::vector<float> decode_tile_body(const TilePayload& tile, const PifTileRect& rect,
+                                    const CodecConfig& codec, const std::string& where);
 
 // Decodes a (checksum-verified) payload into its rectangle of `maps`, undoing the colour
 // transform; coefficients the tile does not store are zero. `where` names tile and file.

@@ -100,9 +100,10 @@ PifReader::PifReader(const fs::path& path) : path_(path) {
     throw Error(file + ": not a .pif file (wrong magic number)");
   fixed = read_exact(8, 8, "version and header length");
   uint32_t version = pif::get_u32(fixed.data()), header_len = pif::get_u32(fixed.data() + 4);
-  if (version != kPifVersion)
-    throw Error(file + ": unsupported .pif version " + std::to_string(version) +
-                " (this build reads " + std::to_string(kPifVersion) + ")");
+  if (version < kPifOldestVersion || version > kPifVersion)
+    throw Error(file + ": unsupported .pif version " + std::to_string(version) + " (this build reads " +
+                std::to_string(kPifOldestVersion) + ".." + std::to_string(kPifVersion) + ")");
+  version_ = version;
 
   uint64_t at = pif::kFixedHeaderBytes;
   std::vector<uint8_t> text = read_exact(at, uint64_t(header_len) + 4, "JSON header");
@@ -111,6 +112,14 @@ PifReader::PifReader(const fs::path& path) : path_(path) {
   header_ = parse_header(std::string(text.begin(), text.begin() + header_len), file);
   codec_ = CodecConfig::from_json(header_.codec_params, header_.channels, sh_count(header_.lmax),
                                   file);
+  if (header_.codec_params.contains("constant_pixels")) {
+    const json& cp = header_.codec_params["constant_pixels"];
+    if (!cp.is_object() || !cp.contains("count") || !cp["count"].is_number_unsigned() ||
+        cp["count"].get<uint64_t>() > uint64_t(header_.width) * uint64_t(header_.height) ||
+        !cp.contains("threshold") || !cp["threshold"].is_number())
+      throw Error(file + ": codec_params.constant_pixels must be {\"threshold\": number, "
+                  "\"count\": 0..pixels}, got " + cp.dump());
+  }
   if (to_string(codec_.kind) != header_.codec)
     throw Error(file + ": header codec '" + header_.codec + "' and codec_params.kind disagree");
   const std::vector<std::string> names =

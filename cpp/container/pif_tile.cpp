@@ -24,14 +24,21 @@ PifTileRect PifHeader::tile_rect(int tile) const {
 TileHeader parse_tile_header(const uint8_t* data, size_t size, const CodecConfig& codec,
                              const std::string& where) {
   if (size < pif::kTileHeaderBytes) throw Error(where + ": payload shorter than its tile header");
-  uint32_t id = pif::get_u32(data), stored = pif::get_u32(data + 4);
+  uint32_t word = pif::get_u32(data), stored = pif::get_u32(data + 4);
+  uint32_t id = word & 0xff, flags = word >> 8;
+  if (flags & ~kTileFlagConstantMask)
+    throw Error(where + ": unknown tile flags " + std::to_string(flags) +
+                " (this build knows 1: constant-pixel mask)");
   if (id != uint32_t(codec.kind))
     throw Error(where + ": tile codec id " + std::to_string(id) + " does not match the file's " +
                 to_string(codec.kind) + " (id " + std::to_string(uint32_t(codec.kind)) + ")");
   if (stored > uint32_t(codec.count))
     throw Error(where + ": stores " + std::to_string(stored) + " coefficients, the header allows " +
                 std::to_string(codec.count));
-  return {codec.kind, int(stored)};
+  if ((flags & kTileFlagConstantMask) && stored < 2)
+    throw Error(where + ": a constant-pixel mask in a tile that stores " + std::to_string(stored) +
+                " coefficients (it needs at least 2)");
+  return {codec.kind, int(stored), flags};
 }
 
 namespace pif {
@@ -49,8 +56,10 @@ uint64_t raw_tile_bytes(const PifTileRect& rect, int channels, int coefficients)
 
 uint64_t max_tile_bytes(const PifTileRect& rect, int channels, int coefficients, CodecKind codec) {
   // A DCT level costs at most two 10-byte varints, plus a count per block; zstd adds little.
-  if (codec == CodecKind::dct) return 8 * raw_tile_bytes(rect, channels, coefficients) + 4096;
-  return raw_tile_bytes(rect, channels, coefficients);
+  // A constant-pixel mask only ever shortens raw and vq bodies, but adds its own section.
+  const uint64_t mask = max_mask_section_bytes(rect.width * rect.height);
+  if (codec == CodecKind::dct) return 8 * raw_tile_bytes(rect, channels, coefficients) + 4096 + mask;
+  return raw_tile_bytes(rect, channels, coefficients) + mask;
 }
 
 std::vector<float> tile_planes(const CoefficientMaps& maps, const PifTileRect& rect, int count) {
@@ -86,7 +95,7 @@ int adaptive_count(const std::vector<float>& planes, int channels, int lmax, siz
 }
 
 std::vector<uint8_t> encode_tile(const std::vector<float>& planes, const PifTileRect& rect,
-                                 int stored, const CodecConfig& codec) {
+                                 int stored, const CodecConfig& codec, const TileMask& mask) {
   const size_t pixels = size_t(rect.width) * rect.height;
   std::vector<float> kept;  // the first `stored` planes of each channel, contiguous
   kept.reserve(size_t(codec.channels) * stored * pixels);
@@ -94,27 +103,59 @@ std::vector<uint8_t> encode_tile(const std::vector<float>& planes, const PifTile
     const float* src = planes.data() + size_t(c) * codec.count * pixels;
     kept.insert(kept.end(), src, src + size_t(stored) * pixels);
   }
+  const bool masked = !mask.empty() && stored >= 2;
   std::vector<uint8_t> out;
-  put_u32(out, uint32_t(codec.kind));
+  put_u32(out, uint32_t(codec.kind) | (masked ? kTileFlagConstantMask << 8 : 0));
   put_u32(out, uint32_t(stored));
   if (stored == 0) return out;
   auto body = encode_tile_planes(kept.data(), rect.width, rect.height, stored, codec);
+  if (masked) {
+    auto section = encode_mask_section(mask);
+    out.insert(out.end(), section.begin(), section.end());
+    body = pack_body(body, rect, stored, codec, mask);
+  }
   out.insert(out.end(), body.begin(), body.end());
   return out;
+}
+
+TilePayload split_tile_payload(const uint8_t* data, size_t size, const PifTileRect& rect,
+                               const CodecConfig& codec, const std::string& where) {
+  TilePayload t;
+  t.header = parse_tile_header(data, size, codec, where);
+  size_t at = kTileHeaderBytes;
+  if (t.header.flags & kTileFlagConstantMask)
+    at += decode_mask_section(data + at, size - at, rect.width * rect.height, t.mask, where);
+  if (t.header.stored == 0 && size != at)
+    throw Error(where + ": an empty tile has " + std::to_string(size - at) + " bytes of data");
+  t.body = data + at;
+  t.body_size = size - at;
+  return t;
+}
+
+std::vector<float> decode_tile_body(const TilePayload& t, const PifTileRect& rect,
+                                    const CodecConfig& codec, const std::string& where) {
+  const int stored = t.header.stored;
+  std::vector<float> planes(size_t(codec.channels) * stored * rect.width * rect.height, 0.f);
+  if (stored == 0) return planes;
+  if (t.mask.empty() || codec.kind == CodecKind::dct) {
+    decode_tile_planes(t.body, t.body_size, rect.width, rect.height, stored, codec, planes.data(),
+                       where);
+  } else {
+    auto full = unpack_body(t.body, t.body_size, rect, stored, codec, t.mask, where);
+    decode_tile_planes(full.data(), full.size(), rect.width, rect.height, stored, codec,
+                       planes.data(), where);
+  }
+  zero_constant_pixels(planes.data(), codec.channels, stored, t.mask);
+  return planes;
 }
 
 void decode_tile_payload(const uint8_t* data, size_t size, const PifTileRect& rect,
                          const CodecConfig& codec, CoefficientMaps& maps,
                          const std::string& where) {
-  TileHeader th = parse_tile_header(data, size, codec, where);
+  const TilePayload tile = split_tile_payload(data, size, rect, codec, where);
+  const TileHeader& th = tile.header;
   const size_t pixels = size_t(rect.width) * rect.height;
-  std::vector<float> planes(size_t(codec.channels) * std::max(th.stored, 1) * pixels, 0.f);
-  if (th.stored > 0)
-    decode_tile_planes(data + kTileHeaderBytes, size - kTileHeaderBytes, rect.width, rect.height,
-                       th.stored, codec, planes.data(), where);
-  else if (size != kTileHeaderBytes)
-    throw Error(where + ": an empty tile has " + std::to_string(size - kTileHeaderBytes) +
-                " bytes of data");
+  const std::vector<float> planes = decode_tile_body(tile, rect, codec, where);
   const Matrix3& inv = inverse_matrix(codec.color);
   const bool rgb = codec.color == ColorSpace::rgb || maps.channels != 3;
   for (int k = 0; k < maps.count(); ++k) {

@@ -115,6 +115,14 @@ PifWriteReport write_pif(const fs::path& path, const CoefficientMaps& maps, cons
   if (has_codebooks) sections.push_back("vq_codebooks");
   if (has_depth) sections.push_back("depth");
   if (!sections.empty()) h.codec_params["sections"] = sections;
+  // Constant pixels are found on the whole image first, so the header can count them.
+  const std::vector<uint8_t> constant =
+      constant_pixel_flags(maps, options.constant_fraction);
+  uint64_t constant_count = 0;
+  for (uint8_t f : constant) constant_count += f;
+  if (options.constant_fraction > 0)
+    h.codec_params["constant_pixels"] = {{"threshold", options.constant_fraction},
+                                         {"count", constant_count}};
   h.meta = meta;
   std::string text = header_json(h).dump();
   const int tiles = h.tile_count();
@@ -131,6 +139,7 @@ PifWriteReport write_pif(const fs::path& path, const CoefficientMaps& maps, cons
 
   PifWriteReport report;
   report.tiles = tiles;
+  report.constant_pixels = constant_count;
   write_atomically(path, [&](const fs::path& tmp) {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw Error(path.string() + ": cannot create file");
@@ -159,10 +168,13 @@ PifWriteReport write_pif(const fs::path& path, const CoefficientMaps& maps, cons
         try {
           const PifTileRect rect = h.tile_rect(t0 + i);
           std::vector<float> planes = pif::tile_planes(src, rect, src.count());
-          stored[i] = pif::adaptive_count(planes, src.channels, src.lmax,
-                                          size_t(rect.width) * rect.height,
+          const pif::TileMask mask = pif::tile_mask(constant, h.width, rect);
+          pif::zero_constant_pixels(planes.data(), src.channels, src.count(), mask);
+          const size_t pixels = size_t(rect.width) * rect.height;
+          stored[i] = pif::adaptive_count(planes, src.channels, src.lmax, pixels,
                                           options.order_energy_fraction);
-          payloads[i] = pif::encode_tile(planes, rect, stored[i], codec);
+          if (size_t(mask.count) == pixels) stored[i] = std::min(stored[i], 1);
+          payloads[i] = pif::encode_tile(planes, rect, stored[i], codec, mask);
         } catch (const std::exception& e) {
 #pragma omp critical
           failure = "tile " + std::to_string(t0 + i) + ": " + e.what();

@@ -11,6 +11,7 @@ PifWriteOptions pif_write_options(const CodecChoice& a, int count, double peak) 
   PifWriteOptions o;
   o.tile_size = a.tile_size;
   o.order_energy_fraction = a.adaptive_order;
+  o.constant_fraction = a.constant_fraction;
   o.codec.kind = parse_codec_kind(a.codec, "codec");
   std::string color =
       a.color == "auto" ? (o.codec.kind == CodecKind::raw ? "rgb" : "ycocg") : a.color;

@@ -19,6 +19,9 @@ struct CodecChoice {
   double quality_db = 50;      // dct: target noise PSNR against the brightest sample
   double adaptive_order = 0;   // per-tile energy fraction that may be dropped
   int tile_size = 64;
+  // Pixels whose k ≥ 1 energy is at most this fraction of their k = 0 energy are stored as
+  // their constant (0: off). See PifWriteOptions::constant_fraction.
+  double constant_fraction = kDefaultConstantFraction;
 };
 
 // `peak` is the capture's brightest sample (capture_peak); it scales the dct steps.

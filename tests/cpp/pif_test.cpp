@@ -131,7 +131,7 @@ TEST(Pif, ByteLayoutIsAsDocumented) {
   write_pif(s.dir / "a.pif", maps, kMeta, {4});
   std::vector<uint8_t> b = file_bytes(s.dir / "a.pif");
   ASSERT_EQ(std::memcmp(b.data(), "\x89PIF\r\n\x1a\n", 8), 0);
-  EXPECT_EQ(u32(b, 8), 1u);
+  EXPECT_EQ(u32(b, 8), 2u);
   uint32_t hlen = u32(b, 12);
   json header = json::parse(std::string(b.begin() + 16, b.begin() + 16 + hlen));
   EXPECT_EQ(header["width"], 10);
@@ -295,9 +295,18 @@ TEST(Pif, UnknownVersionAndForeignFiles) {
   fs::path p = s.dir / "a.pif";
   write_pif(p, random_maps(4, 4, 0, 3, 6), kMeta, {4});
   std::vector<uint8_t> b = file_bytes(p);
-  set_u32(b, 8, 2);
+  set_u32(b, 8, 3);
   put_bytes(p, b);
-  EXPECT_CONTAINS(read_error(p), p.string() + ": unsupported .pif version 2 (this build reads 1)");
+  EXPECT_CONTAINS(read_error(p),
+                  p.string() + ": unsupported .pif version 3 (this build reads 1..2)");
+  set_u32(b, 8, 0);
+  put_bytes(p, b);
+  EXPECT_CONTAINS(read_error(p), "unsupported .pif version 0");
+  // Version 1 (before constant-pixel masks) is the same layout without them: still read.
+  set_u32(b, 8, 1);
+  put_bytes(p, b);
+  EXPECT_EQ(read_error(p), "(no error)");
+  EXPECT_EQ(PifReader(p).version(), 1u);
   put_bytes(p, std::vector<uint8_t>{'{', '}', '\n'});
   EXPECT_CONTAINS(read_error(p), "not a .pif file");
   std::ofstream(p, std::ios::trunc) << "\x89PNG\r\n\x1a\n and so on";

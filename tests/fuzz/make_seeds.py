@@ -30,6 +30,7 @@ def main(build):
     man_dir.mkdir(parents=True, exist_ok=True)
     grid = Grid(2, 4)
     frames = np.random.default_rng(7).uniform(0, 2, (grid.size, 3, 5, 3)).astype(np.float32)
+    frames[:, 0, :2, :] = 0.7  # two pixels lit alike from everywhere: a constant-pixel mask
     with tempfile.TemporaryDirectory() as tmp:
         cap = pathlib.Path(tmp) / "cap"
         manifest = write_capture(cap, grid, frames)
