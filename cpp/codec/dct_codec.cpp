@@ -127,13 +127,20 @@ std::vector<uint8_t> dct_encode_planes(const float* planes, int n_planes, int wi
 
 std::vector<uint8_t> dct_unpack(const uint8_t* data, size_t size, int n_planes, int width,
                                 int height, const std::string& where) {
+  std::vector<uint8_t> out;
+  dct_unpack_into(data, size, n_planes, width, height, out, where);
+  return out;
+}
+
+void dct_unpack_into(const uint8_t* data, size_t size, int n_planes, int width, int height,
+                     std::vector<uint8_t>& out, const std::string& where) {
   if (size < 8) throw Error(where + ": DCT payload too short");
   uint64_t raw = 0;
   for (int i = 0; i < 8; ++i) raw |= uint64_t(data[i]) << (8 * i);
   // A block costs at most 1 + 64·20 bytes of varints; anything larger is corrupt.
   const uint64_t max_raw = uint64_t(n_planes) * blocks_along(width) * blocks_along(height) * 1281;
   if (raw > max_raw) throw Error(where + ": DCT payload claims an impossible size");
-  return zstd_decompress(data + 8, size - 8, raw, where);
+  zstd_decompress_into(data + 8, size - 8, raw, out, where);
 }
 
 void dct_visit_stream(const std::vector<uint8_t>& stream, int n_planes, int width, int height,

@@ -44,6 +44,9 @@ struct DctBlockVisitor {
 // caching: it is what every relight of the tile parses.
 std::vector<uint8_t> dct_unpack(const uint8_t* data, size_t size, int n_planes, int width,
                                 int height, const std::string& where);
+// The same into `out` (resized), reusing its memory and the thread's zstd context.
+void dct_unpack_into(const uint8_t* data, size_t size, int n_planes, int width, int height,
+                     std::vector<uint8_t>& out, const std::string& where);
 // Parses an unpacked stream, calling the visitor for every block with a non-zero level.
 void dct_visit_stream(const std::vector<uint8_t>& stream, int n_planes, int width, int height,
                       const DctSettings& settings, DctBlockVisitor& visitor,

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <atomic>
 
+#include <omp.h>
+
 #include "container/pif_format.h"
 #include "relight/environment.h"
 #include "relight/relight.h"
@@ -20,18 +22,23 @@ CompressedRelightable::CompressedRelightable(const std::filesystem::path& path, 
   codec_ = reader.codec();
   tiles_.resize(header_.tile_count());
   for (int t = 0; t < header_.tile_count(); ++t) {
-    tiles_[t].payload = reader.read_payload(t);
-    tiles_[t].stored = parse_tile_header(tiles_[t].payload.data(), tiles_[t].payload.size(), codec_,
-                                         "tile " + std::to_string(t) + " of " + source_)
-                           .stored;
-    compressed_bytes_ += tiles_[t].payload.size();
+    TileRef& ref = tiles_[t];
+    ref.payload = reader.read_payload(t);
+    pif::TilePayload split =
+        pif::split_tile_payload(ref.payload.data(), ref.payload.size(), header_.tile_rect(t),
+                                codec_, "tile " + std::to_string(t) + " of " + source_);
+    ref.stored = split.header.stored;
+    ref.body = size_t(split.body - ref.payload.data());
+    ref.mask = std::move(split.mask);
+    compressed_bytes_ += ref.payload.size();
+    mask_bytes_ += ref.mask.constant.size();
   }
   for (const auto& b : codec_.codebooks) compressed_bytes_ += b.codewords.size() * sizeof(float);
 }
 
 size_t CompressedRelightable::memory_in_use() const {
   std::lock_guard<std::mutex> lock(cache_mutex_);
-  return compressed_bytes_ + cache_bytes_;
+  return compressed_bytes_ + mask_bytes_ + cache_bytes_;
 }
 
 void CompressedRelightable::clear_cache() {
@@ -54,8 +61,8 @@ std::shared_ptr<const std::vector<uint8_t>> CompressedRelightable::dct_stream(in
   const TileRef& ref = tiles_[tile];
   const PifTileRect rect = header_.tile_rect(tile);
   auto stream = std::make_shared<const std::vector<uint8_t>>(
-      dct_unpack(ref.payload.data() + pif::kTileHeaderBytes,
-                 ref.payload.size() - pif::kTileHeaderBytes, codec_.channels * ref.stored,
+      dct_unpack(ref.payload.data() + ref.body, ref.payload.size() - ref.body,
+                 codec_.channels * ref.stored,
                  rect.width, rect.height, "tile " + std::to_string(tile) + " of " + source_));
   std::lock_guard<std::mutex> lock(cache_mutex_);
   if (stream->size() <= cache_limit_ && !cache_.count(tile)) {
@@ -72,7 +79,7 @@ std::shared_ptr<const std::vector<uint8_t>> CompressedRelightable::dct_stream(in
   return stream;
 }
 
-Image CompressedRelightable::relight(std::span<const Light> lights, PixelWindow w) {
+Image CompressedRelightable::relight(std::span<const Light> lights, PixelWindow w, int threads) {
   if (w.width == 0 || w.height == 0) w = {0, 0, header_.width, header_.height};
   if (w.x0 < 0 || w.y0 < 0 || w.width < 0 || w.height < 0 || w.x0 + w.width > header_.width ||
       w.y0 + w.height > header_.height)
@@ -94,7 +101,8 @@ Image CompressedRelightable::relight(std::span<const Light> lights, PixelWindow 
   stats_ = {int(touched.size()), 0};
   std::atomic<bool> failed{false};
   std::string failure;
-#pragma omp parallel for schedule(dynamic)
+  if (threads <= 0) threads = omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic) num_threads(threads)
   for (size_t i = 0; i < touched.size(); ++i) {
     const int t = touched[i];
     const PifTileRect r = header_.tile_rect(t);
@@ -106,11 +114,10 @@ Image CompressedRelightable::relight(std::span<const Light> lights, PixelWindow 
         // black under every light
       } else if (codec_.kind == CodecKind::dct) {
         relight_dct_stream(*dct_stream(t), r.width, r.height, ref.stored, codec_, weights,
-                           tile.data(), where);
+                           tile.data(), where, ref.mask);
       } else {
-        relight_coded_tile(ref.payload.data() + pif::kTileHeaderBytes,
-                           ref.payload.size() - pif::kTileHeaderBytes, r.width, r.height,
-                           ref.stored, codec_, weights, tile.data(), where);
+        relight_coded_tile(ref.payload.data() + ref.body, ref.payload.size() - ref.body, r.width,
+                           r.height, ref.stored, codec_, weights, tile.data(), where, ref.mask);
       }
     } catch (const std::exception& e) {
 #pragma omp critical

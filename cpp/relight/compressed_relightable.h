@@ -12,6 +12,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "container/constant_pixels.h"
 #include "container/pif.h"
 #include "image/image.h"
 #include "relight/lights.h"
@@ -35,18 +36,20 @@ class CompressedRelightable {
   const PifHeader& header() const { return header_; }
   const CodecConfig& codec() const { return codec_; }
   // Relights the window (default: everything) under directional lights; the image has the
-  // window's size.
-  Image relight(std::span<const Light> lights, PixelWindow window = {});
+  // window's size. Tiles are relit in parallel on `threads` threads (0: OpenMP's default).
+  Image relight(std::span<const Light> lights, PixelWindow window = {}, int threads = 0);
   const RelightStats& last_stats() const { return stats_; }
 
   size_t compressed_bytes() const { return compressed_bytes_; }
-  size_t memory_in_use() const;  // payloads + cache
+  size_t memory_in_use() const;  // payloads + unpacked masks + cache
   void clear_cache();
 
  private:
   struct TileRef {
     int stored = 0;
     std::vector<uint8_t> payload;  // tile header included, CRC already verified
+    size_t body = 0;               // offset of the codec's body (after header and mask)
+    pif::TileMask mask;            // constant pixels (empty without a mask)
   };
   // The tile's unpacked DCT stream, from the cache or freshly unpacked (and then cached).
   std::shared_ptr<const std::vector<uint8_t>> dct_stream(int tile);
@@ -56,6 +59,7 @@ class CompressedRelightable {
   CodecConfig codec_;
   std::vector<TileRef> tiles_;
   size_t compressed_bytes_ = 0;
+  size_t mask_bytes_ = 0;  // the unpacked masks (one byte per masked tile's pixel)
   RelightStats stats_;
 
   size_t cache_limit_;
