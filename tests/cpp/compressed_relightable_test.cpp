@@ -52,11 +52,18 @@ TEST(CompressedRelightable, EqualsRelightingTheDecodedMapsForEveryCodec) {
     fs::path p = write_coded(maps, kind, to_string(kind) + ".pif");
     Image expect = relight(read_pif(p).maps, lights);
     CompressedRelightable cr(p);
-    Image got = cr.relight(lights);
-    ASSERT_EQ(got.pixels.size(), expect.pixels.size());
-    for (size_t i = 0; i < got.pixels.size(); ++i)
-      ASSERT_NEAR(got.pixels[i], expect.pixels[i], 1e-4) << to_string(kind) << " at " << i;
-    EXPECT_EQ(cr.last_stats().tiles_touched, 4 * 3);
+    for (int threads : {1, 2}) {  // cold on one thread, then warm on two
+      Image got = cr.relight(lights, {}, threads);
+      ASSERT_EQ(got.pixels.size(), expect.pixels.size());
+      for (size_t i = 0; i < got.pixels.size(); ++i)
+        ASSERT_NEAR(got.pixels[i], expect.pixels[i], 1e-5 * (1 + std::abs(expect.pixels[i])))
+            << to_string(kind) << " threads " << threads << " at " << i;
+      EXPECT_EQ(cr.last_stats().tiles_touched, 4 * 3);
+    }
+    cr.clear_cache();  // and cold on two
+    Image cold2 = cr.relight(lights, {}, 2);
+    for (size_t i = 0; i < cold2.pixels.size(); ++i)
+      ASSERT_NEAR(cold2.pixels[i], expect.pixels[i], 1e-5 * (1 + std::abs(expect.pixels[i])));
     fs::remove(p);
   }
 }
