@@ -119,3 +119,25 @@ def test_vq_codec_and_dct_needs_peak(tmp_path, rng, maps):
     assert written["bytes"] == (tmp_path / "d.pif").stat().st_size
     with pytest.raises(plenillum.PlenillumError, match="codec"):
         plenillum.save_pif(str(tmp_path / "e.pif"), maps, codec="jpeg2000")
+
+
+def test_constant_pixels_keyword(tmp_path, rng):
+    """Pixels with only a k = 0 coefficient are counted and stored as their constant unless
+    constant_pixels=False; a pixel with a 1 % light dependence is kept whole either way."""
+    data = rng.uniform(0.5, 1.0, (3, 9, 8, 8)).astype(np.float32)
+    data[:, 1:, :, :4] = 0  # the left half does not change with the light
+    maps = plenillum.CoefficientMaps(data, meta={})
+    on = plenillum.save_pif(str(tmp_path / "on.pif"), maps, tile_size=8)
+    off = plenillum.save_pif(str(tmp_path / "off.pif"), maps, tile_size=8, constant_pixels=False)
+    assert on["constant_pixels"] == 32 and off["constant_pixels"] == 0
+    assert on["bytes"] < off["bytes"]  # raw leaves out the zeros the mask implies
+    assert plenillum.pif_info(str(tmp_path / "on.pif"))["constant_pixels"] == 32
+    back = plenillum.load_pif(str(tmp_path / "on.pif")).data
+    np.testing.assert_array_equal(back, data)  # exact: the zeros were zeros
+    weak = data.copy()
+    weak[:, 1:, :, :4] = 0.01 * weak[:, :1, :, :4] / np.sqrt(8)  # energy ratio 1e-4 > 1e-6
+    r = plenillum.save_pif(str(tmp_path / "weak.pif"), plenillum.CoefficientMaps(weak, meta={}),
+                           tile_size=8)
+    assert r["constant_pixels"] == 0
+    assert plenillum.save_pif(str(tmp_path / "t.pif"), plenillum.CoefficientMaps(weak, meta={}),
+                              tile_size=8, constant_threshold=1e-3)["constant_pixels"] == 32
