@@ -78,7 +78,12 @@ them).)doc");
       "checksums raise PlenillumError.");
   m.def(
       "pif_info",
-      [](const std::string& path) { return json_to_python(describe_pif(PifReader(path))); },
+      [](const std::string& path) {
+        PifReader reader(path);
+        nlohmann::json d = describe_pif(reader);
+        d["constant_pixels"] = count_constant_pixels(reader);
+        return json_to_python(d);
+      },
       py::arg("path"),
       "What `plenillum info` shows, as a dict: file and section sizes, header fields, tile grid, "
       "bytes per tile and the meta, from the header and index only.");

@@ -157,6 +157,7 @@ void add_info_command(CLI::App& app) {
   cmd->callback([file, as_json, detail] {
     PifReader reader(*file);
     json d = describe_pif(reader);
+    d["constant_pixels"] = count_constant_pixels(reader);
     if (*detail) d["contents"] = describe_pif_contents(reader);
     if (*as_json) {
       d["file"] = *file;

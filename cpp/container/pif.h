@@ -81,6 +81,7 @@ class PifReader {
   explicit PifReader(const std::filesystem::path& path);
   const PifHeader& header() const { return header_; }
   uint32_t version() const { return version_; }  // of the file, kPifOldestVersion..kPifVersion
+  const std::filesystem::path& path() const { return path_; }
   const std::vector<PifTileEntry>& index() const { return index_; }
   uint64_t file_size() const { return file_size_; }
   uint64_t payload_start() const { return payload_start_; }  // first byte after the index
@@ -130,6 +131,11 @@ PifContents read_pif(const std::filesystem::path& path);
 // What `plenillum info` shows, as JSON: file and section sizes, header fields, tile grid, bytes
 // per tile (min/median/max), and the meta. Reads the header and index only.
 nlohmann::json describe_pif(const PifReader& reader);
+
+// Pixels stored as their constant (docs/format.md §2.4): every pixel of a tile that stores at
+// most one coefficient, and the masked pixels of the others; 0 when the writer did not look for
+// constant pixels. Reads every tile's payload (checksums verified).
+uint64_t count_constant_pixels(PifReader& reader);
 
 // Where the bytes go, from every tile's payload: bytes by band and by channel (stored colour
 // space), and how many coefficients tiles store. Exact for raw and vq; for dct each tile's

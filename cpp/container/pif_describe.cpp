@@ -27,12 +27,11 @@ json describe_pif(const PifReader& reader) {
   }
   const uint64_t index_start =
       reader.payload_start() - 4 - 8 - pif::kIndexEntryBytes * reader.index().size();
-  // Checked by the reader: an object with a count and a threshold, when present.
+  // Checked by the reader: an object with a threshold, when present.
   const json constant = h.codec_params.value("constant_pixels", json::object());
   const uint64_t raw = uint64_t(4) * h.channels * sh_count(h.lmax) * h.width * h.height;
   return {{"file_size", reader.file_size()},
           {"version", reader.version()},
-          {"constant_pixels", constant.value("count", uint64_t(0))},
           {"constant_threshold", constant.value("threshold", 0.0)},
           {"codec", h.codec},
           {"codec_params", h.codec_params},
@@ -75,6 +74,21 @@ std::vector<double> plane_bytes(const pif::TilePayload& tile, const PifTileRect&
 }
 
 }  // namespace
+
+uint64_t count_constant_pixels(PifReader& reader) {
+  const PifHeader& h = reader.header();
+  if (!h.codec_params.contains("constant_pixels") || h.lmax == 0) return 0;
+  uint64_t n = 0;
+  for (int t = 0; t < h.tile_count(); ++t) {
+    const std::string where = "tile " + std::to_string(t) + " of " + reader.path().string();
+    std::vector<uint8_t> payload = reader.read_payload(t);
+    const PifTileRect rect = h.tile_rect(t);
+    const pif::TilePayload tile =
+        pif::split_tile_payload(payload.data(), payload.size(), rect, reader.codec(), where);
+    n += tile.header.stored <= 1 ? uint64_t(rect.width) * rect.height : uint64_t(tile.mask.count);
+  }
+  return n;
+}
 
 json describe_pif_contents(PifReader& reader) {
   const PifHeader& h = reader.header();

@@ -114,11 +114,9 @@ PifReader::PifReader(const fs::path& path) : path_(path) {
                                   file);
   if (header_.codec_params.contains("constant_pixels")) {
     const json& cp = header_.codec_params["constant_pixels"];
-    if (!cp.is_object() || !cp.contains("count") || !cp["count"].is_number_unsigned() ||
-        cp["count"].get<uint64_t>() > uint64_t(header_.width) * uint64_t(header_.height) ||
-        !cp.contains("threshold") || !cp["threshold"].is_number())
-      throw Error(file + ": codec_params.constant_pixels must be {\"threshold\": number, "
-                  "\"count\": 0..pixels}, got " + cp.dump());
+    if (!cp.is_object() || !cp.contains("threshold") || !cp["threshold"].is_number())
+      throw Error(file + ": codec_params.constant_pixels must be {\"threshold\": number}, got " +
+                  cp.dump());
   }
   if (to_string(codec_.kind) != header_.codec)
     throw Error(file + ": header codec '" + header_.codec + "' and codec_params.kind disagree");

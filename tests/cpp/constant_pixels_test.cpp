@@ -107,7 +107,8 @@ TEST(ConstantPixels, EveryCodecStoresThemExactlyAndCountsThem) {
     if (kind == CodecKind::dct) EXPECT_LE(r_on.bytes, r_off.bytes * 1.03);
     else EXPECT_LT(r_on.bytes, r_off.bytes);
     PifReader reader(on);
-    EXPECT_EQ(describe_pif(reader)["constant_pixels"], expected_constant());
+    EXPECT_EQ(count_constant_pixels(reader), uint64_t(expected_constant()));
+    EXPECT_EQ(describe_pif(reader)["constant_threshold"], 1e-6);
     json contents = describe_pif_contents(reader);
     // Tile column 0 is wholly constant (stored as k = 0 only, no mask); the masks of the others
     // hold the remaining 4·24 + 2 pixels.
