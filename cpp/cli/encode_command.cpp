@@ -21,7 +21,7 @@ struct EncodeArgs {
   int lmax = 4;
   std::string fit = "quadrature", regularizer = "none";
   double lambda = 0;
-  bool allow_nonfinite = false;
+  bool allow_nonfinite = false, no_constant_pixels = false;
   CodecChoice codec;
   std::string memory_budget;  // empty: no bound
 };
@@ -45,6 +45,7 @@ void encode_one(const EncodeArgs& a) {
   o.fit = FitOptions{a.lmax, parse_fit_method(a.fit, "--fit"),
                      parse_regularizer(a.regularizer, "--regularizer"), a.lambda};
   o.codec = a.codec;
+  if (a.no_constant_pixels) o.codec.constant_fraction = 0;
   o.allow_nonfinite = a.allow_nonfinite;
   if (!a.memory_budget.empty()) o.memory_budget = parse_memory_size(a.memory_budget, "--memory-budget");
   o.progress = progress_line("encoding");
@@ -66,12 +67,12 @@ void encode_one(const EncodeArgs& a) {
   const double raw = pixels * 3 * r.directions * sizeof(float);
   std::printf("%s: %dx%d, %d directions, l_max %d (%d coefficients), codec %s, %llu bytes "
               "(%.3f bytes/pixel), %.1f:1 against raw float32 samples; %d of %d tiles at a "
-              "lower order, %d empty; read %.2f s, project %.2f s, code+write %.2f s, "
+              "lower order, %d empty; %llu constant pixels; read %.2f s, project %.2f s, code+write %.2f s, "
               "total %.2f s\n",
               a.output.c_str(), r.width, r.height, r.directions, r.projector.options.lmax, count,
               a.codec.codec.c_str(), static_cast<unsigned long long>(w.bytes),
               double(w.bytes) / pixels, raw / double(w.bytes), w.reduced_order_tiles, w.tiles,
-              w.empty_tiles, r.read_seconds, r.project_seconds, r.code_seconds, r.seconds);
+              w.empty_tiles, static_cast<unsigned long long>(w.constant_pixels), r.read_seconds, r.project_seconds, r.code_seconds, r.seconds);
 }
 
 // A two-plane light field: every view folder becomes OUT/view_SS_TT.pif, then OUT/lightfield.json
@@ -128,6 +129,12 @@ void add_encode_command(CLI::App& app) {
   cmd->add_option("--memory-budget", args->memory_budget,
                   "Bound the encoder's buffers (e.g. 512M, 4G): frames are read and coded a strip "
                   "of tile rows at a time; the .pif is the same as without a bound");
+  cmd->add_option("--constant-threshold", args->codec.constant_fraction,
+                  "Store a pixel as its constant when its k >= 1 energy is at most this fraction "
+                  "of its k = 0 energy")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("--no-constant-pixels", args->no_constant_pixels,
+                "Never store a pixel as its constant (same as --constant-threshold 0)");
   cmd->add_flag("--allow-nonfinite", args->allow_nonfinite,
                 "Replace NaN/Inf pixels by 0 (and report them) instead of failing");
   cmd->callback([args] { run_encode(*args); });

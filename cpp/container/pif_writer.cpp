@@ -159,9 +159,12 @@ void PifTileSink::add_region(const CoefficientMaps& region, int x0, int y0) {
   for (int t : tiles)
     if (seen_[t]) throw Error(where + "tile " + std::to_string(t) + " was given twice");
   const int count = region.count();
+  // Constant pixels depend on each pixel's own coefficients only, so a region finds its own.
+  const double fraction = options_.constant_fraction;
+  const std::vector<uint8_t> constant = constant_pixel_flags(region, fraction);
   // Tiles are coded in parallel a batch at a time (bounded memory) and written in order.
   std::vector<std::vector<uint8_t>> payloads(batch_);
-  std::vector<int> stored(batch_);
+  std::vector<int> stored(batch_), constant_count(batch_);
   for (size_t b0 = 0; b0 < tiles.size(); b0 += batch_) {
     const int n = int(std::min(tiles.size() - b0, size_t(batch_)));
     std::string failure;  // an exception must not leave an OpenMP region
@@ -171,10 +174,15 @@ void PifTileSink::add_region(const CoefficientMaps& region, int x0, int y0) {
         PifTileRect rect = h_.tile_rect(tiles[b0 + i]);
         rect.x0 -= x0, rect.y0 -= y0;
         std::vector<float> planes = stored_tile_planes(region, rect, codec_.color);
-        stored[i] = pif::adaptive_count(planes, region.channels, region.lmax,
-                                        size_t(rect.width) * rect.height,
+        const pif::TileMask mask = pif::tile_mask(constant, region.width, rect);
+        pif::zero_constant_pixels(planes.data(), region.channels, count, mask);
+        const size_t pixels = size_t(rect.width) * rect.height;
+        stored[i] = pif::adaptive_count(planes, region.channels, region.lmax, pixels,
                                         options_.order_energy_fraction);
-        payloads[i] = pif::encode_tile(planes, rect, stored[i], codec_);
+        if (size_t(mask.count) == pixels) stored[i] = std::min(stored[i], 1);
+        // Every pixel of a tile stored with S ≤ 1 is its constant; otherwise the mask's.
+        constant_count[i] = fraction > 0 && count > 1 && stored[i] <= 1 ? int(pixels) : mask.count;
+        payloads[i] = pif::encode_tile(planes, rect, stored[i], codec_, mask);
       } catch (const std::exception& e) {
 #pragma omp critical
         failure = "tile " + std::to_string(tiles[b0 + i]) + ": " + e.what();
@@ -189,6 +197,7 @@ void PifTileSink::add_region(const CoefficientMaps& region, int x0, int y0) {
       report_.empty_tiles += stored[i] == 0 ? 1 : 0;
       report_.coefficients_stored += uint64_t(stored[i]) * pixels;
       report_.coefficients_full += uint64_t(count) * pixels;
+      report_.constant_pixels += uint64_t(constant_count[i]);
       seen_[t] = true;
       pending_bytes_ += payloads[i].size();
       pending_[t] = std::move(payloads[i]);
@@ -218,6 +227,9 @@ PifWriteReport write_pif_streamed(const fs::path& path, const PifStreamSpec& spe
   if (has_codebooks) sections.push_back("vq_codebooks");
   if (has_depth) sections.push_back("depth");
   if (!sections.empty()) h.codec_params["sections"] = sections;
+  // The count is only known once every tile is coded: readers add it up from the tiles.
+  if (options.constant_fraction > 0)
+    h.codec_params["constant_pixels"] = {{"threshold", options.constant_fraction}};
   h.meta = spec.meta;
   std::string text = header_json(h).dump();
   const int tiles = h.tile_count();
