@@ -259,6 +259,7 @@ void bench_methods(const BenchOptions& options, const Bandwidth& bw, BenchReport
       PifWriteOptions o = codec_options(sc.kind, sc.quality_db, main, count);
       o.tile_size = 16;
       o.order_energy_fraction = fraction;
+      o.constant_fraction = 0;  // measured alone below
       PifWriteReport rep;
       char name[96];
       std::snprintf(name, sizeof name, "order_energy_fraction %g (%s l6, 16px tiles)", fraction,
@@ -286,6 +287,47 @@ void bench_methods(const BenchOptions& options, const Bandwidth& bw, BenchReport
       r.note = note + (sc.kind == CodecKind::dct ? "; relight from compressed memory, cold"
                                                  : std::string("; relight after decoding"));
       report.rows.push_back(r);
+    }
+  }
+
+  // Skip what the scene doesn't need: pixels the light does not change, stored as their
+  // constant (Y00 only), encoded with the option off and on.
+  log(options, "constant pixels");
+  for (const SkipCodec& sc : {SkipCodec{"raw", CodecKind::raw, 0, {}},
+                              SkipCodec{"dct 45 dB", CodecKind::dct, 45, {}}}) {
+    BenchRow off;
+    double off_encode = kNoValue;
+    for (bool on : {false, true}) {
+      PifWriteOptions o = codec_options(sc.kind, sc.quality_db, main, count);
+      o.tile_size = 16;
+      o.constant_fraction = on ? kDefaultConstantFraction : 0;
+      PifWriteReport rep;
+      char name[96];
+      std::snprintf(name, sizeof name, "constant pixels %s (%s l6, 16px tiles)",
+                    on ? "on" : "off", sc.name);
+      const fs::path path = scratch / "constant.pif";
+      double encode_ms = best_ms([&] { write_pif(path, codec_base, meta, o); }, 1, 0, 2);
+      BenchRow r = pif_row("skip", name, codec_base, meta, o, path, refs, bw, &rep);
+      if (sc.kind == CodecKind::dct) {
+        CompressedRelightable pif(path);
+        r.ms = best_ms_after([&] { pif.clear_cache(); }, [&] { pif.relight(refs[0].lights); });
+      }
+      if (!on) {
+        off = r;
+        off_encode = encode_ms;
+      }
+      char note[320];
+      std::snprintf(note, sizeof note,
+                    "%llu of %zu pixels stored as constants (threshold %g); vs off: %.0f bytes "
+                    "saved, encode %.0f ms (%+.0f), relight %+.2f ms, PSNR cost %.3f dB; %s",
+                    (unsigned long long)rep.constant_pixels, codec_base.pixels(),
+                    o.constant_fraction, off.bytes - r.bytes, encode_ms, encode_ms - off_encode,
+                    r.ms - off.ms, off.psnr_db - r.psnr_db,
+                    sc.kind == CodecKind::dct ? "relight from compressed memory, cold"
+                                              : "relight after decoding");
+      r.note = note;
+      report.rows.push_back(r);
+      if (on) report.summary[std::string("constant_pixels_") + sc.name] = rep.constant_pixels;
     }
   }
 
