@@ -24,7 +24,8 @@ from .bake_session import TEMP_TAG
 IMAGE_NAME = "plenillum preview"
 WORLD_NAME = "plenillum preview"
 
-_cache = {"pif": None, "key": None, "maps": None, "world_key": None, "world": None}
+_cache = {"pif": None, "key": None, "maps": None, "world_key": None, "world": None,
+          "rgba": None}
 _state = {"baking": False, "busy": False}
 
 
@@ -92,6 +93,16 @@ def relight_scene(scene):
     return rgb, lights, ignored
 
 
+def _rgba_buffer(h: int, w: int) -> np.ndarray:
+    """The RGBA upload buffer, kept between updates: a dragged light re-uploads every frame, and
+    allocating and filling 8 MB each time was a third of a 1024x512 update."""
+    buf = _cache["rgba"]
+    if buf is None or buf.shape[:2] != (h, w):
+        buf = np.ones((h, w, 4), dtype=np.float32)
+        _cache["rgba"] = buf
+    return buf
+
+
 def write_image(rgb: np.ndarray):
     """Puts (H, W, 3) linear pixels (top row first) into the float image IMAGE_NAME."""
     h, w = rgb.shape[:2]
@@ -103,8 +114,8 @@ def write_image(rgb: np.ndarray):
         img.colorspace_settings.name = 'Linear'
     elif tuple(img.size) != (w, h):
         img.scale(w, h)
-    rgba = np.ones((h, w, 4), dtype=np.float32)
-    rgba[..., :3] = rgb[::-1]
+    rgba = _rgba_buffer(h, w)
+    np.copyto(rgba[..., :3], rgb[::-1])
     img.pixels.foreach_set(rgba.ravel())
     img.update()
     return img
