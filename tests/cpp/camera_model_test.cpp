@@ -12,22 +12,13 @@
 
 #include "image/image_io.h"
 #include "sampler/povray_driver.h"
+#include "temp_folder.h"
 #include "util/error.h"
 
 namespace plenillum {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct TempFolder {
-  fs::path path;
-  explicit TempFolder(const std::string& name)
-      : path(fs::temp_directory_path() / ("plenillum-" + name + "-" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempFolder() { fs::remove_all(path); }
-};
 
 // An oblique camera, so no axis coincidence can hide a sign or an order mistake.
 CameraModel oblique_camera(const std::string& model) {

@@ -17,22 +17,13 @@
 #include "container/pif_stream.h"
 #include "encode/apply_projector.h"
 #include "encode/stream_encoder.h"
+#include "temp_folder.h"
 #include "util/error.h"
 
 namespace plenillum {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct TempDir {
-  fs::path dir;
-  explicit TempDir(const std::string& name)
-      : dir(fs::temp_directory_path() / ("plenillum_stream_" + name + std::to_string(::getpid()))) {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~TempDir() { fs::remove_all(dir); }
-};
 
 std::string bytes_of(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -78,22 +69,22 @@ std::vector<PifWriteOptions> codec_options(int count) {
 }
 
 TEST(PifStreamWriter, TilesInAnyOrderOrByStripGiveTheSameFile) {
-  TempDir t("order");
+  TempFolder t("order");
   const CoefficientMaps maps = random_maps(21, 19, 2, 7);  // 3 × 3 tiles of 8, ragged edges
   const nlohmann::json meta = {{"renderer", "test"}};
   for (const PifWriteOptions& o : codec_options(maps.count())) {
     SCOPED_TRACE(to_string(o.codec.kind));
-    write_pif(t.dir / "whole.pif", maps, meta, o);
-    const std::string whole = bytes_of(t.dir / "whole.pif");
+    write_pif(t.path / "whole.pif", maps, meta, o);
+    const std::string whole = bytes_of(t.path / "whole.pif");
     PifStreamSpec spec{maps.width, maps.height, maps.lmax, 3, meta, o, 2};
-    write_pif_streamed(t.dir / "strips.pif", spec, [&](PifTileSink& sink) {
+    write_pif_streamed(t.path / "strips.pif", spec, [&](PifTileSink& sink) {
       for (int y0 = 0; y0 < maps.height; y0 += 8)
         sink.add_region(crop(maps, 0, y0, maps.width, std::min(8, maps.height - y0)), 0, y0);
     });
-    EXPECT_EQ(bytes_of(t.dir / "strips.pif"), whole);
+    EXPECT_EQ(bytes_of(t.path / "strips.pif"), whole);
     std::vector<int> order = {8, 3, 0, 7, 5, 1, 4, 2, 6};
     size_t most_pending = 0;
-    write_pif_streamed(t.dir / "shuffled.pif", spec, [&](PifTileSink& sink) {
+    write_pif_streamed(t.path / "shuffled.pif", spec, [&](PifTileSink& sink) {
       for (int tile : order) {
         const int x0 = tile % 3 * 8, y0 = tile / 3 * 8;
         sink.add_region(crop(maps, x0, y0, std::min(8, 21 - x0), std::min(8, 19 - y0)), x0, y0);
@@ -101,17 +92,17 @@ TEST(PifStreamWriter, TilesInAnyOrderOrByStripGiveTheSameFile) {
       }
       EXPECT_EQ(sink.pending_bytes(), 0u);
     });
-    EXPECT_EQ(bytes_of(t.dir / "shuffled.pif"), whole);
+    EXPECT_EQ(bytes_of(t.path / "shuffled.pif"), whole);
     EXPECT_GT(most_pending, 0u);  // tile 8 came first and had to wait
   }
 }
 
 TEST(PifStreamWriter, MissingDuplicateOrMisalignedTilesAreErrorsAndLeaveNoFile) {
-  TempDir t("bad");
+  TempFolder t("bad");
   const CoefficientMaps maps = random_maps(16, 16, 1, 9);
   PifStreamSpec spec{16, 16, 1, 3, nlohmann::json::object(), {}};
   spec.options.tile_size = 8;
-  const fs::path out = t.dir / "a.pif";
+  const fs::path out = t.path / "a.pif";
   auto error_of = [&](const std::function<void(PifTileSink&)>& produce) {
     try {
       write_pif_streamed(out, spec, produce);
@@ -132,7 +123,7 @@ TEST(PifStreamWriter, MissingDuplicateOrMisalignedTilesAreErrorsAndLeaveNoFile) 
                 .find("is not a whole number of tiles"),
             std::string::npos);
   EXPECT_FALSE(fs::exists(out));
-  EXPECT_EQ(std::distance(fs::directory_iterator(t.dir), fs::directory_iterator()), 0);
+  EXPECT_EQ(std::distance(fs::directory_iterator(t.path), fs::directory_iterator()), 0);
 }
 
 TEST(ApplyProjector, ResultsDoNotDependOnChunkingAndMatchADoubleSum) {
@@ -220,7 +211,7 @@ TEST(StreamPlan, FitsTheBudgetOrNamesTheSmallestThatWorks) {
 // A capture of 40 × 30 pixels, 4 × 8 directions (frame 3 skipped), half and float frames,
 // scanline and tiled EXR, radiance varying with the light so every coefficient matters.
 struct StreamCapture {
-  TempDir t{"cap"};
+  TempFolder t{"cap"};
   Manifest manifest;
   StreamCapture() {
     manifest.width = 40;
@@ -231,7 +222,7 @@ struct StreamCapture {
     manifest.frames = frame_entries_for_grid(grid, manifest.world_frame);
     manifest.frames[3].skipped = true;
     manifest.frames[3].skip_reason = "probe was black";
-    write_manifest(manifest, t.dir);
+    write_manifest(manifest, t.path);
     for (int i = 0; i < grid.size(); ++i) {
       if (i == 3) continue;
       std::vector<float> px(40 * 30 * 3);
@@ -241,10 +232,10 @@ struct StreamCapture {
           for (int c = 0; c < 3; ++c)
             px[(y * 40 + x) * 3 + c] = float(std::max(0.0, d.x * (x - 20) + d.y * (y - 15) + c)) *
                                        (1 + 0.1f * float((x * 7 + y * 3 + i) % 5));
-      write(t.dir / manifest.frames[i].file, 3, px, i % 2 ? OIIO::TypeDesc::HALF
+      write(t.path / manifest.frames[i].file, 3, px, i % 2 ? OIIO::TypeDesc::HALF
                                                           : OIIO::TypeDesc::FLOAT, i % 3 == 0);
     }
-    write(t.dir / "depth.exr", 1, std::vector<float>(40 * 30, 3.f), OIIO::TypeDesc::FLOAT, false);
+    write(t.path / "depth.exr", 1, std::vector<float>(40 * 30, 3.f), OIIO::TypeDesc::FLOAT, false);
   }
   void write(const fs::path& path, int channels, const std::vector<float>& px, OIIO::TypeDesc type,
              bool tiled) {
@@ -265,8 +256,8 @@ TEST(StreamEncode, TightBudgetsGiveTheSameFileAsNoBudget) {
     o.fit.lmax = 3;
     o.codec.codec = codec;
     o.codec.tile_size = 8;
-    const fs::path ref = cap.t.dir / "ref.pif";
-    StreamEncodeReport r0 = encode_capture_to_pif(cap.t.dir, ref, o);
+    const fs::path ref = cap.t.path / "ref.pif";
+    StreamEncodeReport r0 = encode_capture_to_pif(cap.t.path, ref, o);
     EXPECT_EQ(r0.plan.strips, 1);
     EXPECT_EQ(r0.plan.band_rows, 30);
     EXPECT_EQ(r0.loaded, 31);
@@ -276,8 +267,8 @@ TEST(StreamEncode, TightBudgetsGiveTheSameFileAsNoBudget) {
     for (size_t i : {size_t(1), plans.size() / 2, plans.size() - 1}) {
       if (i == 0) continue;
       o.memory_budget = plans[i].bytes;
-      const fs::path out = cap.t.dir / "streamed.pif";
-      StreamEncodeReport r = encode_capture_to_pif(cap.t.dir, out, o);
+      const fs::path out = cap.t.path / "streamed.pif";
+      StreamEncodeReport r = encode_capture_to_pif(cap.t.path, out, o);
       EXPECT_EQ(r.plan.strip_rows, plans[i].strip_rows);
       EXPECT_EQ(r.plan.band_rows, plans[i].band_rows);
       EXPECT_EQ(r.plan.passes, r.plan.strips > 1 && std::string(codec) != "raw" ? 2 : 1);
@@ -285,8 +276,8 @@ TEST(StreamEncode, TightBudgetsGiveTheSameFileAsNoBudget) {
           << "strips " << r.plan.strips << ", band " << r.plan.band_rows;
     }
     o.memory_budget = 1000;
-    EXPECT_THROW(encode_capture_to_pif(cap.t.dir, cap.t.dir / "none.pif", o), Error);
-    EXPECT_FALSE(fs::exists(cap.t.dir / "none.pif"));
+    EXPECT_THROW(encode_capture_to_pif(cap.t.path, cap.t.path / "none.pif", o), Error);
+    EXPECT_FALSE(fs::exists(cap.t.path / "none.pif"));
   }
 }
 
@@ -294,14 +285,14 @@ TEST(StreamEncode, BadPixelsAndFramesAreNamedAndLeaveNoFile) {
   StreamCapture cap;
   std::vector<float> px(40 * 30 * 3, 1.f);
   px[(25 * 40 + 13) * 3 + 1] = std::numeric_limits<float>::quiet_NaN();
-  cap.write(cap.t.dir / cap.manifest.frames[6].file, 3, px, OIIO::TypeDesc::FLOAT, false);
+  cap.write(cap.t.path / cap.manifest.frames[6].file, 3, px, OIIO::TypeDesc::FLOAT, false);
   StreamEncodeOptions o;
   o.fit.lmax = 2;
   o.codec.tile_size = 8;
   o.memory_budget = 400 << 10;
-  const fs::path out = cap.t.dir / "out.pif";
+  const fs::path out = cap.t.path / "out.pif";
   try {
-    encode_capture_to_pif(cap.t.dir, out, o);
+    encode_capture_to_pif(cap.t.path, out, o);
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("frame_0006.exr: pixel (x=13, y=25) channel G is NaN"),
@@ -309,25 +300,25 @@ TEST(StreamEncode, BadPixelsAndFramesAreNamedAndLeaveNoFile) {
   }
   EXPECT_FALSE(fs::exists(out));
   o.allow_nonfinite = true;
-  StreamEncodeReport r = encode_capture_to_pif(cap.t.dir, out, o);
+  StreamEncodeReport r = encode_capture_to_pif(cap.t.path, out, o);
   EXPECT_EQ(r.nonfinite_replaced, 1u);
-  cap.write(cap.t.dir / cap.manifest.frames[9].file, 3, std::vector<float>(40 * 30 * 3, 1.f),
+  cap.write(cap.t.path / cap.manifest.frames[9].file, 3, std::vector<float>(40 * 30 * 3, 1.f),
             OIIO::TypeDesc::FLOAT, false);
-  auto small = OIIO::ImageOutput::create((cap.t.dir / "frame_0009.exr").string());
+  auto small = OIIO::ImageOutput::create((cap.t.path / "frame_0009.exr").string());
   OIIO::ImageSpec spec(39, 30, 3, OIIO::TypeDesc::FLOAT);
   std::vector<float> px2(39 * 30 * 3, 1.f);
-  ASSERT_TRUE(small->open((cap.t.dir / "frame_0009.exr").string(), spec));
+  ASSERT_TRUE(small->open((cap.t.path / "frame_0009.exr").string(), spec));
   ASSERT_TRUE(small->write_image(OIIO::TypeDesc::FLOAT, px2.data()));
   small->close();
   try {
-    encode_capture_to_pif(cap.t.dir, cap.t.dir / "out2.pif", o);
+    encode_capture_to_pif(cap.t.path, cap.t.path / "out2.pif", o);
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(
                   "frame_0009.exr: frame is 39x30 but the manifest's image size is 40x30"),
               std::string::npos) << e.what();
   }
-  EXPECT_FALSE(fs::exists(cap.t.dir / "out2.pif"));
+  EXPECT_FALSE(fs::exists(cap.t.path / "out2.pif"));
 }
 
 }  // namespace
