@@ -7,6 +7,7 @@
 #include "capture/capture_stack.h"
 #include "capture/manifest.h"
 #include "common.h"
+#include "encode/write_options.h"
 #include "util/error.h"
 
 namespace plenillum::python {
@@ -104,6 +105,9 @@ A loaded, validated capture: the manifest and every direction's linear RGB frame
       .def_readonly("nonfinite_replaced", &CaptureStack::nonfinite_replaced,
                     "NaN/Inf values replaced by 0 (only when loaded with allow_nonfinite).")
       .def_property_readonly("dir", [](const CaptureStack& c) { return c.dir.string(); })
+      .def_property_readonly("peak", &capture_peak,
+                             "The peak dct's quality is measured against (save_pif's peak=): the "
+                             "brightest sample, fireflies far above the rest excepted.")
       .def_property_readonly("world_frame",
                              [](const CaptureStack& c) { return c.manifest.world_frame; })
       .def("__repr__", [](const CaptureStack& c) {

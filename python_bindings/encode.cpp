@@ -107,8 +107,8 @@ grid cannot support lmax.)doc");
       py::arg("constant_threshold") = kDefaultConstantFraction,
       R"doc(
 Loads a capture folder, encodes it and writes the .pif, with the GIL released, like the CLI's
-encode verb (codec options as in save_pif; dct's quality is relative to the capture's brightest
-sample). memory_budget (bytes, or a string such as "512M") bounds the encoder's buffers: the
+encode verb (codec options as in save_pif; dct's quality is relative to the capture's peak,
+Capture.peak: its brightest sample, fireflies excepted). memory_budget (bytes, or a string such as "512M") bounds the encoder's buffers: the
 capture is then read and coded a strip of tile rows at a time, with the same .pif as without a
 bound. constant_pixels / constant_threshold as in save_pif. Returns a report: {"path", "bytes",
 "codec", "tiles", "reduced_order_tiles", "empty_tiles", "constant_pixels", "lmax", "fit",

@@ -28,7 +28,7 @@ void declare_pif(py::module_& m) {
          bool constant_pixels, double constant_threshold) {
         nlohmann::json j = meta.is_none() ? maps.meta : python_to_json(meta);
         if (codec == "dct" && peak.is_none())
-          throw Error("save_pif: codec 'dct' needs peak= (the capture's brightest sample), which "
+          throw Error("save_pif: codec 'dct' needs peak= (the capture's peak, Capture.peak), which "
                       "its quality target is relative to");
         CodecChoice args{codec,     color,     matrix,
                          quality,   adaptive_order, tile_size,
@@ -53,7 +53,7 @@ maps.depth (when set) as its depth section, and returns what was written ({"byte
 "reduced_order_tiles", "empty_tiles", ...}).
 
 codec "raw" (exact float32), "dct" (8x8 DCT; quality = target noise PSNR in dB against peak,
-the capture's brightest sample) or "vq"; color "auto" (ycocg for dct/vq), "rgb" or "ycocg";
+the capture's peak, Capture.peak) or "vq"; color "auto" (ycocg for dct/vq), "rgb" or "ycocg";
 matrix "flat" or "jpeg" (dct); adaptive_order: per tile, drop the highest bands while they hold
 at most this fraction of the energy; constant_pixels: store pixels whose k >= 1 energy is at most
 constant_threshold of their k = 0 energy as their constant (report["constant_pixels"] counts

@@ -12,6 +12,7 @@
 #include "capture/capture_stack.h"
 #include "container/pif.h"
 #include "encode/encoder.h"
+#include "encode/write_options.h"
 #include "image/metrics.h"
 #include "relight/half_maps.h"
 #include "relight/compressed_relightable.h"
@@ -113,7 +114,7 @@ PifWriteOptions codec_options(CodecKind kind, double quality_db, const CaptureSt
   o.codec.kind = kind;
   o.codec.color = kind == CodecKind::raw ? ColorSpace::rgb : ColorSpace::ycocg;
   if (kind == CodecKind::dct) {
-    float peak = *std::max_element(c.samples.begin(), c.samples.end());
+    float peak = capture_peak(c);
     o.codec.plane_steps = steps_for_target_psnr(peak > 0 ? peak : 1.f, quality_db, 3, count,
                                                 o.codec.color);
   }

@@ -120,7 +120,8 @@ void add_encode_command(CLI::App& app) {
       ->check(CLI::Range(8, 4096));
   cmd->add_option("--codec", args->codec.codec, "raw | dct | vq");
   cmd->add_option("--quality", args->codec.quality_db,
-                  "dct: target noise PSNR in dB against the brightest sample (higher = larger)");
+                  "dct: target noise PSNR in dB against the capture's peak, fireflies excepted "
+                  "(higher = larger)");
   cmd->add_option("--color", args->codec.color, "auto | rgb | ycocg (auto: ycocg for dct/vq)");
   cmd->add_option("--matrix", args->codec.matrix, "dct quantisation matrix: flat | jpeg");
   cmd->add_option("--adaptive-order", args->codec.adaptive_order,

@@ -15,6 +15,7 @@
 #include "container/pif_stream.h"
 #include "encode/apply_projector.h"
 #include "encode/encoder.h"
+#include "encode/sample_peak.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -168,7 +169,7 @@ class StripReader {
       report_.project_seconds += since(t0);
     }
   }
-  // Reads rows only, for the brightest sample.
+  // Reads rows only, for the peak (SamplePeak).
   void scan(int y0, int rows) {
     use_bands_of(plan_.scan_rows);
     for (int b0 = 0; b0 < rows; b0 += plan_.scan_rows) {
@@ -177,7 +178,7 @@ class StripReader {
       report_.read_seconds += since(t0);
     }
   }
-  float peak() const { return peak_; }
+  float peak() const { return peak_.peak(); }
 
  private:
   // Every kept frame's rows [y0, y0 + h), planar ([frame][c][pixel]), checked. The first
@@ -187,8 +188,8 @@ class StripReader {
     const size_t plane = size_t(h) * width_;
     std::vector<std::exception_ptr> errors(n);
     size_t replaced = 0;
-    float peak = peak_;
-#pragma omp parallel for schedule(dynamic, 1) reduction(+ : replaced) reduction(max : peak)
+    std::vector<SamplePeak> peaks(threads());
+#pragma omp parallel for schedule(dynamic, 1) reduction(+ : replaced)
     for (int j = 0; j < n; ++j) {
       try {
         float* rgb = interleaved_[omp_get_thread_num()].data();
@@ -196,11 +197,12 @@ class StripReader {
         replaced += read_frame_rows(file, y0, y0 + h, width_, allow_, rgb,
                                     scratch_[omp_get_thread_num()]);
         float* dst = band_.data() + size_t(j) * 3 * plane;
+        SamplePeak& peak = peaks[omp_get_thread_num()];
         for (size_t i = 0; i < plane; ++i)
           for (int c = 0; c < 3; ++c) {
             const float v = rgb[i * 3 + c];
             dst[c * plane + i] = v;
-            peak = std::max(peak, v);
+            peak.add(v);
           }
       } catch (...) {
         errors[j] = std::current_exception();
@@ -208,7 +210,7 @@ class StripReader {
     }
     for (const auto& e : errors)
       if (e) std::rethrow_exception(e);
-    peak_ = peak;
+    for (const auto& p : peaks) peak_.merge(p);
     if (count_nonfinite) report_.nonfinite_replaced += replaced;
   }
 
@@ -233,7 +235,7 @@ class StripReader {
   std::vector<float> band_;
   std::vector<std::vector<float>> interleaved_, scratch_;
   int rows_ = 0;  // the bands the buffers hold
-  float peak_ = 0;  // skipped directions are zero, so never below 0 (as capture_peak)
+  SamplePeak peak_;  // of every sample read; skipped directions are zero (as capture_peak)
 };
 
 }  // namespace

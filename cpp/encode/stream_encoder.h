@@ -5,7 +5,7 @@
 // (apply_projector), so the .pif is byte-identical whatever the budget.
 //
 // What needs the whole capture runs first, as an earlier streamed pass, only when the image
-// does not fit in one strip: the dct steps need the brightest sample (a pass that only reads
+// does not fit in one strip: the dct steps need the peak (a pass that only reads
 // frames); the vq codebooks are trained on a fixed random sample of 4×4 blocks (4096 per plane,
 // chosen before any pixel is read), gathered by a pass that reads and projects.
 #pragma once

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 
+#include "encode/sample_peak.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -26,9 +27,9 @@ PifWriteOptions pif_write_options(const CodecChoice& a, int count, double peak) 
 }
 
 float capture_peak(const CaptureStack& capture) {
-  float peak = 0;
-  for (float v : capture.samples) peak = std::max(peak, v);
-  return peak;
+  SamplePeak peak;
+  peak.add(capture.samples.data(), capture.samples.size());
+  return peak.peak();
 }
 
 WorldFrame world_frame_of_meta(const nlohmann::json& meta, const std::string& source) {

@@ -16,7 +16,7 @@ struct CodecChoice {
   std::string codec = "raw";   // raw | dct | vq
   std::string color = "auto";  // auto (ycocg for the lossy codecs) | rgb | ycocg
   std::string matrix = "flat"; // dct quantisation matrix: flat | jpeg
-  double quality_db = 50;      // dct: target noise PSNR against the brightest sample
+  double quality_db = 50;      // dct: target noise PSNR against the peak (sample_peak.h)
   double adaptive_order = 0;   // per-tile energy fraction that may be dropped
   int tile_size = 64;
   // Pixels whose k ≥ 1 energy is at most this fraction of their k = 0 energy are stored as
@@ -24,7 +24,8 @@ struct CodecChoice {
   double constant_fraction = kDefaultConstantFraction;
 };
 
-// `peak` is the capture's brightest sample (capture_peak); it scales the dct steps.
+// `peak` scales the dct steps: the capture's brightest sample, fireflies excepted (capture_peak,
+// SamplePeak in sample_peak.h).
 PifWriteOptions pif_write_options(const CodecChoice& choice, int coefficient_count, double peak);
 float capture_peak(const CaptureStack& capture);
 

@@ -189,26 +189,39 @@ TEST(Stress, AnIsolatedFireflyStaysInItsPixelAndEveryOutputIsFinite) {
                 weight * y[k] * (1e6 - background(firefly_pixel, 0, s.grid.direction(firefly_dir))),
                 1e6 * 1e-5);
 
-  // Every codec and the relit image stay finite. Relit raw and vq images match the clean ones at
-  // every other pixel. dct does not: its quantisation step follows the capture's brightest
-  // sample (--quality is "dB against the brightest sample"), so one 1e6 firefly makes the step
-  // ~1e6·10^(-50/20) and every other pixel loses its detail (relative error ~1 measured; ~1e4
-  // inside the firefly's tile, from its ringing). Noted in issue 7 for the encoder's peak.
+  // Every codec and the relit image stay finite, and the relit images match the clean ones at
+  // every other pixel. dct's step follows the capture's peak, which ignores the firefly
+  // (sample_peak.h): with the brightest sample as the peak, the step was ~1e6·10^(-50/20) and
+  // every other pixel's relative error ~1 (~1e4 inside the firefly's tile, from its ringing).
   std::vector<Light> lights = {directional_light(povray_frame(), {0.3, 0.8, -0.5}, {1, 1, 1})};
+  const Image ref = relight(base, lights);
+  // Over the pixels outside the firefly's 8×8 DCT block, or inside it (the firefly excepted).
+  auto in_firefly_block = [&](int p) {
+    return (p % w) / 8 == (firefly_pixel % w) / 8 && (p / w) / 8 == (firefly_pixel / w) / 8;
+  };
+  auto worst_relative_error = [&](const Image& relit, bool inside = false) {
+    double worst = 0;
+    for (int p = 0; p < w * h; ++p)
+      if (p != firefly_pixel && in_firefly_block(p) == inside)
+        worst = std::max(worst, std::fabs(double(relit.pixels[p * 3]) - ref.pixels[p * 3]) /
+                                    ref.pixels[p * 3]);
+    return worst;
+  };
+  // What dct loses on the clean capture: the firefly may not make any other pixel worse.
+  const double dct_clean = worst_relative_error(relight(coded(base, clean, "dct", "clean"), lights));
   for (const char* codec : {"raw", "dct", "vq"}) {
     CoefficientMaps back = coded(maps, s, codec, std::string("firefly_") + codec);
     ASSERT_TRUE(all_finite(back.data)) << codec;
     EXPECT_LE(max_abs(back), 1.01 * max_abs(maps)) << codec;
     Image relit = relight(back, lights);
     EXPECT_TRUE(all_finite(relit.pixels)) << codec;
-    if (std::string(codec) == "dct") continue;  // its step follows the peak: see the note above
-    Image ref = relight(base, lights);
-    double worst = 0;
-    for (int p = 0; p < w * h; ++p)
-      if (p != firefly_pixel)
-        worst = std::max(worst, std::fabs(double(relit.pixels[p * 3]) - ref.pixels[p * 3]) /
-                                    ref.pixels[p * 3]);
-    EXPECT_LT(worst, std::string(codec) == "raw" ? 1e-6 : 1e-3) << codec;
+    const double worst = worst_relative_error(relit), in_block = worst_relative_error(relit, true);
+    if (std::string(codec) == "dct") {
+      EXPECT_LE(worst, 1.5 * dct_clean) << codec;
+      EXPECT_LT(in_block, 0.02) << codec;  // measured 0.0095: the spike rings in its block
+    } else {
+      EXPECT_LT(std::max(worst, in_block), std::string(codec) == "raw" ? 1e-6 : 1e-3) << codec;
+    }
   }
 }
 

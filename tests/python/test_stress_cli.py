@@ -145,3 +145,36 @@ def test_bad_lights_files_name_the_light_and_field(small_pif, tmp_path, lights, 
     for word in named:
         assert word in r.stderr, (word, r.stderr)
     assert not out.exists() and not list(tmp_path.glob(".*tmp*"))
+
+
+def test_a_firefly_does_not_coarsen_the_dct_steps_of_every_other_pixel(tmp_path):
+    """One 1e6 sample among values below 1: the dct peak ignores it (cpp/encode/sample_peak.h),
+    so the other pixels keep the error they have without it. With the brightest sample as the
+    peak every step was ~1e6·10^(-50/20) and their relative error ~1."""
+    grid = plenillum.SphereGrid(5, 10)
+    rng = np.random.default_rng(11)
+    h, w = 32, 48
+    frames = rng.uniform(0.2, 0.8, (grid.size, h, w, 3)).astype(np.float32)
+    lights = tmp_path / "lights.json"
+    lights.write_text(json.dumps([{"type": "directional", "direction": [0.3, 0.8, -0.5]}]))
+    relit = {}
+    for name, spike in (("clean", None), ("firefly", 1e6)):
+        f = frames.copy()
+        if spike:
+            f[13, 20, 30, :] = spike
+        write_capture(tmp_path / name, grid, f)
+        for codec in ("raw", "dct"):
+            pif, exr = tmp_path / f"{name}_{codec}.pif", tmp_path / f"{name}_{codec}.exr"
+            cli("encode", tmp_path / name, "-o", pif, "--lmax", 4, "--codec", codec)
+            cli("relight", pif, "--lights", lights, "-o", exr)
+            import OpenImageIO as oiio
+            relit[name, codec] = oiio.ImageBuf(str(exr)).get_pixels(oiio.FLOAT)
+    outside = np.ones((h, w), bool)
+    outside[16:24, 24:32] = False  # the firefly's 8x8 DCT block
+    def rms_relative_error(name):
+        err = (relit[name, "dct"] - relit[name, "raw"]) / relit["clean", "raw"]
+        return float(np.sqrt(np.mean(err[outside] ** 2)))
+    assert np.isfinite(relit["firefly", "dct"]).all()
+    # The peak is the brightest other sample rounded up to its histogram bin (< 4.4 %).
+    firefly, clean = rms_relative_error("firefly"), rms_relative_error("clean")
+    assert firefly <= 1.1 * clean, (firefly, clean)
