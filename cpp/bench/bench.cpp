@@ -44,6 +44,18 @@ void compare_with(const BenchReport& report, const std::string& than, nlohmann::
 
 }  // namespace
 
+BenchRow timing_row(const std::string& group, const std::string& name, double ms, double bytes,
+                    const Bandwidth& bw, std::string note) {
+  BenchRow r;
+  r.group = group;
+  r.name = name;
+  r.ms = ms;
+  r.bytes = bytes;
+  r.bound_ms = bound_ms(bytes, bw);
+  r.note = std::move(note);
+  return r;
+}
+
 BenchReport run_bench(const BenchOptions& options) {
   BenchReport report;
   report.machine = cpu_model() + ", " + std::to_string(std::thread::hardware_concurrency()) +

@@ -28,6 +28,10 @@ struct BenchRow {
   std::string note;
 };
 
+// A timing row (no PSNR): `bytes` the kernel reads, its bound from the measured bandwidth.
+BenchRow timing_row(const std::string& group, const std::string& name, double ms, double bytes,
+                    const Bandwidth& bw, std::string note = "");
+
 struct BenchOptions {
   std::filesystem::path out_dir = "out/bench";  // captures, references and scratch are cached here
   std::filesystem::path scene;                  // empty: the bundled attic

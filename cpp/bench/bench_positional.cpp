@@ -50,14 +50,7 @@ std::vector<float> room_depth(const CameraModel& cam, int width, int height) {
 
 BenchRow positional_row(const std::string& name, double ms, double bytes, const Bandwidth& bw,
                         std::string note = "") {
-  BenchRow r;
-  r.group = "positional";
-  r.name = name;
-  r.ms = ms;
-  r.bytes = bytes;
-  r.bound_ms = bound_ms(bytes, bw);
-  r.note = std::move(note);
-  return r;
+  return timing_row("positional", name, ms, bytes, bw, std::move(note));
 }
 
 }  // namespace

@@ -46,14 +46,7 @@ std::string size_name(int w, int h) { return std::to_string(w) + "x" + std::to_s
 
 BenchRow kernel_row(const std::string& name, double ms, double bytes, const Bandwidth& bw,
                     std::string note = "") {
-  BenchRow r;
-  r.group = "scaling";
-  r.name = name;
-  r.ms = ms;
-  r.bytes = bytes;
-  r.bound_ms = bound_ms(bytes, bw);
-  r.note = std::move(note);
-  return r;
+  return timing_row("scaling", name, ms, bytes, bw, std::move(note));
 }
 
 }  // namespace
