@@ -9,6 +9,7 @@
 
 #include "relight/compressed_relightable.h"
 #include "relight/relight.h"
+#include "two_lights.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -23,14 +24,6 @@ CoefficientMaps test_maps(int w, int h, int lmax) {
       for (int i = 0; i < w * h; ++i)
         m.map(c, k)[i] = float((1 + c) * std::sin(0.02 * i + k) / (1 + k));
   return m;
-}
-
-std::vector<Light> two_lights() {
-  Light a, b;
-  a.direction = normalize(Vec3{0.3, 0.8, -0.2});
-  b.direction = normalize(Vec3{-0.6, 0.2, 0.7});
-  b.color = {1.0f, 0.6f, 0.2f};
-  return {a, b};
 }
 
 fs::path write_coded(const CoefficientMaps& maps, CodecKind kind, const std::string& name) {

@@ -14,6 +14,7 @@
 #include "container/pif_format.h"
 #include "relight/compressed_relightable.h"
 #include "relight/relight.h"
+#include "two_lights.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -67,14 +68,6 @@ PifWriteOptions options(CodecKind kind, double fraction, int count) {
   if (kind == CodecKind::dct) o.codec.plane_steps = steps_for_target_psnr(2.0, 50, 3, count, o.codec.color);
   o.constant_fraction = fraction;
   return o;
-}
-
-std::vector<Light> two_lights() {
-  Light a, b;
-  a.direction = normalize(Vec3{0.3, 0.8, -0.2});
-  b.direction = normalize(Vec3{-0.6, 0.2, 0.7});
-  b.color = {1.0f, 0.6f, 0.2f};
-  return {a, b};
 }
 
 TEST(ConstantPixels, DetectionFollowsTheEnergyFraction) {
