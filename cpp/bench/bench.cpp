@@ -44,6 +44,16 @@ void compare_with(const BenchReport& report, const std::string& than, nlohmann::
 
 }  // namespace
 
+CoefficientMaps synthetic_maps(int width, int height, int lmax, uint32_t seed) {
+  CoefficientMaps maps(width, height, lmax);
+  uint32_t state = seed;
+  for (float& v : maps.data) {
+    state = state * 1664525u + 1013904223u;
+    v = float(state >> 8) * (1.f / 16777216.f) - 0.25f;
+  }
+  return maps;
+}
+
 BenchRow timing_row(const std::string& group, const std::string& name, double ms, double bytes,
                     const Bandwidth& bw, std::string note) {
   BenchRow r;

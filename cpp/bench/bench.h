@@ -3,6 +3,7 @@
 // what skipping (probe, lower-order tiles, empty tiles) saves. bench/README.md shows a run.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "bench/bench_timing.h"
+#include "codec/coefficient_maps.h"
 
 namespace plenillum {
 
@@ -27,6 +29,10 @@ struct BenchRow {
   bool pareto_bytes = false;   // method rows: not beaten in both bytes and PSNR by another
   std::string note;
 };
+
+// Maps of uniform values in [-0.25, 0.75) from a fixed linear congruential sequence: the timing
+// rows' stand-in for real maps (the kernels' time does not depend on the values).
+CoefficientMaps synthetic_maps(int width, int height, int lmax, uint32_t seed);
 
 // A timing row (no PSNR): `bytes` the kernel reads, its bound from the measured bandwidth.
 BenchRow timing_row(const std::string& group, const std::string& name, double ms, double bytes,

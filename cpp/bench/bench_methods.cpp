@@ -72,6 +72,11 @@ double relight_ms(const CoefficientMaps& maps, const std::vector<Light>& lights)
   return best_ms([&] { apply_weights(maps, fold_directional_lights(lights, maps.lmax), out); });
 }
 
+// Relighting straight from compressed memory with the tile cache emptied before every run.
+double cold_relight_ms(CompressedRelightable& pif, const std::vector<Light>& lights) {
+  return best_ms_after([&] { pif.clear_cache(); }, [&] { pif.relight(lights); });
+}
+
 double maps_psnr(const CoefficientMaps& maps, const std::vector<ReferenceRender>& refs) {
   return mean_psnr(refs, [&](auto& l) { return relight(maps, l); });
 }
@@ -136,7 +141,7 @@ void compressed_rows(const CoefficientMaps& maps, const fs::path& path, const st
                             "maps decoded beforehand (decode not timed)"));
   CompressedRelightable pif(path);
   double psnr = mean_psnr(refs, [&](auto& l) { return pif.relight(l); });
-  double cold = best_ms_after([&] { pif.clear_cache(); }, [&] { pif.relight(refs[0].lights); });
+  double cold = cold_relight_ms(pif, refs[0].lights);
   double warm = best_ms([&] { pif.relight(refs[0].lights); });
   char note[160];
   std::snprintf(note, sizeof note, "%.1fx the decoded-maps time (issue 3: cold <= 3x); %.1f MB "
@@ -270,7 +275,7 @@ void bench_methods(const BenchOptions& options, const Bandwidth& bw, BenchReport
       BenchRow r = pif_row("skip", name, codec_base, meta, o, path, refs, bw, &rep);
       if (sc.kind == CodecKind::dct) {  // what the viewer does: relight from compressed memory
         CompressedRelightable pif(path);
-        r.ms = best_ms_after([&] { pif.clear_cache(); }, [&] { pif.relight(refs[0].lights); });
+        r.ms = cold_relight_ms(pif, refs[0].lights);
         r.note = "relight from compressed memory, cache cold";
       }
       if (fraction == 0) {
@@ -311,7 +316,7 @@ void bench_methods(const BenchOptions& options, const Bandwidth& bw, BenchReport
       BenchRow r = pif_row("skip", name, codec_base, meta, o, path, refs, bw, &rep);
       if (sc.kind == CodecKind::dct) {
         CompressedRelightable pif(path);
-        r.ms = best_ms_after([&] { pif.clear_cache(); }, [&] { pif.relight(refs[0].lights); });
+        r.ms = cold_relight_ms(pif, refs[0].lights);
       }
       if (!on) {
         off = r;

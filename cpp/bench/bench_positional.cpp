@@ -22,16 +22,6 @@ namespace plenillum {
 
 namespace {
 
-CoefficientMaps random_maps(int width, int height, int lmax) {
-  CoefficientMaps maps(width, height, lmax);
-  uint32_t state = 777;
-  for (float& v : maps.data) {
-    state = state * 1664525u + 1013904223u;
-    v = float(state >> 8) * (1.f / 16777216.f) - 0.25f;
-  }
-  return maps;
-}
-
 // Distance from the eye along each pixel's ray to the inside of the box [-5,5]×[0,4]×[-5,5].
 std::vector<float> room_depth(const CameraModel& cam, int width, int height) {
   std::vector<float> depth(size_t(width) * height);
@@ -57,7 +47,7 @@ BenchRow positional_row(const std::string& name, double ms, double bytes, const 
 
 PositionalScene synthetic_room(int width, int height, int lmax) {
   PositionalScene s;
-  s.maps = random_maps(width, height, lmax);
+  s.maps = synthetic_maps(width, height, lmax, 777);
   CameraModel cam;
   cam.eye = {0.3, 1.3, -0.4};
   cam.look_at = {0.3, 1.3, 1};

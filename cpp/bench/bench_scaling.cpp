@@ -16,16 +16,6 @@ namespace {
 
 constexpr double kSeedMs = 661;  // the seed: 1024×256 relit in 0.661 s, decompression included
 
-CoefficientMaps synthetic_maps(int width, int height, int lmax) {
-  CoefficientMaps maps(width, height, lmax);
-  uint32_t state = 12345;
-  for (float& v : maps.data) {
-    state = state * 1664525u + 1013904223u;
-    v = float(state >> 8) * (1.f / 16777216.f) - 0.25f;
-  }
-  return maps;
-}
-
 std::vector<Light> synthetic_lights(int n) {
   std::vector<Light> lights(n);
   for (int i = 0; i < n; ++i) {
@@ -55,7 +45,7 @@ void bench_scaling(const Bandwidth& bw, BenchReport& report) {
   auto lights4 = synthetic_lights(4);
   // Image size at l_max 4, float32 and float16.
   for (auto [w, h] : {std::pair{256, 128}, {512, 256}, {1024, 256}, {1024, 512}, {2048, 512}}) {
-    CoefficientMaps maps = synthetic_maps(w, h, 4);
+    CoefficientMaps maps = synthetic_maps(w, h, 4, 12345);
     HalfCoefficientMaps half = to_half(maps);
     Image out;
     double f32 = best_ms([&] { apply_weights(maps, fold_directional_lights(lights4, 4), out); });
@@ -121,7 +111,7 @@ void bench_scaling(const Bandwidth& bw, BenchReport& report) {
   }
   // Number of directional lights: the fold makes the per-pixel work independent of it.
   {
-    CoefficientMaps maps = synthetic_maps(1024, 256, 4);
+    CoefficientMaps maps = synthetic_maps(1024, 256, 4, 12345);
     Image out;
     for (int n : {1, 4, 16, 64, 256, 1024}) {
       auto lights = synthetic_lights(n);
@@ -135,7 +125,7 @@ void bench_scaling(const Bandwidth& bw, BenchReport& report) {
   }
   // l_max: the bytes read grow as (l_max+1)².
   for (int lmax = 1; lmax <= 8; ++lmax) {
-    CoefficientMaps maps = synthetic_maps(1024, 256, lmax);
+    CoefficientMaps maps = synthetic_maps(1024, 256, lmax, 12345);
     Image out;
     double ms = best_ms([&] { apply_weights(maps, fold_directional_lights(lights4, lmax), out); });
     report.rows.push_back(kernel_row("lmax " + std::to_string(lmax) + " 1024x256 float32", ms,

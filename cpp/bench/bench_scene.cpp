@@ -92,6 +92,20 @@ std::string light_key(const std::vector<Light>& lights) {
   return key;
 }
 
+// POV-Ray's render of `lights` at `path`, rendered first if no earlier run left it there.
+ReferenceRender cached_reference(const BenchOptions& options, const fs::path& path,
+                                 const std::vector<Light>& lights) {
+  if (!fs::exists(path)) {
+    if (options.log) options.log("reference render " + path.filename().string());
+    PovrayReferenceOptions o;
+    o.povray = bench_povray_settings(options);
+    o.output = path;
+    o.threads = 2;
+    render_povray_reference(o, lights);
+  }
+  return {lights, read_image(path)};
+}
+
 }  // namespace
 
 std::vector<ReferenceRender> ensure_references(const BenchOptions& options) {
@@ -103,15 +117,7 @@ std::vector<ReferenceRender> ensure_references(const BenchOptions& options) {
     const fs::path path = dir / ("ref" + std::to_string(i++) + "_" + std::to_string(options.width) +
                                  "x" + std::to_string(options.height) + "_" + light_key(lights) +
                                  ".exr");
-    if (!fs::exists(path)) {
-      if (options.log) options.log("reference render " + path.filename().string());
-      PovrayReferenceOptions o;
-      o.povray = bench_povray_settings(options);
-      o.output = path;
-      o.threads = 2;
-      render_povray_reference(o, lights);
-    }
-    refs.push_back({lights, read_image(path)});
+    refs.push_back(cached_reference(options, path, lights));
   }
   return refs;
 }
@@ -133,15 +139,7 @@ std::vector<ReferenceRender> ensure_positional_references(const BenchOptions& op
     const fs::path path = dir / ("positional_" + std::string(key) + "_" +
                                  std::to_string(options.width) + "x" +
                                  std::to_string(options.height) + ".exr");
-    if (!fs::exists(path)) {
-      if (options.log) options.log("reference render " + path.filename().string());
-      PovrayReferenceOptions o;
-      o.povray = bench_povray_settings(options);
-      o.output = path;
-      o.threads = 2;
-      render_povray_reference(o, {light});
-    }
-    refs.push_back({{light}, read_image(path)});
+    refs.push_back(cached_reference(options, path, {light}));
     names.push_back(name);
   }
   return refs;
