@@ -14,6 +14,7 @@
 #include "container/pif_format.h"
 #include "relight/compressed_relightable.h"
 #include "relight/relight.h"
+#include "pif_bytes.h"
 #include "two_lights.h"
 #include "util/error.h"
 
@@ -154,17 +155,13 @@ TEST(ConstantPixels, CompressedRelightHonoursTheMaskOnTwoThreads) {
 struct FileBytes {
   std::vector<uint8_t> b;
   size_t index_at = 0;
-  explicit FileBytes(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    b.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  explicit FileBytes(const fs::path& p) : b(file_bytes(p)) {
     index_at = 20 + pif::get_u32(b.data() + 12);
   }
   size_t entry(int t) const { return index_at + 8 + 24 * size_t(t); }
   size_t offset(int t) const { return pif::get_u64(b.data() + entry(t)); }
   size_t size(int t) const { return pif::get_u64(b.data() + entry(t) + 8); }
-  void set_u32(size_t at, uint32_t v) {
-    for (int i = 0; i < 4; ++i) b[at + i] = uint8_t(v >> (8 * i));
-  }
+  void set_u32(size_t at, uint32_t v) { plenillum::set_u32(b, at, v); }
   // Recomputes tile t's checksum and the index's, so the parsers behind them see the change.
   void reseal(int t) {
     set_u32(entry(t) + 16, pif::crc32_of(b.data() + offset(t), size(t)));
@@ -172,20 +169,9 @@ struct FileBytes {
     const size_t n = 8 + 24 * count;
     set_u32(index_at + n, pif::crc32_of(b.data() + index_at, n));
   }
-  void write(const fs::path& p) const {
-    std::ofstream out(p, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
-  }
+  void write(const fs::path& p) const { put_bytes(p, b); }
 };
 
-std::string read_error(const fs::path& p) {
-  try {
-    read_pif(p);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 TEST(ConstantPixels, CorruptMasksAreCleanErrors) {
   Scratch s;

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <random>
 
+#include "pif_bytes.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -38,22 +39,11 @@ CoefficientMaps random_maps(int w, int h, int lmax, int channels, unsigned seed)
   return m;
 }
 
-std::vector<uint8_t> file_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-void put_bytes(const fs::path& p, const std::vector<uint8_t>& b) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
-}
 uint32_t u32(const std::vector<uint8_t>& b, size_t at) {
   return b[at] | b[at + 1] << 8 | b[at + 2] << 16 | uint32_t(b[at + 3]) << 24;
 }
 uint64_t u64(const std::vector<uint8_t>& b, size_t at) {
   return u32(b, at) | uint64_t(u32(b, at + 4)) << 32;
-}
-void set_u32(std::vector<uint8_t>& b, size_t at, uint32_t v) {
-  for (int i = 0; i < 4; ++i) b[at + i] = uint8_t(v >> (8 * i));
 }
 void set_u64(std::vector<uint8_t>& b, size_t at, uint64_t v) {
   for (int i = 0; i < 8; ++i) b[at + i] = uint8_t(v >> (8 * i));
@@ -62,14 +52,6 @@ uint32_t zcrc(const uint8_t* p, size_t n) {
   return uint32_t(crc32(crc32(0, nullptr, 0), p, uInt(n)));
 }
 
-std::string read_error(const fs::path& p) {
-  try {
-    read_pif(p);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 #define EXPECT_CONTAINS(msg, text) \
   EXPECT_NE(std::string(msg).find(text), std::string::npos) << "got: " << (msg)
