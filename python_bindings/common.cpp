@@ -1,6 +1,7 @@
 // JSON conversion, progress callbacks and frame arguments shared by the binding files.
 #include "common.h"
 
+#include "relight/scene_relight.h"
 #include "util/error.h"
 
 namespace plenillum::python {

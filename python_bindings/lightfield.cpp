@@ -7,6 +7,7 @@
 #include "capture/lightfield.h"
 #include "common.h"
 #include "container/pif.h"
+#include "relight/scene_relight.h"
 #include "util/error.h"
 #include "views/lightfield_view.h"
 

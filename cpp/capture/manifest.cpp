@@ -102,7 +102,7 @@ std::string relative_file(const Fields& f, const std::string& key) {
   return name;
 }
 
-CameraModel camera_from_json(const Fields& f) {
+CameraModel camera_fields(const Fields& f) {
   CameraModel c;
   c.model = f.string("model", false);
   if (c.model != "equirect" && c.model != "cylindrical" && c.model != "perspective" &&
@@ -177,6 +177,10 @@ std::vector<FrameEntry> frames_from_json(const Fields& top, const SphereGrid& gr
 }
 
 }  // namespace
+
+CameraModel camera_from_json(const nlohmann::json& camera, const std::string& source) {
+  return camera_fields(Fields(camera, source, "camera"));
+}
 
 std::string describe_grid_direction(const SphereGrid& grid, int i) {
   char buf[128];
@@ -260,7 +264,7 @@ Manifest manifest_from_json(const json& j, const std::string& source) {
   m.renderer_version = renderer.string("version");
   m.world_frame =
       world_frame_by_name(top.string("world_frame", false), source + ": field \"world_frame\"");
-  m.camera = camera_from_json(top.object("camera"));
+  m.camera = camera_fields(top.object("camera"));
 
   Fields image = top.object("image");
   std::string side = "must be an integer in 1.." + std::to_string(kMaxImageSide);

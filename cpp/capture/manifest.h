@@ -65,6 +65,9 @@ nlohmann::json manifest_to_json(const Manifest& manifest);
 nlohmann::json manifest_meta(const Manifest& manifest);
 // Throws Error naming `source` and the field for every missing, mistyped or inconsistent field.
 Manifest manifest_from_json(const nlohmann::json& j, const std::string& source);
+// A manifest's "camera" object alone (as a .pif's meta keeps it), checked the same way; errors
+// name `source` and the field.
+CameraModel camera_from_json(const nlohmann::json& camera, const std::string& source);
 
 // `path` is the capture folder or the manifest file itself.
 Manifest read_manifest(const std::filesystem::path& path);

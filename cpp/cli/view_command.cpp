@@ -8,7 +8,7 @@
 
 #include "cli/commands.h"
 #include "container/pif.h"
-#include "encode/write_options.h"
+#include "relight/scene_relight.h"
 #include "image/image_io.h"
 #include "capture/lightfield.h"
 #include "util/error.h"

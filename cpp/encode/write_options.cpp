@@ -1,4 +1,4 @@
-// pif_write_options, capture_peak, world_frame_of_meta (see write_options.h).
+// pif_write_options, capture_peak (see write_options.h).
 #include "encode/write_options.h"
 
 #include <algorithm>
@@ -30,17 +30,6 @@ float capture_peak(const CaptureStack& capture) {
   SamplePeak peak;
   peak.add(capture.samples.data(), capture.samples.size());
   return peak.peak();
-}
-
-WorldFrame world_frame_of_meta(const nlohmann::json& meta, const std::string& source) {
-  const std::string field = source + ": world_frame";
-  if (!meta.is_object() || !meta.contains("world_frame"))
-    throw Error(field + " is missing: say which renderer's coordinates the lights use");
-  const auto& f = meta["world_frame"];
-  if (f.is_string()) return world_frame_by_name(f.get<std::string>(), field);
-  if (f.is_object() && f.contains("name") && f["name"].is_string())
-    return world_frame_by_name(f["name"].get<std::string>(), field + ".name");
-  throw Error(field + " must be a frame name or an object with a name");
 }
 
 }  // namespace plenillum

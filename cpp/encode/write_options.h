@@ -29,8 +29,4 @@ struct CodecChoice {
 PifWriteOptions pif_write_options(const CodecChoice& choice, int coefficient_count, double peak);
 float capture_peak(const CaptureStack& capture);
 
-// The renderer frame recorded in a .pif's meta ("world_frame": name or {"name": ...}); throws
-// Error naming `source` when it is missing or unknown.
-WorldFrame world_frame_of_meta(const nlohmann::json& meta, const std::string& source);
-
 }  // namespace plenillum

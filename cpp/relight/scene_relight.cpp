@@ -1,25 +1,13 @@
 // Relighting under any mix of lights (see scene_relight.h).
 #include "relight/scene_relight.h"
 
+#include "capture/manifest.h"
 #include "relight/environment.h"
 #include "util/error.h"
 
 namespace plenillum {
 
 using nlohmann::json;
-
-namespace {
-
-Vec3 vec3_of(const json& j, const char* key, Vec3 fallback, const std::string& where) {
-  if (!j.contains(key)) return fallback;
-  const json& v = j[key];
-  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
-      !v[2].is_number())
-    throw Error(where + ": field \"camera." + key + "\" must be a list of 3 numbers");
-  return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
-}
-
-}  // namespace
 
 bool any_positional(std::span<const Light> lights) {
   for (const Light& l : lights)
@@ -30,22 +18,18 @@ bool any_positional(std::span<const Light> lights) {
 CameraModel camera_from_meta(const json& meta, const std::string& source) {
   if (!meta.contains("camera") || !meta["camera"].is_object())
     throw Error(source + ": no camera in its meta (positional lights need the capture camera)");
-  const json& c = meta["camera"];
-  CameraModel cam;
-  cam.model = c.value("model", cam.model);
-  cam.eye = vec3_of(c, "eye", cam.eye, source);
-  cam.look_at = vec3_of(c, "look_at", cam.look_at, source);
-  cam.up = vec3_of(c, "up", cam.up, source);
-  cam.fov_deg = c.value("fov_deg", cam.fov_deg);
-  cam.vertical_fov_deg = c.value("vertical_fov_deg", cam.vertical_fov_deg);
-  return cam;
+  return camera_from_json(meta["camera"], source);
 }
 
-WorldFrame world_frame_from_meta(const json& meta, const std::string& source) {
-  if (!meta.contains("world_frame")) return povray_frame();
+WorldFrame world_frame_of_meta(const nlohmann::json& meta, const std::string& source) {
+  const std::string field = source + ": world_frame";
+  if (!meta.is_object() || !meta.contains("world_frame"))
+    throw Error(field + " is missing: say which renderer's coordinates the lights use");
   const auto& f = meta["world_frame"];
-  std::string name = f.is_string() ? f.get<std::string>() : f.value("name", "");
-  return world_frame_by_name(name, source + ": field \"world_frame\"");
+  if (f.is_string()) return world_frame_by_name(f.get<std::string>(), field);
+  if (f.is_object() && f.contains("name") && f["name"].is_string())
+    return world_frame_by_name(f["name"].get<std::string>(), field + ".name");
+  throw Error(field + " must be a frame name or an object with a name");
 }
 
 SurfacePoints surface_points_from_meta(const json& meta, int width, int height,
@@ -59,8 +43,10 @@ SurfacePoints surface_points_from_meta(const json& meta, int width, int height,
   if (depth.size() != size_t(width) * height)
     throw Error(source + ": its depth has " + std::to_string(depth.size()) + " values for " +
                 std::to_string(width) + "x" + std::to_string(height) + " pixels");
-  return surface_points(camera_from_meta(meta, source), world_frame_from_meta(meta, source),
-                        width, height, depth);
+  // Maps made in Python may carry no frame: their points are in POV-Ray's (the core's) frame.
+  const WorldFrame frame =
+      meta.contains("world_frame") ? world_frame_of_meta(meta, source) : povray_frame();
+  return surface_points(camera_from_meta(meta, source), frame, width, height, depth);
 }
 
 Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,

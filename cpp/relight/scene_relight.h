@@ -14,9 +14,11 @@ namespace plenillum {
 
 bool any_positional(std::span<const Light> lights);
 
-// The capture camera and world frame a .pif's meta (or a manifest's JSON) records.
+// The capture camera a .pif's meta (or a manifest's JSON) records, checked as a manifest's is.
 CameraModel camera_from_meta(const nlohmann::json& meta, const std::string& source);
-WorldFrame world_frame_from_meta(const nlohmann::json& meta, const std::string& source);
+// The renderer frame recorded in a .pif's meta ("world_frame": name or {"name": ...}); throws
+// Error naming `source` when it is missing or unknown.
+WorldFrame world_frame_of_meta(const nlohmann::json& meta, const std::string& source);
 
 // Surface points from a .pif's meta and depth; throws Error naming `source` when the depth is
 // missing (a positional light needs it) or of the wrong size.
