@@ -63,10 +63,13 @@ Image relight_pif_positional(const RelightArgs& a, const std::vector<Light>& lig
 }
 
 // Relights straight from the compressed tiles the window touches (cache cold: a fresh open).
+// The lights are read first (the header alone gives their frame), so a positional light's
+// whole-file read is the only read of the tiles.
 Image relight_pif(const RelightArgs& a, double& ms) {
-  CompressedRelightable pif(a.input);
-  auto lights = read_lights_file(a.lights, world_frame_of_meta(pif.header().meta, a.input));
+  auto lights = read_lights_file(
+      a.lights, world_frame_of_meta(PifReader(a.input).header().meta, a.input));
   if (any_positional(lights)) return relight_pif_positional(a, lights, ms);
+  CompressedRelightable pif(a.input);
   auto t0 = std::chrono::steady_clock::now();
   Image out = pif.relight(lights, parse_window(a.window));
   ms = ms_since(t0);
