@@ -115,15 +115,10 @@ BenchRow pif_row(const std::string& group, const std::string& name, const Coeffi
 }
 
 PifWriteOptions codec_options(CodecKind kind, double quality_db, const CaptureStack& c, int count) {
-  PifWriteOptions o;
-  o.codec.kind = kind;
-  o.codec.color = kind == CodecKind::raw ? ColorSpace::rgb : ColorSpace::ycocg;
-  if (kind == CodecKind::dct) {
-    float peak = capture_peak(c);
-    o.codec.plane_steps = steps_for_target_psnr(peak > 0 ? peak : 1.f, quality_db, 3, count,
-                                                o.codec.color);
-  }
-  return o;
+  CodecChoice choice;
+  choice.codec = to_string(kind);
+  choice.quality_db = quality_db;
+  return pif_write_options(choice, count, kind == CodecKind::dct ? capture_peak(c) : 1.0);
 }
 
 // Relighting straight from compressed memory (CompressedRelightable: DCT tiles relit in the
