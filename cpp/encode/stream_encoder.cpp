@@ -12,6 +12,7 @@
 
 #include "capture/load_capture.h"
 #include "codec/color_transform.h"
+#include "codec/vq_codebook.h"
 #include "container/pif_stream.h"
 #include "encode/apply_projector.h"
 #include "encode/encoder.h"
@@ -24,7 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr size_t kVqSamples = 4096;  // training blocks per plane (VqTraining's default)
+constexpr size_t kVqSamples = VqTraining{}.max_samples;  // training blocks per plane
 constexpr uint64_t kReaderRows = 64;
 constexpr int kExrChunkRows = 16;
 constexpr uint64_t kDefaultBandBytes = uint64_t(96) << 20;  // frames per band without a budget     // rows per chunk of a ZIP-compressed scanline EXR  // what OpenEXR/OIIO may hold per open file, in rows
@@ -365,20 +366,17 @@ StreamEncodeReport encode_capture_to_pif(const fs::path& dir, const fs::path& ou
   if (plan.strips == 1) {
     reader.fill(0, &strip_maps(0), true);
     if (gather) gather->add(strip, 0);
-  } else if (plan.passes == 2) {
-    for (int i = 0; i < plan.strips && gather; ++i) {
-      {
-        reader.fill(i * plan.strip_rows, &strip_maps(i), false);
-        gather->add(strip, i * plan.strip_rows);
-        progress("whole-capture pass");
-      }
+  } else if (plan.passes == 2 && gather) {
+    for (int i = 0; i < plan.strips; ++i) {
+      reader.fill(i * plan.strip_rows, &strip_maps(i), false);
+      gather->add(strip, i * plan.strip_rows);
+      progress("whole-capture pass");
     }
-    if (!gather) {
-      reader.scan(0, H);
-      reader.use_bands_of(0);  // the scan's longer bands go before the strips' maps come
-      done += plan.strips;
-      report_progress(o.progress, done, total, "whole-capture pass");
-    }
+  } else if (plan.passes == 2) {  // dct: a read-only pass for the peak
+    reader.scan(0, H);
+    reader.use_bands_of(0);  // the scan's longer bands go before the strips' maps come
+    done += plan.strips;
+    report_progress(o.progress, done, total, "whole-capture pass");
   }
   spec.options = [&] {
     PifWriteOptions w = pif_write_options(o.codec, count, reader.peak());
