@@ -40,7 +40,6 @@ void tune_process_for_encoding() {
 }
 
 void encode_one(const EncodeArgs& a) {
-  tune_process_for_encoding();
   StreamEncodeOptions o;
   o.fit = FitOptions{a.lmax, parse_fit_method(a.fit, "--fit"),
                      parse_regularizer(a.regularizer, "--regularizer"), a.lambda};
@@ -100,6 +99,7 @@ void encode_light_field(const EncodeArgs& a) {
 }
 
 void run_encode(const EncodeArgs& a) {
+  tune_process_for_encoding();
   is_light_field(a.capture_dir) ? encode_light_field(a) : encode_one(a);
 }
 

@@ -54,15 +54,13 @@ std::unique_ptr<OIIO::ImageInput> open_input(const fs::path& path) {
 }
 
 // 8-bit files such as PNG carry sRGB-encoded values; the core works on linear radiance.
-// `first` is the file channel of data's channel 0.
-void linearize_if_srgb(const OIIO::ImageSpec& spec, float* data, size_t pixels, int channels,
-                       int first = 0) {
+void linearize_if_srgb(const OIIO::ImageSpec& spec, float* data, size_t pixels, int channels) {
   if (lower(spec.get_string_attribute("oiio:ColorSpace")) != "srgb") return;
   if (spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF)
     return;
   for (size_t p = 0; p < pixels; ++p)
     for (int c = 0; c < channels; ++c)
-      if (first + c != spec.alpha_channel) {
+      if (c != spec.alpha_channel) {
         float& v = data[p * channels + c];
         v = srgb_to_linear(v);
       }

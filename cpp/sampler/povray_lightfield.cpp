@@ -80,7 +80,6 @@ PovrayLightFieldReport capture_povray_light_field(const PovrayLightFieldOptions&
     report.povray_runs += r.povray_runs;
     report.views.push_back(std::move(r));
   }
-  write_light_field(lf, dir);
   report.light_field = lf;
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
