@@ -86,7 +86,7 @@ them).)doc");
       },
       py::arg("path"),
       "What `plenillum info` shows, as a dict: file and section sizes, header fields, tile grid, "
-      "bytes per tile and the meta, from the header and index only.");
+      "bytes per tile, the meta, and the constant-pixel count (which reads every tile).");
 }
 
 }  // namespace plenillum::python

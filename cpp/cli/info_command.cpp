@@ -147,7 +147,8 @@ void print_text(const std::string& file, const json& d) {
 
 void add_info_command(CLI::App& app) {
   auto* cmd =
-      app.add_subcommand("info", "Show what a .pif file holds (reads its header and index)");
+      app.add_subcommand("info", "Show what a .pif file holds (its header and index, and every tile for the "
+                         "constant-pixel count)");
   auto file = std::make_shared<std::string>();
   auto as_json = std::make_shared<bool>(false);
   auto detail = std::make_shared<bool>(false);
