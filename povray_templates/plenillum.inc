@@ -8,6 +8,7 @@
 //   PL_Camera_Location, PL_Camera_Direction, PL_Camera_Right, PL_Camera_Up
 //   PL_Light_Distance     how far out the parallel lights sit (must exceed the scene)
 //   PL_Mode               "grid":   one unit light towards PL_Grid_Directions[frame_number]
+//                                   (frame_number ≥ PL_Grid_Size: the same light, shadowless)
 //                         "lights": PL_Light_Count lights, PL_Light_Directions / PL_Light_Colors
 //                                   (other light types: light_source statements in the include)
 //                         "depth":  no light; a fog of distance PL_Depth_Scale (plenillum_depth.inc)

@@ -1,21 +1,29 @@
 // plenillum_lights.inc: the frame's light. In "grid" mode one parallel light of colour rgb 1 (the
-// capture's unit light) towards PL_Grid_Directions[frame_number]; in "lights" mode every light
-// of a reference render. Directions point from the scene towards the light.
-#macro PL_Parallel_Light(Direction, Colour)
+// capture's unit light) towards PL_Grid_Directions[frame_number]; frame numbers PL_Grid_Size to
+// 2·PL_Grid_Size − 1 render grid index frame_number − PL_Grid_Size again with that light
+// shadowless: the unshadowed pass (docs/povray.md), in the same POV-Ray runs as the frames. In
+// "lights" mode every light of a reference render. Directions point from the scene towards the
+// light.
+#macro PL_Parallel_Light(Direction, Colour, Shadowless)
   light_source { vnormalize(Direction) * PL_Light_Distance
     color Colour
-    parallel point_at <0, 0, 0> }
+    parallel point_at <0, 0, 0>
+    #if (Shadowless) shadowless #end }
 #end
 
 #if (strcmp(PL_Mode, "grid") = 0)
-  #if (frame_number < 0 | frame_number >= PL_Grid_Size)
+  #if (frame_number < 0 | frame_number >= 2 * PL_Grid_Size)
     #error concat("plenillum_lights.inc: frame_number ", str(frame_number, 0, 0),
-                  " is outside the light grid (0 to ", str(PL_Grid_Size - 1, 0, 0), ")")
+                  " is outside the light grid (0 to ", str(PL_Grid_Size - 1, 0, 0),
+                  "; unshadowed pass ", str(PL_Grid_Size, 0, 0), " to ",
+                  str(2 * PL_Grid_Size - 1, 0, 0), ")")
   #end
-  PL_Parallel_Light(PL_Grid_Directions[frame_number], rgb 1)
+  #declare PL_Shadowless = (frame_number >= PL_Grid_Size);
+  PL_Parallel_Light(PL_Grid_Directions[frame_number - PL_Shadowless * PL_Grid_Size], rgb 1,
+                    PL_Shadowless)
 #elseif (strcmp(PL_Mode, "lights") = 0)
   #for (PL_I, 0, PL_Light_Count - 1)
-    PL_Parallel_Light(PL_Light_Directions[PL_I], rgb PL_Light_Colors[PL_I])
+    PL_Parallel_Light(PL_Light_Directions[PL_I], rgb PL_Light_Colors[PL_I], false)
   #end
 #else
   #error concat("plenillum_lights.inc: unknown PL_Mode \"", PL_Mode, "\"")

@@ -96,6 +96,17 @@ A loaded, validated capture: the manifest and every direction's linear RGB frame
           },
           py::arg("index"), "The frame of direction `index` as an (H, W, 3) view.")
       .def_property_readonly(
+          "unshadowed",
+          [](py::object self) -> py::object {
+            auto& c = self.cast<CaptureStack&>();
+            if (!c.has_unshadowed()) return py::none();
+            return view_array(c.unshadowed.data(),
+                              {c.grid.size(), c.height, c.width, py::ssize_t(3)}, self);
+          },
+          "The unshadowed pass (each direction under a shadowless unit light) as a float32 "
+          "(directions, H, W, 3) view, like samples; None unless loaded with unshadowed=True "
+          "from a capture that has one.")
+      .def_property_readonly(
           "manifest",
           [](const CaptureStack& c) { return json_to_python(manifest_to_json(c.manifest)); },
           "The manifest as a dict (a fresh copy each time).")
@@ -117,8 +128,9 @@ A loaded, validated capture: the manifest and every direction's linear RGB frame
 
   m.def(
       "load_capture",
-      [](const std::string& dir, bool allow_nonfinite, const py::object& progress) {
-        LoadOptions options{allow_nonfinite, wrap_progress(progress)};
+      [](const std::string& dir, bool allow_nonfinite, const py::object& progress,
+         bool unshadowed) {
+        LoadOptions options{allow_nonfinite, wrap_progress(progress), unshadowed};
         auto stack = std::make_shared<CaptureStack>();
         {
           py::gil_scoped_release nogil;
@@ -126,8 +138,11 @@ A loaded, validated capture: the manifest and every direction's linear RGB frame
         }
         return stack;
       },
-      py::arg("dir"), py::arg("allow_nonfinite") = false, py::arg("progress") = py::none(), R"doc(
+      py::arg("dir"), py::arg("allow_nonfinite") = false, py::arg("progress") = py::none(),
+      py::arg("unshadowed") = false, R"doc(
 Loads and validates a capture folder (manifest.json + one linear float EXR per direction).
+unshadowed=True also loads the unshadowed pass when the manifest has one (Capture.unshadowed),
+with the same checks.
 
 Every inconsistency (missing frame, wrong size or channel count, NaN/Inf pixels unless
 allow_nonfinite, bad manifest field) raises PlenillumError naming the file and the field or pixel.

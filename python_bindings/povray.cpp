@@ -71,7 +71,8 @@ py::dict capture_povray_py(const std::string& scene, const std::string& output_d
                            const DoubleArray& look_at, const DoubleArray& up, double fov_deg,
                            double vertical_fov_deg, const py::object& frames, int jobs, bool probe,
                            const std::vector<std::string>& declares, const std::string& povray,
-                           const py::object& progress, const py::object& log, bool depth) {
+                           const py::object& progress, const py::object& log, bool depth,
+                           bool unshadowed) {
   PovrayCaptureOptions o;
   o.povray = settings(scene, camera, size, eye, look_at, up, fov_deg, vertical_fov_deg, declares,
                       povray);
@@ -81,6 +82,7 @@ py::dict capture_povray_py(const std::string& scene, const std::string& output_d
   o.jobs = jobs;
   o.probe = probe;
   o.depth = depth;  // the depth pass positional lights need (docs/povray.md)
+  o.unshadowed = unshadowed;  // the shadowless twins the hard-shadow relight needs
   o.progress = wrap_progress(progress);
   o.log = wrap_log(log);
   PovrayCaptureReport r;
@@ -96,6 +98,12 @@ py::dict capture_povray_py(const std::string& scene, const std::string& output_d
   d["rendered"] = r.rendered, d["povray_runs"] = r.povray_runs, d["seconds"] = r.seconds;
   d["renderer_version"] = r.renderer_version;
   d["depth_rendered"] = r.depth_rendered;
+  const PovrayUnshadowedReport& u = r.unshadowed;
+  py::dict twins;
+  twins["recorded"] = u.recorded, twins["rendered"] = u.rendered;
+  twins["already_present"] = u.already_present, twins["already_skipped"] = u.already_skipped;
+  twins["probed"] = u.probed, twins["skipped_black"] = u.skipped_black;
+  d["unshadowed"] = twins;
   return d;
 }
 
@@ -142,13 +150,16 @@ void declare_povray(py::module_& m) {
         py::arg("vertical_fov_deg") = 90.0, py::arg("frames") = py::none(), py::arg("jobs") = 2,
         py::arg("probe") = false, py::arg("declares") = std::vector<std::string>{},
         py::arg("povray") = "povray", py::arg("progress") = py::none(),
-        py::arg("log") = py::none(), py::arg("depth") = false, R"doc(
+        py::arg("log") = py::none(), py::arg("depth") = false, py::arg("unshadowed") = true,
+        R"doc(
 Renders a geometry-only POV-Ray scene once per light direction of the grid (a SphereGrid or
 (n_theta, n_phi[, layout])) into output_dir and writes its manifest; resumes (valid frames are kept). camera is
 "equirect", "cylindrical" or "perspective"; size is (width, height); eye, look_at and up are POV-Ray
 coordinates. frames "A-B" or (A, B) renders a subset. depth=True also renders the depth pass
-(depth.exr; point, spot, projector and area lights need it), like the CLI's --depth. Returns a
-report dict.)doc");
+(depth.exr; point, spot, projector and area lights need it), like the CLI's --depth.
+unshadowed=True (the default) also renders every direction with a shadowless light
+(unshadowed_NNNN.exr, the manifest's frames[i].unshadowed); unshadowed=False is the CLI's
+--no-unshadowed. Returns a report dict; its "unshadowed" dict counts the twins.)doc");
   m.def("render_povray_reference", &render_reference_py, py::arg("scene"), py::arg("output"),
         py::arg("lights"), py::arg("camera") = "equirect",
         py::arg("size") = std::make_pair(512, 256), py::arg("eye") = std::vector<double>{0, 0, 0},

@@ -1,6 +1,6 @@
 // load_capture (see capture_stack.h) and its pieces (load_capture.h): the manifest plus every
-// frame through OpenImageIO, validated frame by frame, read by two threads. Skipped directions
-// stay exactly zero.
+// frame (and, when asked, every unshadowed frame) through OpenImageIO, validated frame by frame,
+// read by two threads. Skipped directions stay exactly zero.
 #include "capture/load_capture.h"
 
 #include <omp.h>
@@ -41,11 +41,12 @@ std::string describe_value(float v) { return std::isnan(v) ? "NaN" : (v > 0 ? "+
 }  // namespace
 
 void check_frame_file(const fs::path& dir, const Manifest& manifest, const SphereGrid& grid,
-                      int i) {
-  fs::path file = dir / manifest.frames[i].file;
+                      int i, FramePass pass) {
+  fs::path file = dir / frame_pass_file(manifest, i, pass).file;
   std::error_code ec;
   if (!fs::exists(file, ec))
-    throw Error(file.string() + ": missing frame for " + describe_grid_direction(grid, i) +
+    throw Error(file.string() + ": missing " + frame_pass_name(pass) + " for " +
+                describe_grid_direction(grid, i) +
                 " (render it, or mark it skipped in the manifest)");
   check_image_size(file, manifest, "frame");
 }
@@ -103,10 +104,23 @@ CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
   const int n = stack.grid.size();
   stack.samples.assign(size_t(n) * stack.frame_floats(), 0.f);
   stack.depth = load_capture_depth(stack.dir, stack.manifest);
+  const bool twins = options.unshadowed && stack.manifest.has_unshadowed();
+  if (twins) stack.unshadowed.assign(stack.samples.size(), 0.f);
 
-  std::vector<int> todo;
-  for (int i = 0; i < n; ++i)
-    if (!stack.manifest.frames[i].skipped) todo.push_back(i);
+  // Every image to read: the frames, then their unshadowed twins when asked for.
+  struct FrameToRead {
+    int index;
+    FramePass pass;
+    float* dst;
+  };
+  std::vector<FrameToRead> todo;
+  for (FramePass pass : {FramePass::shadowed, FramePass::unshadowed}) {
+    if (pass == FramePass::unshadowed && !twins) continue;
+    std::vector<float>& dst = pass == FramePass::shadowed ? stack.samples : stack.unshadowed;
+    for (int i = 0; i < n; ++i)
+      if (!frame_pass_file(stack.manifest, i, pass).skipped)
+        todo.push_back({i, pass, dst.data() + size_t(i) * stack.frame_floats()});
+  }
   const long total = long(todo.size());
   report_progress(options.progress, 0, total, "loading frames");
 
@@ -125,11 +139,12 @@ CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
 #pragma omp for schedule(dynamic, 1)
     for (long k = 0; k < total; ++k) {
       if (stop.load() || k > first_failure.load()) continue;
-      int i = todo[k];
+      const FrameToRead& image = todo[k];
       try {
-        check_frame_file(stack.dir, stack.manifest, stack.grid, i);
-        replaced += read_frame_rows(stack.dir / stack.manifest.frames[i].file, 0, stack.height,
-                                    stack.width, options.allow_nonfinite, stack.frame(i), scratch);
+        check_frame_file(stack.dir, stack.manifest, stack.grid, image.index, image.pass);
+        replaced += read_frame_rows(
+            stack.dir / frame_pass_file(stack.manifest, image.index, image.pass).file, 0,
+            stack.height, stack.width, options.allow_nonfinite, image.dst, scratch);
       } catch (...) {
         errors[k] = std::current_exception();
         long seen = first_failure.load();

@@ -11,10 +11,10 @@
 
 namespace plenillum {
 
-// The frame of direction i: exists (else names the grid direction), opens, has the manifest's
-// size and at least RGB. Throws Error naming the file.
+// The frame of direction i (or its unshadowed twin): exists (else names the grid direction),
+// opens, has the manifest's size and at least RGB. Throws Error naming the file.
 void check_frame_file(const std::filesystem::path& dir, const Manifest& manifest,
-                      const SphereGrid& grid, int i);
+                      const SphereGrid& grid, int i, FramePass pass = FramePass::shadowed);
 
 // Rows [y0, y1) of a frame's RGB into dst ([y - y0][x][rgb]). A NaN/Inf value is an Error
 // naming the file, pixel and channel, unless `allow_nonfinite`: then it becomes 0 and counts in

@@ -130,6 +130,23 @@ CameraModel camera_fields(const Fields& f) {
   return c;
 }
 
+// A frame's skipped flag and reason: the frame's own, or its unshadowed twin's.
+void skip_fields(const Fields& f, bool& skipped, std::string& reason) {
+  if (f.has("skipped")) skipped = f.boolean("skipped");
+  if (skipped)
+    reason = f.string("skip_reason", false);
+  else if (f.has("skip_reason"))
+    reason = f.string("skip_reason");
+}
+
+json skip_json(json entry, bool skipped, const std::string& reason) {
+  if (skipped) {
+    entry["skipped"] = true;
+    entry["skip_reason"] = reason;
+  }
+  return entry;
+}
+
 std::vector<FrameEntry> frames_from_json(const Fields& top, const SphereGrid& grid,
                                          const WorldFrame& world) {
   const json& list = top.need("frames", "must be an array with one entry per grid direction");
@@ -151,10 +168,14 @@ std::vector<FrameEntry> frames_from_json(const Fields& top, const SphereGrid& gr
                                    "order (expected " +
                                    std::to_string(i) + ")");
     e.file = relative_file(f, "file");
-    auto [seen, fresh] = files.emplace(e.file, i);
-    if (!fresh)
-      f.fail(f.field("file"), "names \"" + e.file + "\", which frames[" +
-                                  std::to_string(seen->second) + "] already uses");
+    // Names are unique among frames and their twins: they join a capture by file name alone.
+    auto claim = [&](const Fields& at, const std::string& file) {
+      auto [seen, fresh] = files.emplace(file, i);
+      if (!fresh)
+        at.fail(at.field("file"), "names \"" + file + "\", which frames[" +
+                                      std::to_string(seen->second) + "] already uses");
+    };
+    claim(f, e.file);
     e.direction = f.vec3("direction");
     Vec3 want = world.from_core(grid.direction(i));
     Vec3 d = e.direction - want;
@@ -166,11 +187,20 @@ std::vector<FrameEntry> frames_from_json(const Fields& top, const SphereGrid& gr
           << ", " << want.y << ", " << want.z << ")";
       f.fail(f.field("direction"), msg.str());
     }
-    if (f.has("skipped")) e.skipped = f.boolean("skipped");
-    if (e.skipped)
-      e.skip_reason = f.string("skip_reason", false);
-    else if (f.has("skip_reason"))
-      e.skip_reason = f.string("skip_reason");
+    skip_fields(f, e.skipped, e.skip_reason);
+    if (f.has("unshadowed")) {
+      Fields u = f.object("unshadowed");
+      FramePassFile twin;
+      twin.file = relative_file(u, "file");
+      claim(u, twin.file);
+      skip_fields(u, twin.skipped, twin.skip_reason);
+      e.unshadowed = std::move(twin);
+    }
+    // The unshadowed pass covers every direction or none: a relight factors all of them.
+    if (i > 0 && e.unshadowed.has_value() != frames.front().unshadowed.has_value())
+      f.fail(f.field("unshadowed"), std::string(e.unshadowed ? "is present" : "is missing") +
+                                        " but frames[0] " + (e.unshadowed ? "has none" : "has one") +
+                                        " (the unshadowed pass covers every frame or none)");
     frames.push_back(std::move(e));
   }
   return frames;
@@ -189,6 +219,25 @@ std::string describe_grid_direction(const SphereGrid& grid, int i) {
                 i / grid.n_phi(), i % grid.n_phi(), grid.theta(i / grid.n_phi()) * 180 / M_PI,
                 grid.phi(i % grid.n_phi()) * 180 / M_PI);
   return buf;
+}
+
+FramePassFile frame_pass_file(const Manifest& m, int i, FramePass pass) {
+  const FrameEntry& e = m.frames.at(size_t(i));
+  if (pass == FramePass::shadowed) return {e.file, e.skipped, e.skip_reason};
+  if (!e.unshadowed) throw Error("frames[" + std::to_string(i) + "]: the capture has no unshadowed pass");
+  return *e.unshadowed;
+}
+
+const char* frame_pass_name(FramePass pass) {
+  return pass == FramePass::shadowed ? "frame" : "unshadowed frame";
+}
+
+void add_unshadowed_entries(std::vector<FrameEntry>& frames) {
+  for (FrameEntry& e : frames) {
+    char name[32];
+    std::snprintf(name, sizeof name, "unshadowed_%04d.exr", e.index);
+    e.unshadowed = FramePassFile{name};
+  }
 }
 
 std::vector<FrameEntry> frame_entries_for_grid(const SphereGrid& grid, const WorldFrame& frame) {
@@ -222,15 +271,16 @@ json manifest_to_json(const Manifest& m) {
                  {"vertical_fov_deg", m.camera.vertical_fov_deg}};
   json frames = json::array();
   for (const FrameEntry& e : m.frames) {
-    json f = {{"index", e.index}, {"file", e.file}, {"direction", vec3_json(e.direction)}};
-    if (e.skipped) {
-      f["skipped"] = true;
-      f["skip_reason"] = e.skip_reason;
+    json f = skip_json({{"index", e.index}, {"file", e.file}, {"direction", vec3_json(e.direction)}},
+                       e.skipped, e.skip_reason);
+    if (e.unshadowed) {
+      const FramePassFile& u = *e.unshadowed;
+      f["unshadowed"] = skip_json({{"file", u.file}}, u.skipped, u.skip_reason);
     }
     frames.push_back(std::move(f));
   }
   return {{"format", kFormatName},
-          {"version", m.version},
+          {"version", m.has_unshadowed() ? 2 : 1},
           {"renderer", {{"name", m.renderer}, {"version", m.renderer_version}}},
           {"world_frame", m.world_frame.name},
           {"camera", camera},
@@ -254,10 +304,10 @@ Manifest manifest_from_json(const json& j, const std::string& source) {
              std::string("must be \"") + kFormatName + "\" (is this a capture manifest?)");
   const json& version = top.need("version", "must be an integer");
   if (!version.is_number_integer()) top.fail("version", "must be an integer");
-  if (version.get<long long>() != kManifestVersion)
+  if (version.get<long long>() < 1 || version.get<long long>() > kManifestVersion)
     throw Error(source + ": unsupported manifest version " + version.dump() +
-                " (this build reads " + std::to_string(kManifestVersion) + ")");
-  m.version = kManifestVersion;
+                " (this build reads 1.." + std::to_string(kManifestVersion) + ")");
+  m.version = version.get<int>();
 
   Fields renderer = top.object("renderer");
   m.renderer = renderer.string("name", false);

@@ -14,7 +14,9 @@
 
 namespace plenillum {
 
-constexpr int kManifestVersion = 1;
+// Version 2 adds frames[i].unshadowed; the writer writes the lowest version that holds the
+// manifest (1 without an unshadowed pass), so such captures stay readable by older builds.
+constexpr int kManifestVersion = 2;
 
 struct CameraModel {
   std::string model = "equirect";  // equirect | cylindrical | perspective | two_plane
@@ -25,13 +27,26 @@ struct CameraModel {
   double vertical_fov_deg = 90;    // cylindrical: vertical extent of the cylinder
 };
 
+// A second image of a frame's direction, e.g. the unshadowed pass: the same unit light with
+// shadows off (POV-Ray's shadowless), which the hard-shadow relight factors radiance with.
+struct FramePassFile {
+  std::string file;      // relative to the capture folder
+  bool skipped = false;  // a probe found it black: treated as exactly zero
+  std::string skip_reason;
+};
+
 struct FrameEntry {
   int index = 0;                 // grid index row·n_φ + col
   Vec3 direction;                // towards the light, renderer coordinates
   std::string file;              // relative to the capture folder
   bool skipped = false;          // a probe found it lights nothing: treated as exactly zero
   std::string skip_reason;
+  // The unshadowed frame (manifest version 2); every frame has one or none has.
+  std::optional<FramePassFile> unshadowed;
 };
+
+// Which image of each direction: the frame itself or its unshadowed twin.
+enum class FramePass { shadowed, unshadowed };
 
 struct UnitLight {
   std::string description = "POV-Ray parallel light_source, color rgb 1";
@@ -39,7 +54,7 @@ struct UnitLight {
 };
 
 struct Manifest {
-  int version = kManifestVersion;
+  int version = kManifestVersion;  // as read; manifest_to_json writes the lowest that holds it
   std::string renderer = "povray";
   std::string renderer_version;
   WorldFrame world_frame = povray_frame();
@@ -50,10 +65,21 @@ struct Manifest {
   std::optional<std::string> depth_file;
   UnitLight unit_light;
   nlohmann::json sampler = nlohmann::json::object();  // sampler-specific settings, kept as given
+
+  bool has_unshadowed() const { return !frames.empty() && frames.front().unshadowed.has_value(); }
 };
+
+// Frame i's file of `pass` (its file, skipped flag and reason); the unshadowed pass of a
+// manifest without one is an Error.
+FramePassFile frame_pass_file(const Manifest& manifest, int i, FramePass pass);
+// "frame" or "unshadowed frame", for messages.
+const char* frame_pass_name(FramePass pass);
 
 // The frame entries for every direction of `grid`, named frame_0000.exr… (renderer frame).
 std::vector<FrameEntry> frame_entries_for_grid(const SphereGrid& grid, const WorldFrame& frame);
+
+// Gives every frame its unshadowed twin, named beside it: unshadowed_0000.exr…
+void add_unshadowed_entries(std::vector<FrameEntry>& frames);
 
 // "grid direction 7 (row 0, column 7: theta 12 deg, phi 126 deg)", for messages.
 std::string describe_grid_direction(const SphereGrid& grid, int index);

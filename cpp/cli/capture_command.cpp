@@ -23,7 +23,7 @@ struct CaptureArgs {
   std::string views, plane;  // two_plane: SxT views, the plane's extent W,H between outer eyes
   double focus = 0;          // two_plane: focal-plane distance; 0: |look_at - eye|
   int jobs = 2, frames_per_run = 0;
-  bool probe = false, depth = false;
+  bool probe = false, depth = false, no_unshadowed = false;
   double depth_scale = kDefaultDepthScale;
   std::vector<std::string> declares;
 };
@@ -145,9 +145,11 @@ void run_light_field(const CaptureArgs& a, PovrayCaptureOptions o) {
   PovrayLightFieldReport r = capture_povray_light_field(lo);
   const TwoPlaneGeometry& g = lo.geometry;
   std::printf("%s: two-plane light field, %dx%d views of %dx%d, plane %gx%g; %d frames rendered, "
-              "%d already present, %d skipped (probe: black); %d POV-Ray runs, %.2f s\n",
+              "%d already present, %d skipped (probe: black); %d unshadowed frames rendered; "
+              "%d POV-Ray runs, %.2f s\n",
               a.output.c_str(), g.views_s, g.views_t, g.width, g.height, g.extent_s, g.extent_t,
-              r.rendered, r.already_present, r.skipped_black, r.povray_runs, r.seconds);
+              r.rendered, r.already_present, r.skipped_black, r.unshadowed_rendered, r.povray_runs,
+              r.seconds);
 }
 
 void run_capture(const CaptureArgs& a) {
@@ -161,6 +163,7 @@ void run_capture(const CaptureArgs& a) {
   o.probe = a.probe;
   o.depth = a.depth;
   o.depth_scale = a.depth_scale;
+  o.unshadowed = !a.no_unshadowed;
   o.frames_per_run = a.frames_per_run;
   o.progress = progress_line("povray");
   o.log = [](const std::string& m) { std::fprintf(stderr, "note: %s\n", m.c_str()); };
@@ -173,6 +176,16 @@ void run_capture(const CaptureArgs& a) {
       r.requested, a.grid.c_str(), a.layout.c_str(), r.grid_frames, r.povray_runs, r.seconds,
       r.renderer_version.c_str());
   if (!r.rendered.empty()) std::printf("rendered frames: %s\n", index_list(r.rendered).c_str());
+  const PovrayUnshadowedReport& u = r.unshadowed;
+  if (u.recorded) {
+    std::printf("unshadowed pass: %zu rendered, %d already present, %d skipped (probe: black), "
+                "%d skipped earlier\n",
+                u.rendered.size(), u.already_present, u.skipped_black, u.already_skipped);
+    if (!u.rendered.empty())
+      std::printf("rendered unshadowed frames: %s\n", index_list(u.rendered).c_str());
+  } else {
+    std::printf("unshadowed pass: off (--no-unshadowed)\n");
+  }
   if (r.depth_rendered) std::printf("depth pass: %s/depth.exr\n", a.output.c_str());
 }
 
@@ -241,6 +254,9 @@ void add_capture_command(CLI::App& app) {
                   "Depth pass fog distance: depths from scale*3e-5 to scale*1.3 keep ~5e-4 "
                   "relative accuracy")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-unshadowed", a->no_unshadowed,
+                "Do not render the unshadowed pass (each direction again with a shadowless "
+                "light, unshadowed_NNNN.exr), which the hard-shadow relight needs");
   cmd->add_flag("--probe", a->probe,
                 "Render each direction small first; skip directions whose probe is black");
   cmd->add_option("--declare", a->declares, "NAME=VALUE passed to the scene (POV-Ray Declare=)");

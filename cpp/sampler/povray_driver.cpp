@@ -1,5 +1,6 @@
-// `capture povray`: the resume scan, the probe and full-size passes, the manifest (see
-// povray_driver.h). The POV-Ray processes themselves are run by PovrayPool.
+// `capture povray`: the resume scan, the probe and full-size passes over the frames and their
+// unshadowed twins, the manifest (see povray_driver.h). The POV-Ray processes themselves are run
+// by PovrayPool.
 #include "sampler/povray_driver.h"
 
 #include <algorithm>
@@ -100,6 +101,7 @@ Manifest manifest_for(const PovrayCaptureOptions& o, const SphereGrid& grid,
   m.height = o.povray.height;
   m.grid = o.grid;
   m.frames = frame_entries_for_grid(grid, m.world_frame);
+  if (o.unshadowed) add_unshadowed_entries(m.frames);
   m.unit_light = UnitLight{};
   m.sampler = {
       {"scene", fs::absolute(o.povray.scene).lexically_normal().string()},
@@ -114,6 +116,84 @@ Manifest manifest_for(const PovrayCaptureOptions& o, const SphereGrid& grid,
 
 int automatic_frames_per_run(int frames, int jobs) {
   return std::clamp((frames + 2 * jobs - 1) / (2 * jobs), 1, 10);
+}
+
+// One image of the capture: a grid direction's frame or its unshadowed twin. POV-Ray renders it
+// as frame_number index (frame) or N + index (twin, plenillum_lights.inc), so frames and twins
+// missing for consecutive directions are consecutive frame numbers and share POV-Ray runs.
+struct PassImage {
+  int index;
+  FramePass pass;
+};
+int frame_number(PassImage p, int n) { return p.pass == FramePass::shadowed ? p.index : n + p.index; }
+PassImage pass_image(int number, int n) {
+  return number < n ? PassImage{number, FramePass::shadowed}
+                    : PassImage{number - n, FramePass::unshadowed};
+}
+
+// The file, skip flag and reason of an image, writable.
+std::string& image_file(Manifest& m, PassImage p) {
+  FrameEntry& f = m.frames[size_t(p.index)];
+  return p.pass == FramePass::shadowed ? f.file : f.unshadowed->file;
+}
+void set_skipped(Manifest& m, PassImage p, bool skipped, std::string reason) {
+  FrameEntry& f = m.frames[size_t(p.index)];
+  (p.pass == FramePass::shadowed ? f.skipped : f.unshadowed->skipped) = skipped;
+  (p.pass == FramePass::shadowed ? f.skip_reason : f.unshadowed->skip_reason) = std::move(reason);
+}
+
+std::vector<FramePass> passes_of(const Manifest& m) {
+  if (m.has_unshadowed()) return {FramePass::shadowed, FramePass::unshadowed};
+  return {FramePass::shadowed};
+}
+
+// A skip marker (<file>.skipped, so skips join by file name too) marks an image skipped unless
+// its file exists after all (rendered elsewhere, or the marker is stale).
+void apply_skip_markers(Manifest& m, const fs::path& dir) {
+  for (FramePass pass : passes_of(m))
+    for (int i = 0; i < int(m.frames.size()); ++i) {
+      const std::string& file = image_file(m, {i, pass});
+      std::ifstream in(dir / (file + kSkipSuffix));
+      bool skipped = bool(in) && !fs::exists(dir / file);
+      std::string reason;
+      if (skipped && !std::getline(in, reason)) reason = "probe: black";
+      set_skipped(m, {i, pass}, skipped, skipped ? reason : "");
+    }
+}
+
+// Resume: which images of directions [first, first + count) must be rendered (frame numbers,
+// sorted), counting those kept; broken files are noted and rendered again. Decoding every
+// existing file is the slow part of a resume, so it runs in parallel.
+std::vector<int> images_to_render(const Manifest& m, const fs::path& dir, int first, int count,
+                                  const PovrayCaptureOptions& o, PovrayCaptureReport& report) {
+  const int n = int(m.frames.size());
+  std::vector<PassImage> images;
+  for (FramePass pass : passes_of(m))
+    for (int k = 0; k < count; ++k) images.push_back({first + k, pass});
+  std::vector<std::string> why(images.size());
+  std::vector<char> state(images.size());  // s: skipped, m: missing, v: valid, b: broken
+#pragma omp parallel for schedule(dynamic)
+  for (size_t k = 0; k < images.size(); ++k) {
+    FramePassFile f = frame_pass_file(m, images[k].index, images[k].pass);
+    if (f.skipped) {
+      state[k] = 's';
+    } else if (!fs::exists(dir / f.file)) {
+      state[k] = 'm';
+    } else {
+      state[k] = frame_is_valid(dir / f.file, o.povray.width, o.povray.height, why[k]) ? 'v' : 'b';
+    }
+  }
+  std::vector<int> todo;
+  for (size_t k = 0; k < images.size(); ++k) {
+    bool twin = images[k].pass == FramePass::unshadowed;
+    if (state[k] == 's') ++(twin ? report.unshadowed.already_skipped : report.already_skipped);
+    if (state[k] == 'v') ++(twin ? report.unshadowed.already_present : report.already_present);
+    if (state[k] == 'b')
+      note(o.log, frame_pass_file(m, images[k].index, images[k].pass).file + " " + why[k] +
+                      ": rendering it again");
+    if (state[k] == 'm' || state[k] == 'b') todo.push_back(frame_number(images[k], n));
+  }
+  return todo;
 }
 
 }  // namespace
@@ -153,6 +233,7 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
   report.grid_frames = grid.size();
   report.requested = range.last - range.first + 1;
   Manifest manifest = manifest_for(o, grid, report.renderer_version, templates);
+  report.unshadowed.recorded = manifest.has_unshadowed();
 
   if (o.depth) manifest.sampler["depth"] = {{"encoding", "fog"}, {"scale", o.depth_scale}};
   // A capture already in the folder: same settings, and its skip records carry over.
@@ -163,12 +244,13 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
       if (!o.depth && old.sampler.contains("depth")) manifest.sampler["depth"] = old.sampler["depth"];
     }
     check_existing_manifest(old, manifest, dir / "manifest.json");
-    for (const auto& f : old.frames) {
-      fs::path marker = dir / (f.file + kSkipSuffix);
-      if (f.skipped && !fs::exists(dir / f.file) && !fs::exists(marker)) {
-        write_text_atomically(marker, f.skip_reason + "\n");
+    for (FramePass pass : passes_of(old))
+      for (int i = 0; i < grid.size(); ++i) {
+        FramePassFile f = frame_pass_file(old, i, pass);
+        fs::path marker = dir / (f.file + kSkipSuffix);
+        if (f.skipped && !fs::exists(dir / f.file) && !fs::exists(marker))
+          write_text_atomically(marker, f.skip_reason + "\n");
       }
-    }
   }
   write_text_atomically(dir / kGridInclude,
                         povray_grid_include(s.camera, s.width, s.height, grid, s.light_distance));
@@ -176,42 +258,10 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
                         povray_wrapper_scene(dir / kGridInclude, fs::absolute(s.scene),
                                              "one light-grid frame per frame_number (+KFI/+KFF)"));
   remove_stale_temporaries(dir);
-
-  auto apply_skip_markers = [&] {
-    for (auto& f : manifest.frames) {
-      std::ifstream in(dir / (f.file + kSkipSuffix));
-      f.skipped = bool(in) && !fs::exists(dir / f.file);
-      f.skip_reason.clear();
-      if (f.skipped && !std::getline(in, f.skip_reason)) f.skip_reason = "probe: black";
-    }
-  };
-  apply_skip_markers();
-
-  // Resume: keep valid frames, note and replace broken ones. Decoding every existing frame is
-  // the slow part of a resume, so it runs in parallel.
-  const int first = range.first, count = range.last - range.first + 1;
-  std::vector<std::string> why(static_cast<size_t>(count));
-  std::vector<char> state(static_cast<size_t>(count));  // s: skipped, m: missing, v: valid, b: broken
-#pragma omp parallel for schedule(dynamic)
-  for (int k = 0; k < count; ++k) {
-    const FrameEntry& f = manifest.frames[size_t(first + k)];
-    if (f.skipped) {
-      state[k] = 's';
-    } else if (!fs::exists(dir / f.file)) {
-      state[k] = 'm';
-    } else {
-      state[k] = frame_is_valid(dir / f.file, s.width, s.height, why[k]) ? 'v' : 'b';
-    }
-  }
-  std::vector<int> todo;
-  for (int k = 0; k < count; ++k) {
-    if (state[k] == 's') ++report.already_skipped;
-    if (state[k] == 'v') ++report.already_present;
-    if (state[k] == 'b') {
-      note(o.log, manifest.frames[size_t(first + k)].file + " " + why[k] + ": rendering it again");
-    }
-    if (state[k] == 'm' || state[k] == 'b') todo.push_back(first + k);
-  }
+  apply_skip_markers(manifest, dir);
+  const int n = grid.size();
+  std::vector<int> todo =
+      images_to_render(manifest, dir, range.first, range.last - range.first + 1, o, report);
   write_manifest(manifest, dir);
 
   TempDir work(dir);
@@ -219,32 +269,48 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
   int per_run =
       o.frames_per_run > 0 ? o.frames_per_run : automatic_frames_per_run(int(todo.size()), o.jobs);
 
-  if (o.probe && !todo.empty()) {
+  // Probes `numbers` at reduced size: black ones get a skip marker and leave `todo`.
+  auto probe = [&](const std::vector<int>& numbers) {
+    if (numbers.empty()) return;
     int pw = std::max(4, s.width / std::max(1, o.probe_divisor));
     int ph = std::max(2, s.height / std::max(1, o.probe_divisor));
-    PovrayPool pool(inv, work.path() / "probe", o.jobs);
-    std::vector<int> lit;
-    long done = 0, total = long(todo.size());
+    PovrayPool pool(inv, work.path() / ("probe" + std::to_string(report.povray_runs)), o.jobs);
+    std::vector<int> black;
+    long done = 0, total = long(numbers.size());
     pool.run(
-        split_into_runs(todo, per_run, pw, ph),
-        [&](int i, const fs::path& file) {
-          const FrameEntry& f = manifest.frames[size_t(i)];
-          float m = max_value(read_image(file));
-          if (m < o.probe_black_level) {
-            write_text_atomically(dir / (f.file + kSkipSuffix), "probe: black\n");
-            ++report.skipped_black;
-          } else {
-            lit.push_back(i);
+        split_into_runs(numbers, per_run, pw, ph),
+        [&](int k, const fs::path& file) {
+          PassImage p = pass_image(k, n);
+          bool twin = p.pass == FramePass::unshadowed;
+          if (max_value(read_image(file)) < o.probe_black_level) {
+            write_text_atomically(dir / (image_file(manifest, p) + kSkipSuffix), "probe: black\n");
+            ++(twin ? report.unshadowed.skipped_black : report.skipped_black);
+            black.push_back(k);
           }
           ++done;
-          ++report.probed;
+          ++(twin ? report.unshadowed.probed : report.probed);
         },
         [&] { report_progress(o.progress, done, total, "probing"); });
     report.povray_runs += pool.processes_started();
-    std::sort(lit.begin(), lit.end());
-    todo = lit;
-    apply_skip_markers();
+    std::erase_if(todo, [&](int k) { return std::find(black.begin(), black.end(), k) != black.end(); });
+    apply_skip_markers(manifest, dir);
     write_manifest(manifest, dir);
+  };
+  if (o.probe) {
+    probe([&] {
+      std::vector<int> frames;
+      for (int k : todo)
+        if (k < n) frames.push_back(k);
+      return frames;
+    }());
+    // A twin is probed only when its frame is black: shadows can blacken a frame whose
+    // unshadowed twin is lit (a light from below the floor still reaches the objects' sides).
+    probe([&] {
+      std::vector<int> twins;
+      for (int k : todo)
+        if (k >= n && manifest.frames[size_t(k - n)].skipped) twins.push_back(k);
+      return twins;
+    }());
   }
 
   if (!todo.empty()) {
@@ -253,20 +319,23 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
     std::string last_file;
     pool.run(
         split_into_runs(todo, per_run, s.width, s.height),
-        [&](int i, const fs::path& file) {
-          const FrameEntry& f = manifest.frames[size_t(i)];
+        [&](int k, const fs::path& file) {
+          PassImage p = pass_image(k, n);
           std::string why;
           if (!frame_is_valid(file, s.width, s.height, why)) {
-            throw Error(s.scene.string() + ": POV-Ray's frame " + std::to_string(i) + " " + why);
+            throw Error(s.scene.string() + ": POV-Ray's " + frame_pass_name(p.pass) + " " +
+                        std::to_string(p.index) + " " + why);
           }
-          fs::rename(file, dir / f.file);
-          report.rendered.push_back(i);
-          last_file = f.file;
+          last_file = image_file(manifest, p);
+          fs::rename(file, dir / last_file);
+          (p.pass == FramePass::shadowed ? report.rendered : report.unshadowed.rendered)
+              .push_back(p.index);
           ++done;
         },
         [&] { report_progress(o.progress, done, total, last_file); });
     report.povray_runs += pool.processes_started();
     std::sort(report.rendered.begin(), report.rendered.end());
+    std::sort(report.unshadowed.rendered.begin(), report.unshadowed.rendered.end());
   }
   if (o.depth && !depth_file_is_valid(dir / kDepthFile, s.width, s.height)) {
     render_depth_pass(o, exe, dir, dir / kDepthFile);
@@ -274,7 +343,7 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
     ++report.povray_runs;
   }
   if (o.depth) manifest.depth_file = kDepthFile;
-  apply_skip_markers();
+  apply_skip_markers(manifest, dir);
   write_manifest(manifest, dir);
   report.manifest = manifest;
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

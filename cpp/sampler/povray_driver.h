@@ -55,12 +55,26 @@ struct PovrayCaptureOptions {
   // between depth_scale·3e-5 and depth_scale·1.3 (docs/povray.md, "Depth pass").
   bool depth = false;
   double depth_scale = kDefaultDepthScale;
+  // Also render every direction's unshadowed frame (unshadowed_NNNN.exr: the same unit light,
+  // shadowless), in the same POV-Ray runs as the frames; recorded as frames[i].unshadowed.
+  // The hard-shadow relight factors radiance with it (docs/povray.md, "Unshadowed pass").
+  bool unshadowed = true;
   ProgressFn progress;
   LogFn log;  // notes such as "frame_0003.exr is truncated: rendering it again"
 };
 
 // Depth files hold this where a ray hits nothing (Blender's panorama Depth pass does the same).
 constexpr float kDepthBackground = 1e10f;
+
+// What happened to the unshadowed twins of the requested directions.
+struct PovrayUnshadowedReport {
+  bool recorded = false;      // the manifest records the pass (options.unshadowed)
+  int already_present = 0;    // valid twins found and kept
+  int already_skipped = 0;    // twins a previous probe found black
+  int probed = 0;             // twin probes rendered in this run (directions found black only)
+  int skipped_black = 0;      // of those, found black
+  std::vector<int> rendered;  // grid indices whose twin was rendered at full size in this run
+};
 
 struct PovrayCaptureReport {
   int grid_frames = 0;        // directions in the grid
@@ -72,6 +86,7 @@ struct PovrayCaptureReport {
   std::vector<int> rendered;  // grid indices rendered at full size in this run
   int povray_runs = 0;        // POV-Ray processes started
   bool depth_rendered = false;  // the depth pass was rendered in this run (not kept)
+  PovrayUnshadowedReport unshadowed;
   double seconds = 0;
   std::string renderer_version;
   Manifest manifest;  // as written

@@ -77,6 +77,7 @@ PovrayLightFieldReport capture_povray_light_field(const PovrayLightFieldOptions&
     report.rendered += int(r.rendered.size());
     report.already_present += r.already_present;
     report.skipped_black += r.skipped_black;
+    report.unshadowed_rendered += int(r.unshadowed.rendered.size());
     report.povray_runs += r.povray_runs;
     report.views.push_back(std::move(r));
   }

@@ -20,6 +20,7 @@ struct PovrayLightFieldOptions {
 struct PovrayLightFieldReport {
   std::vector<PovrayCaptureReport> views;  // t-major, as the index lists them
   int rendered = 0, already_present = 0, skipped_black = 0, povray_runs = 0;
+  int unshadowed_rendered = 0;  // the views' unshadowed twins rendered in this run
   double seconds = 0;
   LightField light_field;  // as written
 };

@@ -1,5 +1,6 @@
-// load_capture: tiny EXR captures written with OpenImageIO directly, loaded back, and every
-// inconsistency reported with the file and the direction or pixel at fault.
+// load_capture: tiny EXR captures (with and without the unshadowed pass) written with
+// OpenImageIO directly, loaded back, and every inconsistency reported with the file and the
+// direction or pixel at fault.
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -188,6 +189,63 @@ TEST(Capture, BadManifestIsReportedBeforeAnyFrame) {
   EXPECT_CONTAINS(load_error(cap.dir), "manifest.json: unsupported manifest version 9");
   fs::remove(cap.dir / "manifest.json");
   EXPECT_CONTAINS(load_error(cap.dir), "manifest.json: cannot open the capture manifest");
+}
+
+// TinyCapture plus the unshadowed pass: twin i holds the values of frame i + 10; twin 2 is skipped.
+struct TinyCaptureWithTwins : TinyCapture {
+  explicit TinyCaptureWithTwins(const std::string& name) : TinyCapture(name) {
+    add_unshadowed_entries(manifest.frames);
+    manifest.frames[2].unshadowed->skipped = true;
+    manifest.frames[2].unshadowed->skip_reason = "probe: black";
+    write_manifest(manifest, dir);
+    for (int i = 0; i < 6; ++i)
+      if (i != 2) write_exr(twin(i), kW, kH, 3, frame_pixels(i + 10, kW, kH, 3));
+  }
+  fs::path twin(int i) const { return dir / manifest.frames[i].unshadowed->file; }
+};
+
+TEST(Capture, LoadsTheUnshadowedPassWhenAsked) {
+  TinyCaptureWithTwins cap("twins");
+  EXPECT_FALSE(load_capture(cap.dir).has_unshadowed());  // not asked: not read
+  LoadOptions opt;
+  opt.unshadowed = true;
+  long last_total = 0;
+  opt.progress = [&](long, long total, const std::string&) { return last_total = total, true; };
+  CaptureStack s = load_capture(cap.dir, opt);
+  EXPECT_EQ(last_total, 5 + 5);  // the skipped frame and the skipped twin are not read
+  ASSERT_EQ(s.unshadowed.size(), s.samples.size());
+  for (int i = 0; i < 6; ++i)
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x)
+        for (int c = 0; c < 3; ++c) {
+          size_t at = (size_t(y) * kW + x) * 3 + c;
+          ASSERT_EQ(s.unshadowed_frame(i)[at], i == 2 ? 0.f : expected_value(i + 10, x, y, c));
+          ASSERT_EQ(s.frame(i)[at], i == 4 ? 0.f : expected_value(i, x, y, c));
+        }
+  // A capture without the pass loads as before, with no unshadowed stack.
+  TinyCapture plain("plain");
+  EXPECT_FALSE(load_capture(plain.dir, opt).has_unshadowed());
+}
+
+TEST(Capture, UnshadowedFramesAreCheckedLikeFrames) {
+  TinyCaptureWithTwins cap("twin_errors");
+  LoadOptions opt;
+  opt.unshadowed = true;
+  fs::remove(cap.twin(3));
+  EXPECT_CONTAINS(load_error(cap.dir, opt),
+                  "unshadowed_0003.exr: missing unshadowed frame for grid direction 3 (row 1");
+  EXPECT_EQ(load_error(cap.dir), "(no error)");  // frames alone are whole
+  write_exr(cap.twin(3), kW, kH + 1, 3, frame_pixels(3, kW, kH + 1, 3));
+  EXPECT_CONTAINS(load_error(cap.dir, opt),
+                  "unshadowed_0003.exr: frame is 5x5 but the manifest's image size is 5x4");
+  auto px = frame_pixels(13, kW, kH, 3);
+  px[(1 * kW + 2) * 3 + 0] = std::numeric_limits<float>::quiet_NaN();  // x=2, y=1, R
+  write_exr(cap.twin(3), kW, kH, 3, px);
+  EXPECT_CONTAINS(load_error(cap.dir, opt), "unshadowed_0003.exr: pixel (x=2, y=1) channel R is NaN");
+  opt.allow_nonfinite = true;
+  CaptureStack s = load_capture(cap.dir, opt);
+  EXPECT_EQ(s.nonfinite_replaced, 1u);
+  EXPECT_EQ(s.unshadowed_frame(3)[(1 * kW + 2) * 3 + 0], 0.f);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
-// manifest.json: round trips, frame naming and directions, and one clear error per bad field.
+// manifest.json: round trips, frame naming and directions, the unshadowed pass (version 2), and
+// one clear error per bad field.
 #include "capture/manifest.h"
 
 #include <gtest/gtest.h>
@@ -38,6 +39,16 @@ Manifest sample_manifest() {
 std::string error_of(const json& j) {
   try {
     manifest_from_json(j, "capture/manifest.json");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+template <class F>
+std::string error_of_call(F f) {
+  try {
+    f();
   } catch (const Error& e) {
     return e.what();
   }
@@ -116,8 +127,10 @@ TEST(Manifest, ErrorsNameTheFileAndField) {
   EXPECT_ERROR(j, "field \"grid.n_theta\" is missing");
 
   j = good;
-  j["version"] = 2;
-  EXPECT_ERROR(j, "unsupported manifest version 2 (this build reads 1)");
+  j["version"] = 3;
+  EXPECT_ERROR(j, "unsupported manifest version 3 (this build reads 1..2)");
+  j["version"] = 0;
+  EXPECT_ERROR(j, "unsupported manifest version 0 (this build reads 1..2)");
   j = good;
   j["format"] = "something-else";
   EXPECT_ERROR(j, "field \"format\" must be \"plenillum-capture\"");
@@ -183,6 +196,83 @@ TEST(Manifest, FramesMustMatchTheGrid) {
   j = good;
   j["frames"][4] = 17;
   EXPECT_ERROR(j, "field \"frames[4]\" must be a JSON object");
+}
+
+// A manifest with the unshadowed pass: every frame's twin named beside it, one skipped.
+Manifest manifest_with_unshadowed() {
+  Manifest m = sample_manifest();
+  add_unshadowed_entries(m.frames);
+  m.frames[5].unshadowed->skipped = true;
+  m.frames[5].unshadowed->skip_reason = "probe: black";
+  return m;
+}
+
+TEST(Manifest, UnshadowedPassRoundTripsAsVersion2) {
+  Manifest m = manifest_with_unshadowed();
+  ASSERT_TRUE(m.has_unshadowed());
+  EXPECT_EQ(m.frames[7].unshadowed->file, "unshadowed_0007.exr");
+  json j = manifest_to_json(m);
+  EXPECT_EQ(j["version"], 2);
+  EXPECT_EQ(j["frames"][7]["unshadowed"], json({{"file", "unshadowed_0007.exr"}}));
+  EXPECT_EQ(j["frames"][5]["unshadowed"],
+            json({{"file", "unshadowed_0005.exr"}, {"skipped", true}, {"skip_reason", "probe: black"}}));
+  Manifest back = manifest_from_json(json::parse(j.dump()), "mem");
+  EXPECT_EQ(back.version, 2);
+  ASSERT_TRUE(back.has_unshadowed());
+  FramePassFile twin = frame_pass_file(back, 5, FramePass::unshadowed);
+  EXPECT_EQ(twin.file, "unshadowed_0005.exr");
+  EXPECT_TRUE(twin.skipped);
+  EXPECT_EQ(twin.skip_reason, "probe: black");
+  EXPECT_FALSE(frame_pass_file(back, 4, FramePass::unshadowed).skipped);
+  EXPECT_EQ(frame_pass_file(back, 4, FramePass::shadowed).file, "frame_0004.exr");
+  EXPECT_EQ(manifest_to_json(back), j);
+  // The pass-less meta a .pif keeps is unchanged by it.
+  json meta = manifest_meta(back);
+  EXPECT_FALSE(meta.contains("frames"));
+  EXPECT_EQ(meta, manifest_meta(sample_manifest()));
+}
+
+TEST(Manifest, WithoutUnshadowedPassItIsStillVersion1) {
+  // Captures without the pass stay readable by builds that read version 1 only; a version-1
+  // manifest (no unshadowed field anywhere) reads as a capture without the pass.
+  json j = manifest_to_json(sample_manifest());
+  EXPECT_EQ(j["version"], 1);
+  for (const json& f : j["frames"]) EXPECT_FALSE(f.contains("unshadowed"));
+  Manifest back = manifest_from_json(j, "old/manifest.json");
+  EXPECT_EQ(back.version, 1);
+  EXPECT_FALSE(back.has_unshadowed());
+  EXPECT_FALSE(back.frames[3].unshadowed.has_value());
+  EXPECT_NE(error_of_call([&] { frame_pass_file(back, 3, FramePass::unshadowed); })
+                .find("the capture has no unshadowed pass"),
+            std::string::npos);
+}
+
+TEST(Manifest, UnshadowedErrorsNameTheField) {
+  json good = manifest_to_json(manifest_with_unshadowed());
+  EXPECT_EQ(error_of(good), "(no error)");
+  json j = good;
+  j["frames"][3].erase("unshadowed");
+  EXPECT_ERROR(j, "field \"frames[3].unshadowed\" is missing but frames[0] has one (the "
+                  "unshadowed pass covers every frame or none)");
+  j = manifest_to_json(sample_manifest());
+  j["frames"][2]["unshadowed"] = {{"file", "u.exr"}};
+  EXPECT_ERROR(j, "field \"frames[2].unshadowed\" is present but frames[0] has none");
+  j = good;
+  j["frames"][6]["unshadowed"]["file"] = "frame_0002.exr";
+  EXPECT_ERROR(j, "field \"frames[6].unshadowed.file\" names \"frame_0002.exr\", which frames[2] "
+                  "already uses");
+  j = good;
+  j["frames"][1]["unshadowed"]["file"] = j["frames"][1]["file"];
+  EXPECT_ERROR(j, "field \"frames[1].unshadowed.file\" names \"frame_0001.exr\", which frames[1]");
+  j = good;
+  j["frames"][1]["unshadowed"]["file"] = "../u.exr";
+  EXPECT_ERROR(j, "field \"frames[1].unshadowed.file\" must stay inside the capture folder");
+  j = good;
+  j["frames"][5]["unshadowed"].erase("skip_reason");
+  EXPECT_ERROR(j, "field \"frames[5].unshadowed.skip_reason\" is missing");
+  j = good;
+  j["frames"][4]["unshadowed"] = "unshadowed_0004.exr";
+  EXPECT_ERROR(j, "field \"frames[4].unshadowed\" must be a JSON object");
 }
 
 TEST(Manifest, WriteIsAtomicAndReadsBack) {
