@@ -212,7 +212,7 @@ def test_frame_shares_from_two_runs_join_into_one_capture(tmp_path):
     assert rendered_count(capture_cube(part_a, "--frames", "0-4").stdout) == 5
     assert rendered_count(capture_cube(part_b, "--frames", "5-7").stdout) == 3
     for name in os.listdir(part_b):  # the render farm's copy step: by file name alone
-        if name.startswith("frame_"):
+        if name.startswith(("frame_", "unshadowed_")):
             shutil.copy(part_b / name, part_a / name)
     m_whole = json.loads((whole / "manifest.json").read_text())
     m_a = json.loads((part_a / "manifest.json").read_text())
