@@ -42,7 +42,8 @@ def light_field(tmp_path_factory):
     d = tmp_path_factory.mktemp("lightfield")
     args = ["capture", "povray", CHESS, "--camera", "two_plane", "--views", "3x3", "--plane",
             "0.6,0.4", "--size", SIZE, "--fov", FOV, "--grid", "6x12", "--eye", CENTER,
-            "--look-at", LOOK, "--depth", "--frames-per-run", "36", "-o", d / "capture"]
+            "--look-at", LOOK, "--depth", "--frames-per-run", "36", "--no-unshadowed",
+            "-o", d / "capture"]
     plenillum(*args)
     again = plenillum(*args)  # resume: every view's frames and depth are kept
     assert "0 frames rendered, 648 already present" in again.stdout, again.stdout

@@ -123,8 +123,8 @@ def test_depth_pass_matches_the_analytic_distances(tmp_path):
 def cube_capture(tmp_path_factory):
     d = tmp_path_factory.mktemp("lights")
     plenillum("capture", "povray", CUBE, "--declare", "CUBE_FLOOR=1", "--grid", "8x16",
-              "--size", SIZE, "--eye", EYE, "--look-at", "0,-0.2,0", "--depth", "-o",
-              d / "capture")
+              "--size", SIZE, "--eye", EYE, "--look-at", "0,-0.2,0", "--depth",
+              "--no-unshadowed", "-o", d / "capture")
     plenillum("encode", d / "capture", "-o", d / "cube.pif", "--lmax", "6")
     return d
 

@@ -72,7 +72,8 @@ def csv(v):
 def panorama(tmp_path_factory):
     d = tmp_path_factory.mktemp("views")
     plenillum("capture", "povray", CUBE, "--declare", "CUBE_FLOOR=1", "--grid", "8x16", "--size",
-              "192x96", "--eye", csv(EYE), "--look-at", csv(LOOK), "--depth", "-o", d / "capture")
+              "192x96", "--eye", csv(EYE), "--look-at", csv(LOOK), "--depth", "--no-unshadowed",
+              "-o", d / "capture")
     plenillum("encode", d / "capture", "-o", d / "pano.pif", "--lmax", "6", "--tile-size", "16")
     (d / "lights.json").write_text(json.dumps(LIGHTS))
     return d
