@@ -142,15 +142,14 @@ void declare_povray(py::module_& m) {
       py::arg("povray") = "povray",
       "POV-Ray's version string; PlenillumError if it cannot run.");
   m.def("capture_povray", &capture_povray_py, py::arg("scene"), py::arg("output_dir"),
-        py::arg("grid") = py::make_tuple(10, 20, "gauss_legendre"),
-        py::arg("camera") = "equirect", py::arg("size") = std::make_pair(512, 256),
-        py::arg("eye") = std::vector<double>{0, 0, 0},
+        py::arg("grid") = py::make_tuple(10, 20, "gauss_legendre"), py::arg("camera") = "equirect",
+        py::arg("size") = std::make_pair(512, 256), py::arg("eye") = std::vector<double>{0, 0, 0},
         py::arg("look_at") = std::vector<double>{0, 0, 1},
         py::arg("up") = std::vector<double>{0, 1, 0}, py::arg("fov_deg") = 60.0,
         py::arg("vertical_fov_deg") = 90.0, py::arg("frames") = py::none(), py::arg("jobs") = 2,
         py::arg("probe") = false, py::arg("declares") = std::vector<std::string>{},
-        py::arg("povray") = "povray", py::arg("progress") = py::none(),
-        py::arg("log") = py::none(), py::arg("depth") = false, py::arg("unshadowed") = true,
+        py::arg("povray") = "povray", py::arg("progress") = py::none(), py::arg("log") = py::none(),
+        py::arg("depth") = false, py::arg("unshadowed") = true,
         R"doc(
 Renders a geometry-only POV-Ray scene once per light direction of the grid (a SphereGrid or
 (n_theta, n_phi[, layout])) into output_dir and writes its manifest; resumes (valid frames are kept). camera is

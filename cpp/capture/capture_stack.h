@@ -42,9 +42,9 @@ struct LoadOptions {
 };
 
 // Loads and validates: the depth file if the manifest names one (its size, one channel at least,
-// no NaN or negative distance), every frame present, readable, of the manifest's size with ≥ 3 channels,
-// finite; with options.unshadowed, every unshadowed frame the same way. Each failure is an Error
-// naming the file and the field or pixel.
+// no NaN or negative distance), every frame present, readable, of the manifest's size with ≥ 3
+// channels, finite; with options.unshadowed, every unshadowed frame the same way. Each failure is
+// an Error naming the file and the field or pixel.
 CaptureStack load_capture(const std::filesystem::path& dir, const LoadOptions& options = {});
 
 }  // namespace plenillum

@@ -40,8 +40,8 @@ std::string describe_value(float v) { return std::isnan(v) ? "NaN" : (v > 0 ? "+
 
 }  // namespace
 
-void check_frame_file(const fs::path& dir, const Manifest& manifest, const SphereGrid& grid,
-                      int i, FramePass pass) {
+void check_frame_file(const fs::path& dir, const Manifest& manifest, const SphereGrid& grid, int i,
+                      FramePass pass) {
   fs::path file = dir / frame_pass_file(manifest, i, pass).file;
   std::error_code ec;
   if (!fs::exists(file, ec))

@@ -199,7 +199,8 @@ std::vector<FrameEntry> frames_from_json(const Fields& top, const SphereGrid& gr
     // The unshadowed pass covers every direction or none: a relight factors all of them.
     if (i > 0 && e.unshadowed.has_value() != frames.front().unshadowed.has_value())
       f.fail(f.field("unshadowed"), std::string(e.unshadowed ? "is present" : "is missing") +
-                                        " but frames[0] " + (e.unshadowed ? "has none" : "has one") +
+                                        " but frames[0] " +
+                                        (e.unshadowed ? "has none" : "has one") +
                                         " (the unshadowed pass covers every frame or none)");
     frames.push_back(std::move(e));
   }
@@ -224,7 +225,8 @@ std::string describe_grid_direction(const SphereGrid& grid, int i) {
 FramePassFile frame_pass_file(const Manifest& m, int i, FramePass pass) {
   const FrameEntry& e = m.frames.at(size_t(i));
   if (pass == FramePass::shadowed) return {e.file, e.skipped, e.skip_reason};
-  if (!e.unshadowed) throw Error("frames[" + std::to_string(i) + "]: the capture has no unshadowed pass");
+  if (!e.unshadowed)
+    throw Error("frames[" + std::to_string(i) + "]: the capture has no unshadowed pass");
   return *e.unshadowed;
 }
 
@@ -236,7 +238,7 @@ void add_unshadowed_entries(std::vector<FrameEntry>& frames) {
   for (FrameEntry& e : frames) {
     char name[32];
     std::snprintf(name, sizeof name, "unshadowed_%04d.exr", e.index);
-    e.unshadowed = FramePassFile{name};
+    e.unshadowed = FramePassFile{name, false, ""};
   }
 }
 
@@ -271,8 +273,9 @@ json manifest_to_json(const Manifest& m) {
                  {"vertical_fov_deg", m.camera.vertical_fov_deg}};
   json frames = json::array();
   for (const FrameEntry& e : m.frames) {
-    json f = skip_json({{"index", e.index}, {"file", e.file}, {"direction", vec3_json(e.direction)}},
-                       e.skipped, e.skip_reason);
+    json f =
+        skip_json({{"index", e.index}, {"file", e.file}, {"direction", vec3_json(e.direction)}},
+                  e.skipped, e.skip_reason);
     if (e.unshadowed) {
       const FramePassFile& u = *e.unshadowed;
       f["unshadowed"] = skip_json({{"file", u.file}}, u.skipped, u.skip_reason);

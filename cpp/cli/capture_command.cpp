@@ -144,12 +144,12 @@ void run_light_field(const CaptureArgs& a, PovrayCaptureOptions o) {
   lo.capture = std::move(o);
   PovrayLightFieldReport r = capture_povray_light_field(lo);
   const TwoPlaneGeometry& g = lo.geometry;
-  std::printf("%s: two-plane light field, %dx%d views of %dx%d, plane %gx%g; %d frames rendered, "
-              "%d already present, %d skipped (probe: black); %d unshadowed frames rendered; "
-              "%d POV-Ray runs, %.2f s\n",
-              a.output.c_str(), g.views_s, g.views_t, g.width, g.height, g.extent_s, g.extent_t,
-              r.rendered, r.already_present, r.skipped_black, r.unshadowed_rendered, r.povray_runs,
-              r.seconds);
+  std::printf(
+      "%s: two-plane light field, %dx%d views of %dx%d, plane %gx%g; %d frames rendered, "
+      "%d already present, %d skipped (probe: black); %d unshadowed frames rendered; "
+      "%d POV-Ray runs, %.2f s\n",
+      a.output.c_str(), g.views_s, g.views_t, g.width, g.height, g.extent_s, g.extent_t, r.rendered,
+      r.already_present, r.skipped_black, r.unshadowed_rendered, r.povray_runs, r.seconds);
 }
 
 void run_capture(const CaptureArgs& a) {
@@ -178,9 +178,10 @@ void run_capture(const CaptureArgs& a) {
   if (!r.rendered.empty()) std::printf("rendered frames: %s\n", index_list(r.rendered).c_str());
   const PovrayUnshadowedReport& u = r.unshadowed;
   if (u.recorded) {
-    std::printf("unshadowed pass: %zu rendered, %d already present, %d skipped (probe: black), "
-                "%d skipped earlier\n",
-                u.rendered.size(), u.already_present, u.skipped_black, u.already_skipped);
+    std::printf(
+        "unshadowed pass: %zu rendered, %d already present, %d skipped (probe: black), "
+        "%d skipped earlier\n",
+        u.rendered.size(), u.already_present, u.skipped_black, u.already_skipped);
     if (!u.rendered.empty())
       std::printf("rendered unshadowed frames: %s\n", index_list(u.rendered).c_str());
   } else {

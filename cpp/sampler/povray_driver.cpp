@@ -125,7 +125,9 @@ struct PassImage {
   int index;
   FramePass pass;
 };
-int frame_number(PassImage p, int n) { return p.pass == FramePass::shadowed ? p.index : n + p.index; }
+int frame_number(PassImage p, int n) {
+  return p.pass == FramePass::shadowed ? p.index : n + p.index;
+}
 PassImage pass_image(int number, int n) {
   return number < n ? PassImage{number, FramePass::shadowed}
                     : PassImage{number - n, FramePass::unshadowed};
@@ -292,7 +294,8 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
         },
         [&] { report_progress(o.progress, done, total, "probing"); });
     report.povray_runs += pool.processes_started();
-    std::erase_if(todo, [&](int k) { return std::find(black.begin(), black.end(), k) != black.end(); });
+    std::erase_if(todo,
+                  [&](int k) { return std::find(black.begin(), black.end(), k) != black.end(); });
     apply_skip_markers(manifest, dir);
     write_manifest(manifest, dir);
   };

@@ -241,7 +241,8 @@ TEST(Capture, UnshadowedFramesAreCheckedLikeFrames) {
   auto px = frame_pixels(13, kW, kH, 3);
   px[(1 * kW + 2) * 3 + 0] = std::numeric_limits<float>::quiet_NaN();  // x=2, y=1, R
   write_exr(cap.twin(3), kW, kH, 3, px);
-  EXPECT_CONTAINS(load_error(cap.dir, opt), "unshadowed_0003.exr: pixel (x=2, y=1) channel R is NaN");
+  EXPECT_CONTAINS(load_error(cap.dir, opt),
+                  "unshadowed_0003.exr: pixel (x=2, y=1) channel R is NaN");
   opt.allow_nonfinite = true;
   CaptureStack s = load_capture(cap.dir, opt);
   EXPECT_EQ(s.nonfinite_replaced, 1u);

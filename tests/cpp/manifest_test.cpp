@@ -214,8 +214,9 @@ TEST(Manifest, UnshadowedPassRoundTripsAsVersion2) {
   json j = manifest_to_json(m);
   EXPECT_EQ(j["version"], 2);
   EXPECT_EQ(j["frames"][7]["unshadowed"], json({{"file", "unshadowed_0007.exr"}}));
-  EXPECT_EQ(j["frames"][5]["unshadowed"],
-            json({{"file", "unshadowed_0005.exr"}, {"skipped", true}, {"skip_reason", "probe: black"}}));
+  EXPECT_EQ(
+      j["frames"][5]["unshadowed"],
+      json({{"file", "unshadowed_0005.exr"}, {"skipped", true}, {"skip_reason", "probe: black"}}));
   Manifest back = manifest_from_json(json::parse(j.dump()), "mem");
   EXPECT_EQ(back.version, 2);
   ASSERT_TRUE(back.has_unshadowed());
@@ -242,8 +243,9 @@ TEST(Manifest, WithoutUnshadowedPassItIsStillVersion1) {
   EXPECT_EQ(back.version, 1);
   EXPECT_FALSE(back.has_unshadowed());
   EXPECT_FALSE(back.frames[3].unshadowed.has_value());
-  EXPECT_NE(error_of_call([&] { frame_pass_file(back, 3, FramePass::unshadowed); })
-                .find("the capture has no unshadowed pass"),
+  EXPECT_NE(error_of_call([&] {
+              frame_pass_file(back, 3, FramePass::unshadowed);
+            }).find("the capture has no unshadowed pass"),
             std::string::npos);
 }
 
@@ -252,15 +254,17 @@ TEST(Manifest, UnshadowedErrorsNameTheField) {
   EXPECT_EQ(error_of(good), "(no error)");
   json j = good;
   j["frames"][3].erase("unshadowed");
-  EXPECT_ERROR(j, "field \"frames[3].unshadowed\" is missing but frames[0] has one (the "
-                  "unshadowed pass covers every frame or none)");
+  EXPECT_ERROR(j,
+               "field \"frames[3].unshadowed\" is missing but frames[0] has one (the "
+               "unshadowed pass covers every frame or none)");
   j = manifest_to_json(sample_manifest());
   j["frames"][2]["unshadowed"] = {{"file", "u.exr"}};
   EXPECT_ERROR(j, "field \"frames[2].unshadowed\" is present but frames[0] has none");
   j = good;
   j["frames"][6]["unshadowed"]["file"] = "frame_0002.exr";
-  EXPECT_ERROR(j, "field \"frames[6].unshadowed.file\" names \"frame_0002.exr\", which frames[2] "
-                  "already uses");
+  EXPECT_ERROR(j,
+               "field \"frames[6].unshadowed.file\" names \"frame_0002.exr\", which frames[2] "
+               "already uses");
   j = good;
   j["frames"][1]["unshadowed"]["file"] = j["frames"][1]["file"];
   EXPECT_ERROR(j, "field \"frames[1].unshadowed.file\" names \"frame_0001.exr\", which frames[1]");
