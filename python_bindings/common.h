@@ -17,6 +17,7 @@
 #include "encode/write_options.h"
 #include "image/image.h"
 #include "relight/lights.h"
+#include "shadow/shadow_layer.h"
 #include "sphere/world_frame.h"
 #include "util/progress.h"
 
@@ -63,10 +64,12 @@ Image image_from_numpy(const py::array_t<float, py::array::c_style | py::array::
 // manifest subset: renderer, world frame, camera, grid, fit), and the depth when there is one.
 // depth: the capture's [y][x] distances along each ray (the .pif's depth section), empty without;
 // positional lights need it. source names where the maps came from, for error messages.
+// shadows: the .pif's shadow layer (shadow/shadow_layer.h), empty without one.
 struct MapsWithMeta {
   CoefficientMaps maps;
   nlohmann::json meta = nlohmann::json::object();
   std::vector<float> depth;
+  ShadowLayer shadows;
   std::string source = "CoefficientMaps";
 };
 

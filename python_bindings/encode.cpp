@@ -41,8 +41,11 @@ std::shared_ptr<MapsWithMeta> encode(const CaptureStack& capture, int lmax, cons
 py::dict encode_capture(const std::string& capture_dir, const std::string& pif_path, int lmax,
                         const std::string& fit, const std::string& regularizer, double lam,
                         const py::object& progress, bool allow_nonfinite, const CodecChoice& codec,
-                        const py::object& memory_budget) {
+                        const py::object& memory_budget, bool shadows,
+                        const py::object& unshadowed) {
   StreamEncodeOptions o;
+  o.shadows = shadows;
+  if (!unshadowed.is_none()) o.unshadowed_dir = py::str(unshadowed).cast<std::string>();
   o.fit = fit_options(lmax, fit, regularizer, lam);
   o.codec = codec;
   o.allow_nonfinite = allow_nonfinite;
@@ -69,6 +72,8 @@ py::dict encode_capture(const std::string& capture_dir, const std::string& pif_p
   r["strips"] = rep.plan.strips, r["band_rows"] = rep.plan.band_rows;
   r["passes"] = rep.plan.passes, r["buffer_bytes"] = rep.plan.bytes;
   r["nonfinite_replaced"] = rep.nonfinite_replaced;
+  r["shadow_layer"] = rep.shadow_layer;
+  r["traced_pixels"] = rep.shadows.traced_pixels;
   return r;
 }
 
@@ -91,12 +96,13 @@ grid cannot support lmax.)doc");
          const py::object& progress, bool allow_nonfinite, int tile_size,
          const std::string& codec, double quality, const std::string& color,
          const std::string& matrix, double adaptive_order, const py::object& memory_budget,
-         bool constant_pixels, double constant_threshold) {
+         bool constant_pixels, double constant_threshold, bool shadows,
+         const py::object& unshadowed) {
         return encode_capture(capture_dir, pif_path, lmax, fit, regularizer, lam, progress,
                               allow_nonfinite,
                               CodecChoice{codec, color, matrix, quality, adaptive_order, tile_size,
                                           constant_pixels ? constant_threshold : 0.0},
-                              memory_budget);
+                              memory_budget, shadows, unshadowed);
       },
       py::arg("capture_dir"), py::arg("pif_path"), py::arg("lmax") = 4,
       py::arg("fit") = "quadrature", py::arg("regularizer") = "none", py::arg("lam") = 0.0,
@@ -104,17 +110,20 @@ grid cannot support lmax.)doc");
       py::arg("tile_size") = 64, py::arg("codec") = "raw", py::arg("quality") = 50.0,
       py::arg("color") = "auto", py::arg("matrix") = "flat", py::arg("adaptive_order") = 0.0,
       py::arg("memory_budget") = py::none(), py::arg("constant_pixels") = true,
-      py::arg("constant_threshold") = kDefaultConstantFraction,
+      py::arg("constant_threshold") = kDefaultConstantFraction, py::arg("shadows") = true,
+      py::arg("unshadowed") = py::none(),
       R"doc(
 Loads a capture folder, encodes it and writes the .pif, with the GIL released, like the CLI's
 encode verb (codec options as in save_pif; dct's quality is relative to the capture's peak,
 Capture.peak: its brightest sample, fireflies excepted). memory_budget (bytes, or a string such as "512M") bounds the encoder's buffers: the
 capture is then read and coded a strip of tile rows at a time, with the same .pif as without a
-bound. constant_pixels / constant_threshold as in save_pif. Returns a report: {"path", "bytes",
+bound. constant_pixels / constant_threshold as in save_pif. shadows: make the shadow layer
+(docs/shadows.md) when the capture has depth and an unshadowed pass (`unshadowed`: that pass as
+a capture folder of its own); shadows=False gives the seed's plain SH. Returns a report: {"path", "bytes",
 "codec", "tiles", "reduced_order_tiles", "empty_tiles", "constant_pixels", "lmax", "fit",
 "condition_number", "design_condition", "width", "height",
 "directions", "load_seconds", "project_seconds", "write_seconds", "seconds", "strips",
-"band_rows", "passes", "buffer_bytes", "nonfinite_replaced"}.)doc");
+"band_rows", "passes", "buffer_bytes", "nonfinite_replaced", "shadow_layer", "traced_pixels"}.)doc");
 }
 
 }  // namespace plenillum::python

@@ -68,6 +68,9 @@ them).)doc");
           out->maps = std::move(contents.maps);
           out->meta = std::move(contents.header.meta);
           out->depth = std::move(contents.depth);
+          out->shadows = shadow_layer_from_sections(contents.visibility_hull,
+                                                    contents.shadow_selector,
+                                                    out->maps.pixels(), path);
           out->source = path;
         }
         return out;

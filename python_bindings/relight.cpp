@@ -164,10 +164,10 @@ py::array_t<float> relight_maps(const MapsWithMeta& maps, const py::object& ligh
   {
     py::gil_scoped_release nogil;
     SurfacePoints points;
-    if (any_positional(ls))
+    if (any_positional(ls) || !maps.shadows.empty())
       points = surface_points_from_meta(maps.meta, maps.maps.width, maps.maps.height, maps.depth,
                                         maps.source);
-    out = relight_scene(maps.maps, ls, &points, maps.source);
+    out = relight_scene(maps.maps, ls, &points, maps.source, &maps.shadows);
   }
   return image_to_numpy(std::move(out));
 }

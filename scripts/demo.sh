@@ -35,9 +35,10 @@ SUMMARY="$OUT/summary.txt"
 echo "== capture: $SCENE, $GRID Gauss-Legendre light grid, $SIZE, depth pass"
 "$PIL" capture povray "$SCENE" --grid "$GRID" "${VIEW[@]}" --probe --depth -o "$OUT/capture"
 
-echo "== encode: l_max $LMAX"
+echo "== encode: l_max $LMAX, with the shadow layer (docs/shadows.md) and without (the seed's SH)"
 "$PIL" encode "$OUT/capture" --lmax "$LMAX" -o "$OUT/attic.pif"
-"$PIL" info "$OUT/attic.pif" | head -n 12
+"$PIL" encode "$OUT/capture" --lmax "$LMAX" --no-shadows -o "$OUT/attic_plain.pif" >/dev/null
+"$PIL" info "$OUT/attic.pif" | head -n 16
 
 # --- the lights (POV-Ray coordinates; a direction points from the scene towards the light) ----
 light() { cat >"$OUT/$1.json"; }
@@ -89,13 +90,16 @@ light environment <<'JSON'
 [{"type": "environment", "image": "sky.exr", "intensity": 1}]
 JSON
 
-# relight NAME: the .pif under NAME.json to NAME.exr and NAME.png; notes the relight time.
+# relight NAME: the .pif under NAME.json to NAME.exr and NAME.png, and the plain-SH .pif to
+# NAME_sh.exr/png; notes the relight time (with the shadow layer).
 relight() {
   local line
   line=$("$PIL" relight "$OUT/attic.pif" --lights "$OUT/$1.json" -o "$OUT/$1.exr")
   echo "$line"
   oiiotool "$OUT/$1.exr" --colorconvert linear sRGB -o "$OUT/$1.png"
   RELIGHT_MS=$(sed -n 's/.* relit in \([0-9.]*\) ms.*/\1/p' <<<"$line")
+  "$PIL" relight "$OUT/attic_plain.pif" --lights "$OUT/$1.json" -o "$OUT/$1_sh.exr" >/dev/null
+  oiiotool "$OUT/$1_sh.exr" --colorconvert linear sRGB -o "$OUT/$1_sh.png"
 }
 # reference NAME [camera flags]: POV-Ray's own render under NAME.json, and the PSNR against it.
 reference() {
@@ -108,6 +112,10 @@ reference() {
   oiiotool "$OUT/${relit}_povray.exr" --colorconvert linear sRGB -o "$OUT/${relit}_povray.png"
   COMPARE=$("$PIL" compare "$OUT/${relit}_povray.exr" "$OUT/$relit.exr")
   echo "   vs POV-Ray: $COMPARE"
+  if [[ -f "$OUT/${relit}_sh.exr" ]]; then
+    COMPARE_SH=$("$PIL" compare "$OUT/${relit}_povray.exr" "$OUT/${relit}_sh.exr")
+    echo "   plain SH:   $COMPARE_SH"
+  fi
 }
 
 for name in single blue_yellow; do
@@ -120,18 +128,23 @@ echo "== relight: offgrid, a direction between the grid's, against POV-Ray"
 relight offgrid
 reference offgrid
 printf "%-12s relit in %8s ms   %s\n" offgrid "$RELIGHT_MS" "$COMPARE" >>"$SUMMARY"
+printf "%-12s plain SH          %s\n" offgrid "$COMPARE_SH" >>"$SUMMARY"
 echo "   the raw samples, interpolated (the seed's Fig. 4):"
 for interp in nearest bilinear bicubic; do
   "$PIL" relight "$OUT/capture" --interp "$interp" --lights "$OUT/offgrid.json" \
     -o "$OUT/offgrid_$interp.exr" >/dev/null
   printf "   raw %-9s " "$interp:"; "$PIL" compare "$OUT/offgrid_povray.exr" "$OUT/offgrid_$interp.exr"
 done
+oiiotool "$OUT/offgrid_bilinear.exr" --colorconvert linear sRGB -o "$OUT/offgrid_bilinear.png"
+printf "%-12s raw bilinear      %s\n" offgrid \
+  "$("$PIL" compare "$OUT/offgrid_povray.exr" "$OUT/offgrid_bilinear.exr")" >>"$SUMMARY"
 
 for name in point spot projector area environment fig8; do
   echo "== relight: $name, against POV-Ray"
   relight "$name"
   reference "$name"
   printf "%-12s relit in %8s ms   %s\n" "$name" "$RELIGHT_MS" "$COMPARE" >>"$SUMMARY"
+  printf "%-12s plain SH          %s\n" "$name" "$COMPARE_SH" >>"$SUMMARY"
 done
 
 # Fig. 8(h), (i): perspective snapshots warped from the relit panorama, and POV-Ray's
@@ -166,22 +179,22 @@ tile() {  # NAME LABEL
 echo "== contact sheet"
 tiles=(
   "single:Fig 5/7b: one directional light" "blue_yellow:Fig 5b: blue + yellow lights"
-  "offgrid:off-grid directional, relit" "offgrid_povray:off-grid directional, POV-Ray"
-  "point:Fig 7a: point light, relit" "point_povray:point light, POV-Ray"
-  "spot:Fig 7c: spotlight, relit" "spot_povray:spotlight, POV-Ray"
-  "projector:Fig 7d: slide projector, relit" "projector_povray:slide projector, POV-Ray"
-  "area:area light (36 samples), relit" "area_povray:area light, POV-Ray"
-  "environment:environment light, relit" "environment_povray:environment, POV-Ray"
-  "fig8:Fig 8g: spots + projector, relit" "fig8_povray:Fig 8g, POV-Ray"
-  "fig8_pillar:Fig 8h: view of the pillar" "fig8_pillar_povray:pillar view, POV-Ray"
-  "fig8_chair:Fig 8i: view of the chair" "fig8_chair_povray:chair view, POV-Ray"
+  "offgrid_bilinear:off-grid, raw samples bilinear"
 )
+for t in "offgrid:off-grid directional" "point:Fig 7a: point light" "spot:Fig 7c: spotlight" \
+         "projector:Fig 7d: slide projector" "area:area light (36 samples)" \
+         "environment:environment light" "fig8:Fig 8g: spots + projector"; do
+  tiles+=("${t%%:*}:${t#*:}, shadow layer" "${t%%:*}_povray:${t#*:}, POV-Ray"
+          "${t%%:*}_sh:${t#*:}, plain SH")
+done
+tiles+=("fig8_pillar:Fig 8h: view of the pillar" "fig8_pillar_povray:pillar view, POV-Ray"
+        "fig8_chair:Fig 8i: view of the chair")
 files=()
 for t in "${tiles[@]}"; do files+=("$(tile "${t%%:*}" "${t#*:}")"); done
-oiiotool "${files[@]}" --mosaic:pad=4 4x5 -o "$OUT/contact_sheet.png"
+oiiotool "${files[@]}" --mosaic:pad=4 3x10 -o "$OUT/contact_sheet.png"
 rm -f "$OUT"/tile_*.png
 
 ls -l "$OUT/attic.pif" | awk '{print "pif size: " $5 " bytes"}'
 echo "== summary (relight time of the whole image; PSNR against POV-Ray's render)"
 cat "$SUMMARY"
-echo "results in $OUT/ (contact_sheet.png: each relit image next to POV-Ray's)"
+echo "results in $OUT/ (contact_sheet.png: each relit image next to POV-Ray's and plain SH's)"

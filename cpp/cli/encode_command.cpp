@@ -24,6 +24,10 @@ struct EncodeArgs {
   bool allow_nonfinite = false, no_constant_pixels = false;
   CodecChoice codec;
   std::string memory_budget;  // empty: no bound
+  bool no_shadows = false;
+  std::string unshadowed;     // the unshadowed pass as its own capture folder
+  int hull_resolution = ShadowEncodeOptions{}.hull_resolution;
+  double shadow_agreement = ShadowEncodeOptions{}.min_agreement;
 };
 
 // Process settings that speed up reading hundreds of EXR frames band by band (measured on a
@@ -48,6 +52,10 @@ void encode_one(const EncodeArgs& a) {
   o.allow_nonfinite = a.allow_nonfinite;
   if (!a.memory_budget.empty()) o.memory_budget = parse_memory_size(a.memory_budget, "--memory-budget");
   o.progress = progress_line("encoding");
+  o.shadows = !a.no_shadows;
+  o.unshadowed_dir = a.unshadowed;
+  o.shadow.hull_resolution = a.hull_resolution;
+  o.shadow.min_agreement = a.shadow_agreement;
   StreamEncodeReport r = encode_capture_to_pif(a.capture_dir, a.output, o);
   if (r.nonfinite_replaced > 0)
     std::fprintf(stderr, "%s: %zu non-finite sample values (NaN/Inf) replaced by 0 "
@@ -60,6 +68,13 @@ void encode_one(const EncodeArgs& a) {
                    ? (" (the first in bands of " + std::to_string(r.plan.scan_rows) + " rows)").c_str()
                    : "",
                double(r.plan.bytes) / (1 << 20));
+  if (r.shadow_layer)
+    std::fprintf(stderr, "shadow layer: hull %dx%dx%d of %.4g units, %llu of %llu pixels traced "
+                 "(mean agreement with the capture's shadows %.3f); hull %.2f s, agreement %.2f s\n",
+                 r.shadows.hull_nx, r.shadows.hull_ny, r.shadows.hull_nz, r.shadows.hull_cell,
+                 static_cast<unsigned long long>(r.shadows.traced_pixels),
+                 static_cast<unsigned long long>(r.shadows.pixels), r.shadows.mean_agreement,
+                 r.shadows.hull_seconds, r.shadows.agreement_seconds);
   const PifWriteReport& w = r.written;
   const int count = r.projector.options.lmax >= 0 ? sh_count(r.projector.options.lmax) : 0;
   const double pixels = double(r.width) * r.height;
@@ -136,6 +151,18 @@ void add_encode_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--no-constant-pixels", args->no_constant_pixels,
                 "Never store a pixel as its constant (same as --constant-threshold 0)");
+  cmd->add_flag("--no-shadows", args->no_shadows,
+                "Leave out the shadow layer: the seed's plain SH of the shadowed frames");
+  cmd->add_option("--unshadowed", args->unshadowed,
+                  "The unshadowed pass as a capture folder of its own (same grid and camera)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--hull-resolution", args->hull_resolution,
+                  "Voxels along the visibility hull's longest side")
+      ->check(CLI::Range(16, 2048));
+  cmd->add_option("--shadow-agreement", args->shadow_agreement,
+                  "Trace a pixel's shadows where the hull matches at least this share of the "
+                  "capture's own shadows there (else keep its plain SH)")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--allow-nonfinite", args->allow_nonfinite,
                 "Replace NaN/Inf pixels by 0 (and report them) instead of failing");
   cmd->callback([args] { run_encode(*args); });

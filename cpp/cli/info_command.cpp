@@ -136,6 +136,9 @@ void print_text(const std::string& file, const json& d) {
   std::printf("  sections    header %s, index %s, payload %s\n",
               bytes_field(b["fixed_and_header"]).c_str(), bytes_field(b["index"]).c_str(),
               bytes_field(b["payload"]).c_str());
+  const json& sections = b["by_section"];
+  for (auto it = sections.begin(); it != sections.end(); ++it)
+    std::printf("  section     %-16s %s\n", it.key().c_str(), bytes_field(it.value()).c_str());
   double ratio = b["float32_maps"].get<double>() / d["file_size"].get<double>();
   std::printf("  vs float32  maps would take %s: %.3f:1\n", bytes_field(b["float32_maps"]).c_str(),
               ratio);

@@ -14,6 +14,7 @@
 #include "relight/interpolate.h"
 #include "relight/relight.h"
 #include "relight/scene_relight.h"
+#include "shadow/shadow_layer.h"
 #include "util/error.h"
 
 namespace plenillum::cli {
@@ -47,8 +48,10 @@ Image relight_pif_positional(const RelightArgs& a, const std::vector<Light>& lig
   if (!pif.depth.empty())
     points = surface_points_from_meta(pif.header.meta, pif.maps.width, pif.maps.height, pif.depth,
                                       a.input);
+  const ShadowLayer shadows = shadow_layer_from_sections(
+      pif.visibility_hull, pif.shadow_selector, pif.maps.pixels(), a.input);
   auto t0 = std::chrono::steady_clock::now();
-  Image full = relight_scene(pif.maps, lights, &points, a.input);
+  Image full = relight_scene(pif.maps, lights, &points, a.input, &shadows);
   ms = ms_since(t0);
   PixelWindow w = parse_window(a.window);
   if (w.width == 0 || w.height == 0) return full;
@@ -66,9 +69,11 @@ Image relight_pif_positional(const RelightArgs& a, const std::vector<Light>& lig
 // The lights are read first (the header alone gives their frame), so a positional light's
 // whole-file read is the only read of the tiles.
 Image relight_pif(const RelightArgs& a, double& ms) {
-  auto lights = read_lights_file(
-      a.lights, world_frame_of_meta(PifReader(a.input).header().meta, a.input));
-  if (any_positional(lights)) return relight_pif_positional(a, lights, ms);
+  PifReader header(a.input);
+  auto lights = read_lights_file(a.lights, world_frame_of_meta(header.header().meta, a.input));
+  // Shadow layers trace from every pixel's surface point, as positional lights do.
+  if (any_positional(lights) || header.has_shadow_layer())
+    return relight_pif_positional(a, lights, ms);
   CompressedRelightable pif(a.input);
   auto t0 = std::chrono::steady_clock::now();
   Image out = pif.relight(lights, parse_window(a.window));
@@ -118,6 +123,7 @@ void add_relight_command(CLI::App& app) {
       ->required();
   cmd->add_option("--interp", args->interp, "nearest | bilinear | bicubic (capture folders)");
   cmd->add_option("--window", args->window, "X,Y,WIDTH,HEIGHT: relight only this crop (.pif)");
+
   cmd->callback([args] { run_relight(*args); });
 }
 

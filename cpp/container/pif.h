@@ -15,9 +15,10 @@
 
 namespace plenillum {
 
-// Version 2 added the constant-pixel mask (a tile-header flag, docs/format.md §2.4); this build
-// writes 2 and reads 1 and 2.
-constexpr uint32_t kPifVersion = 2;
+// Version 2 added the constant-pixel mask (a tile-header flag, docs/format.md §2.4); version 3
+// the shadow layer's sections (docs/format.md, "Shadow layer"). This build writes 3 and reads
+// 1 to 3.
+constexpr uint32_t kPifVersion = 3;
 constexpr uint32_t kPifOldestVersion = 1;
 // The default constant-pixel threshold: the k ≥ 1 energy fraction below which a pixel is stored
 // as its constant (docs/format.md §2.4 gives the measurement that set it).
@@ -61,6 +62,9 @@ struct PifWriteOptions {
   // Optional: the capture's depth ([y][x] distances along each ray, width·height values), stored
   // as the "depth" section (docs/format.md) so positional lights can relight the file.
   std::vector<float> depth;
+  // Optional: the shadow layer (shadow/shadow_layer.h), as its two sections' bytes
+  // ("visibility_hull", "shadow_selector"); both or neither.
+  std::vector<uint8_t> visibility_hull, shadow_selector;
 };
 
 // What write_pif did, for reports and the rate–distortion study.
@@ -95,6 +99,10 @@ class PifReader {
   // The "depth" section: [y][x] distances along each ray; empty when the file has none.
   bool has_depth() const { return depth_entry_ >= 0; }
   std::vector<float> read_depth();
+  // The shadow layer's sections; empty vectors when the file has none.
+  bool has_shadow_layer() const { return hull_entry_ >= 0; }
+  std::vector<uint8_t> read_hull_section();
+  std::vector<uint8_t> read_selector_section();
 
  private:
   std::filesystem::path path_;
@@ -106,6 +114,8 @@ class PifReader {
   uint64_t payload_start_ = 0;
   CodecConfig codec_;
   int depth_entry_ = -1;  // index entry of the depth section, −1 without one
+  bool depth_log16_ = false;  // the depth section's encoding (version 3) or raw float32
+  int hull_entry_ = -1, selector_entry_ = -1;  // the shadow layer's sections, −1 without
   void read_sections();
 };
 
@@ -125,6 +135,8 @@ struct PifContents {
   PifHeader header;
   CoefficientMaps maps;
   std::vector<float> depth;  // empty when the file has no depth section
+  // The shadow layer's sections as stored (shadow/shadow_layer.h decodes them); empty without.
+  std::vector<uint8_t> visibility_hull, shadow_selector;
 };
 PifContents read_pif(const std::filesystem::path& path);
 

@@ -19,6 +19,13 @@ json describe_pif(const PifReader& reader) {
     else sections += e.size;
   }
   std::sort(sizes.begin(), sizes.end());
+  // Each section's bytes by name (depth, shadow layer, codebooks), in index order.
+  json by_section = json::object();
+  const json names = h.codec_params.value("sections", json::array());
+  for (size_t i = 0; i < names.size(); ++i) {
+    const size_t entry = size_t(h.tile_count()) + i;
+    if (entry < reader.index().size()) by_section[names[i].get<std::string>()] = reader.index()[entry].size;
+  }
   json tile_bytes = json::object();
   if (!sizes.empty()) {
     size_t n = sizes.size();
@@ -49,6 +56,7 @@ json describe_pif(const PifReader& reader) {
             {"index", reader.payload_start() - index_start},
             {"payload", payload},
             {"sections", sections},
+            {"by_section", by_section},
             {"overhead", reader.file_size() - payload},
             {"float32_maps", raw}}},
           {"tile_bytes", tile_bytes},

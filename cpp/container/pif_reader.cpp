@@ -5,6 +5,7 @@
 #include <limits>
 #include <new>
 
+#include "container/depth_codec.h"
 #include "container/pif_format.h"
 #include "util/error.h"
 
@@ -58,7 +59,9 @@ std::vector<std::string> section_names(const PifHeader& h, bool vq, const std::s
     const json& list = h.codec_params["sections"];
     if (!list.is_array()) throw Error(file + ": codec_params.sections must be a list");
     for (const json& n : list) {
-      if (!n.is_string() || (n != "vq_codebooks" && n != "depth") ||
+      if (!n.is_string() ||
+          (n != "vq_codebooks" && n != "depth" && n != "depth_log16" && n != "visibility_hull" &&
+           n != "shadow_selector") ||
           std::count(names.begin(), names.end(), n.get<std::string>()))
         throw Error(file + ": codec_params.sections lists an unknown or repeated section " +
                     n.dump());
@@ -123,8 +126,19 @@ PifReader::PifReader(const fs::path& path) : path_(path) {
   const std::vector<std::string> names =
       section_names(header_, codec_.kind == CodecKind::vq, file);
   const int sections = int(names.size());
-  for (int i = 0; i < sections; ++i)
-    if (names[i] == "depth") depth_entry_ = header_.tile_count() + i;
+  for (int i = 0; i < sections; ++i) {
+    if (names[i] == "depth" || names[i] == "depth_log16") {
+      if (depth_entry_ >= 0)
+        throw Error(file + ": codec_params.sections lists two depth sections");
+      depth_entry_ = header_.tile_count() + i;
+      depth_log16_ = names[i] == "depth_log16";
+    }
+    if (names[i] == "visibility_hull") hull_entry_ = header_.tile_count() + i;
+    if (names[i] == "shadow_selector") selector_entry_ = header_.tile_count() + i;
+  }
+  if ((hull_entry_ >= 0) != (selector_entry_ >= 0))
+    throw Error(file + ": codec_params.sections has one of visibility_hull and shadow_selector "
+                "without the other");
   at += uint64_t(header_len) + 4;
 
   std::vector<uint8_t> count_bytes = read_exact(at, 8, "tile count");
@@ -174,7 +188,7 @@ PifReader::PifReader(const fs::path& path) : path_(path) {
 }
 
 void PifReader::read_sections() {
-  if (depth_entry_ >= 0 &&
+  if (depth_entry_ >= 0 && !depth_log16_ &&
       index_[depth_entry_].size != uint64_t(header_.width) * uint64_t(header_.height) * 4)
     throw Error("the depth section of " + path_.string() + " has " +
                 std::to_string(index_[depth_entry_].size) + " bytes, expected 4 per pixel");
@@ -235,9 +249,20 @@ CoefficientMaps PifReader::read_all() {
   return maps;
 }
 
+std::vector<uint8_t> PifReader::read_hull_section() {
+  return hull_entry_ < 0 ? std::vector<uint8_t>{} : read_payload(hull_entry_);
+}
+
+std::vector<uint8_t> PifReader::read_selector_section() {
+  return selector_entry_ < 0 ? std::vector<uint8_t>{} : read_payload(selector_entry_);
+}
+
 std::vector<float> PifReader::read_depth() {
   if (depth_entry_ < 0) return {};
   std::vector<uint8_t> bytes = read_payload(depth_entry_);
+  if (depth_log16_)
+    return decode_depth_log16(bytes, size_t(header_.width) * header_.height, header_.width,
+                              "the depth section of " + path_.string());
   std::vector<float> depth(bytes.size() / 4);
   for (size_t i = 0; i < depth.size(); ++i) {
     uint32_t u = pif::get_u32(bytes.data() + 4 * i);
@@ -248,7 +273,8 @@ std::vector<float> PifReader::read_depth() {
 
 PifContents read_pif(const fs::path& path) {
   PifReader reader(path);
-  PifContents contents{reader.header(), reader.read_all(), reader.read_depth()};
+  PifContents contents{reader.header(), reader.read_all(), reader.read_depth(),
+                       reader.read_hull_section(), reader.read_selector_section()};
   return contents;
 }
 

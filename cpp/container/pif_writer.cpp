@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 
+#include "container/depth_codec.h"
 #include "container/pif_format.h"
 #include "container/pif_stream.h"
 #include "util/atomic_file.h"
@@ -225,7 +226,15 @@ PifWriteReport write_pif_streamed(const fs::path& path, const PifStreamSpec& spe
   const bool has_depth = !options.depth.empty();
   json sections = json::array();
   if (has_codebooks) sections.push_back("vq_codebooks");
-  if (has_depth) sections.push_back("depth");
+  if (has_depth) sections.push_back("depth_log16");
+  const bool has_shadows = !options.visibility_hull.empty();
+  if (has_shadows != !options.shadow_selector.empty())
+    throw Error(path.string() + ": cannot write .pif: a shadow layer needs both its hull and "
+                "its selector");
+  if (has_shadows) {
+    sections.push_back("visibility_hull");
+    sections.push_back("shadow_selector");
+  }
   if (!sections.empty()) h.codec_params["sections"] = sections;
   // The count is only known once every tile is coded: readers add it up from the tiles.
   if (options.constant_fraction > 0)
@@ -258,15 +267,10 @@ PifWriteReport write_pif_streamed(const fs::path& path, const PifStreamSpec& spe
                   " was never given (" + std::to_string(tiles - missing) + " tiles not written)");
     }
     if (has_codebooks) sink.append(pif::encode_codebooks(codec.codebooks));
-    if (has_depth) {
-      std::vector<uint8_t> bytes;
-      bytes.reserve(options.depth.size() * 4);
-      for (float d : options.depth) {
-        uint32_t u;
-        std::memcpy(&u, &d, 4);
-        pif::put_u32(bytes, u);
-      }
-      sink.append(bytes);
+    if (has_depth) sink.append(encode_depth_log16(options.depth, spec.width));
+    if (has_shadows) {
+      sink.append(options.visibility_hull);
+      sink.append(options.shadow_selector);
     }
     std::vector<uint8_t> index(head.begin() + count_at, head.end());  // the count, then entries
     index.insert(index.end(), sink.index_.begin(), sink.index_.end());

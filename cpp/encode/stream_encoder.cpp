@@ -17,6 +17,7 @@
 #include "encode/apply_projector.h"
 #include "encode/encoder.h"
 #include "encode/sample_peak.h"
+#include "relight/positional.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -239,6 +240,53 @@ class StripReader {
   SamplePeak peak_;  // of every sample read; skipped directions are zero (as capture_peak)
 };
 
+// The capture and its unshadowed pass whole in memory, the shadow layer, then one write_pif.
+StreamEncodeReport encode_with_shadow_layer(const fs::path& dir, const fs::path& output,
+                                            const StreamEncodeOptions& o) {
+  const auto t_start = std::chrono::steady_clock::now();
+  if (o.memory_budget != 0)
+    throw Error(dir.string() + ": the shadow layer is not streamed: encode without "
+                "--memory-budget, or with --no-shadows");
+  StreamEncodeReport report;
+  LoadOptions load{o.allow_nonfinite, o.progress};
+  CaptureStack f = load_capture(dir, load);
+  if (f.depth.empty())
+    throw Error(dir.string() + ": the shadow layer needs the capture's depth pass (capture with "
+                "--depth, or encode with --no-shadows)");
+  CaptureStack u = load_capture(o.unshadowed_dir, load);
+  report.read_seconds = since(t_start);
+  report.projector = make_projector(f.grid, o.fit);
+  const Manifest& m = f.manifest;
+  const SurfacePoints points = surface_points(m.camera, m.world_frame, f.width, f.height, f.depth);
+  const Vec3 eye = m.world_frame.to_core(m.camera.eye);
+  const double peak = capture_peak(f);
+  ShadowEncoding enc =
+      encode_shadow_layer(f, std::move(u), report.projector, points, eye, o.shadow, o.progress);
+  report.project_seconds = since(t_start) - report.read_seconds;
+  PifWriteOptions w = pif_write_options(o.codec, enc.maps.count(), peak);
+  w.depth = f.depth;
+  w.visibility_hull = encode_hull(enc.layer.hull);
+  w.shadow_selector = encode_selector(enc.layer.traced);
+  nlohmann::json meta = pif_meta(m, report.projector);
+  meta["shadows"] = {{"method", "visibility_hull"},
+                     {"traced_pixels", enc.report.traced_pixels},
+                     {"hull", {{"cells", {enc.report.hull_nx, enc.report.hull_ny, enc.report.hull_nz}},
+                               {"cell", enc.report.hull_cell}}},
+                     {"min_agreement", o.shadow.min_agreement}};
+  auto t0 = std::chrono::steady_clock::now();
+  report.written = write_pif(output, enc.maps, meta, w);
+  report.code_seconds = since(t0);
+  report.width = f.width, report.height = f.height, report.directions = f.grid.size();
+  report.loaded = int(std::count_if(m.frames.begin(), m.frames.end(),
+                                    [](const FrameEntry& e) { return !e.skipped; }));
+  report.nonfinite_replaced = f.nonfinite_replaced;
+  report.plan = StreamPlan{f.height, f.height, 1, f.height, 1, 0};
+  report.shadow_layer = true;
+  report.shadows = enc.report;
+  report.seconds = since(t_start);
+  return report;
+}
+
 }  // namespace
 
 uint64_t parse_memory_size(const std::string& text, const std::string& field) {
@@ -319,6 +367,7 @@ StreamPlan plan_stream(int W, int H, int loaded, int lmax, const CodecChoice& co
 
 StreamEncodeReport encode_capture_to_pif(const fs::path& dir, const fs::path& output,
                                          const StreamEncodeOptions& o) {
+  if (o.shadows && !o.unshadowed_dir.empty()) return encode_with_shadow_layer(dir, output, o);
   const auto t_start = std::chrono::steady_clock::now();
   StreamEncodeReport report;
   std::error_code ec;

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "container/pif.h"
+#include "encode/shadow_encode.h"
 #include "encode/write_options.h"
 #include "sh/projection.h"
 #include "util/progress.h"
@@ -27,6 +28,12 @@ struct StreamEncodeOptions {
   bool allow_nonfinite = false;
   uint64_t memory_budget = 0;  // bytes for the encoder's buffers; 0: no bound (one strip)
   ProgressFn progress;
+  // The shadow layer (docs/shadows.md), made when the capture has depth and an unshadowed pass
+  // (`unshadowed_dir`: a capture folder of the same lights with shadows off) unless `shadows`
+  // is false. It needs the whole capture in memory, so it is not streamed.
+  bool shadows = true;
+  std::filesystem::path unshadowed_dir;
+  ShadowEncodeOptions shadow;
 };
 
 // How the image is cut: strips of whole tile rows, each read in bands of rows.
@@ -44,6 +51,8 @@ struct StreamEncodeReport {
   int width = 0, height = 0, directions = 0, loaded = 0;  // loaded: directions not skipped
   size_t nonfinite_replaced = 0;
   double read_seconds = 0, project_seconds = 0, code_seconds = 0, seconds = 0;
+  bool shadow_layer = false;  // whether the .pif got one
+  ShadowEncodeReport shadows;
 };
 
 // Encodes capture `dir` into `output` (atomically). Errors name the file and pixel, as

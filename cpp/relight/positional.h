@@ -20,6 +20,8 @@
 
 namespace plenillum {
 
+struct ShadowLayer;
+
 // Every pixel's surface point in the core frame, [y][x][xyz]; NaN where the ray hits nothing
 // (depth ≥ 1e9, the depth files' background).
 struct SurfacePoints {
@@ -57,8 +59,11 @@ std::vector<Vec3> area_light_samples(const Light& light);
 // With a mask ([y][x], the maps' size), only pixels whose mask is non-zero are relit.
 // Pixels with no surface (NaN points), masked out or (spots) outside every cone cost nothing
 // beyond the test: a batch with none lit is skipped before the basis and the maps.
+// With a shadow layer, each traced pixel's light from each emitter is cut by its shadow ray
+// through the hull (the maps then hold the unshadowed response there).
 void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters,
-                  const SurfacePoints& points, Image& out, const uint8_t* mask = nullptr);
+                  const SurfacePoints& points, Image& out, const uint8_t* mask = nullptr,
+                  const ShadowLayer* shadows = nullptr);
 
 // The first, per-pixel implementation (the basis per pixel and emitter): the bench's row to
 // beat and the tests' float reference. Same contract as add_emitters.

@@ -17,6 +17,8 @@
 
 #include "relight/emitter_factor.h"
 #include "relight/positional.h"
+#include "shadow/shadow_layer.h"
+#include "util/error.h"
 
 namespace plenillum {
 
@@ -86,6 +88,7 @@ struct Job {
   const SurfacePoints* points;
   Image* out;
   const uint8_t* mask;
+  const ShadowLayer* shadows;  // null: the maps' own (captured) shadows
   const Recurrence* rec;
   const ColourPlan* plan;
   int channels;
@@ -219,6 +222,25 @@ PLENILLUM_ALWAYS_INLINE bool emitter_lanes(const Emitter& e, float scale, bool g
   return lit > 0;
 }
 
+// Zeroes the factor of lanes whose shadow ray to emitter e is blocked (traced pixels only).
+// False when no lane is lit any more.
+bool shadow_lanes(const Job& job, long q0, const Emitter& e, Scratch& s) {
+  const ShadowLayer& layer = *job.shadows;
+  int lit = 0;
+  for (int i = 0; i < B; ++i) {
+    if (s.f[i] == 0.f) continue;
+    if (layer.traced[size_t(q0 + i)]) {
+      const float x[3] = {s.x[i], s.y[i], s.z[i]};
+      if (!point_light_clear(layer.hull, x, e.pos)) {
+        s.f[i] = 0.f;
+        continue;
+      }
+    }
+    ++lit;
+  }
+  return lit > 0;
+}
+
 // basis[k][i] = f[i]·Y_k(d[i]): the recurrence of ShBasis::eval across the batch, f in its seed.
 PLENILLUM_ALWAYS_INLINE void batch_basis(const Recurrence& r, Scratch& s) {
   float* __restrict pmm = s.pmm;
@@ -347,6 +369,7 @@ PLENILLUM_ALWAYS_INLINE void relight_block(const Job& job, long p0, Scratch& s) 
       const float scale = grey ? job.plan->scale[e] : 1.f;
       if (scale == 0.f && grey) continue;
       if (!emitter_lanes(job.emitters[e], scale, grey, s)) continue;
+      if (job.shadows && !shadow_lanes(job, q0, job.emitters[e], s)) continue;
       batch_basis(*job.rec, s);
       add_weights(count, job.channels, grey, !batch_lit[sub], sub, s);
       batch_lit[sub] = true;
@@ -375,13 +398,16 @@ bool use_avx2() {
 }  // namespace
 
 void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters,
-                  const SurfacePoints& points, Image& out, const uint8_t* mask) {
+                  const SurfacePoints& points, Image& out, const uint8_t* mask,
+                  const ShadowLayer* shadows) {
   if (emitters.empty()) return;
   check_emitter_inputs(maps, points, out);
   const Recurrence rec(maps.lmax);
   const ColourPlan plan = plan_colours(emitters);
-  const Job job{&maps, emitters, &points, &out, mask, &rec, &plan, std::min(maps.channels, 3),
-                long(maps.pixels())};
+  if (shadows && shadows->traced.size() != maps.pixels())
+    throw Error("shadow layer: its selector does not match the maps' pixels");
+  const Job job{&maps, emitters, &points, &out, mask, shadows, &rec, &plan,
+                std::min(maps.channels, 3), long(maps.pixels())};
   const long blocks = (job.pixels + kBlock - 1) / kBlock;
 #if defined(__x86_64__)
   const bool avx2 = use_avx2();

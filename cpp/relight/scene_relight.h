@@ -27,7 +27,11 @@ SurfacePoints surface_points_from_meta(const nlohmann::json& meta, int width, in
 
 // `points` may be null when no light is positional; otherwise a positional light throws an Error
 // saying why depth is needed and how to get it. `source` names the input in messages.
+// With a shadow layer (shadow/shadow_layer.h; it needs the points), every light's visibility at
+// the traced pixels is its shadow ray through the hull: directional lights one at a time,
+// environments as the grid of directions their SH radiance is sampled at.
 Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
-                    const SurfacePoints* points, const std::string& source);
+                    const SurfacePoints* points, const std::string& source,
+                    const ShadowLayer* shadows = nullptr);
 
 }  // namespace plenillum

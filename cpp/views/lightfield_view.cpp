@@ -9,6 +9,7 @@
 #include "camera/camera_model.h"
 #include "container/pif.h"
 #include "relight/scene_relight.h"
+#include "shadow/shadow_layer.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -345,11 +346,13 @@ Image relight_light_field_view(const fs::path& index, std::span<const Light> lig
       throw Error(file.string() + ": is " + std::to_string(pif.maps.width) + "x" +
                   std::to_string(pif.maps.height) + ", the light-field index says " +
                   std::to_string(lf.geometry.width) + "x" + std::to_string(lf.geometry.height));
+    const ShadowLayer shadows = shadow_layer_from_sections(
+        pif.visibility_hull, pif.shadow_selector, pif.maps.pixels(), file.string());
     SurfacePoints points;
-    if (positional && !pif.depth.empty())
+    if ((positional || !shadows.empty()) && !pif.depth.empty())
       points = surface_points_from_meta(pif.header.meta, pif.maps.width, pif.maps.height, pif.depth,
                                         file.string());
-    relit[size_t(i)] = relight_scene(pif.maps, lights, &points, file.string());
+    relit[size_t(i)] = relight_scene(pif.maps, lights, &points, file.string(), &shadows);
     r.relight_ms += ms(t_relight, Clock::now());
     depth[size_t(i)] = std::move(pif.depth);
   }

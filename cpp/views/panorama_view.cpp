@@ -9,6 +9,7 @@
 #include "container/pif.h"
 #include "relight/environment.h"
 #include "relight/scene_relight.h"
+#include "shadow/shadow_layer.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -137,6 +138,17 @@ Image relight_view(const std::filesystem::path& file, std::span<const Light> lig
       ++r.tiles_decoded;
     }
 
+  if (reader.has_shadow_layer()) {  // shadows traced through the hull from every surface point
+    std::vector<float> depth = reader.read_depth();
+    SurfacePoints points = surface_points_from_meta(h.meta, h.width, h.height, depth, source);
+    const ShadowLayer layer = shadow_layer_from_sections(
+        reader.read_hull_section(), reader.read_selector_section(), maps.pixels(), source);
+    Image relit = relight_scene(maps, lights, &points, source, &layer);
+    for (uint8_t m : mask) r.pixels_relit += m;
+    r.pixels_total = long(maps.pixels());
+    if (report) *report = r;
+    return sample_view(relit, warp);
+  }
   // Distant lights: one dot product per needed pixel and channel.
   ChannelWeights weights = fold_distant_lights(lights, h.lmax);
   Image relit(h.width, h.height, 3);

@@ -113,7 +113,7 @@ TEST(Pif, ByteLayoutIsAsDocumented) {
   write_pif(s.dir / "a.pif", maps, kMeta, {4});
   std::vector<uint8_t> b = file_bytes(s.dir / "a.pif");
   ASSERT_EQ(std::memcmp(b.data(), "\x89PIF\r\n\x1a\n", 8), 0);
-  EXPECT_EQ(u32(b, 8), 2u);
+  EXPECT_EQ(u32(b, 8), 3u);
   uint32_t hlen = u32(b, 12);
   json header = json::parse(std::string(b.begin() + 16, b.begin() + 16 + hlen));
   EXPECT_EQ(header["width"], 10);
@@ -277,10 +277,14 @@ TEST(Pif, UnknownVersionAndForeignFiles) {
   fs::path p = s.dir / "a.pif";
   write_pif(p, random_maps(4, 4, 0, 3, 6), kMeta, {4});
   std::vector<uint8_t> b = file_bytes(p);
-  set_u32(b, 8, 3);
+  set_u32(b, 8, 4);
   put_bytes(p, b);
   EXPECT_CONTAINS(read_error(p),
-                  p.string() + ": unsupported .pif version 3 (this build reads 1..2)");
+                  p.string() + ": unsupported .pif version 4 (this build reads 1..3)");
+  // Version 2 (before the shadow layer and the compact depth) has the same layout: still read.
+  set_u32(b, 8, 2);
+  put_bytes(p, b);
+  EXPECT_EQ(read_error(p), "(no error)");
   set_u32(b, 8, 0);
   put_bytes(p, b);
   EXPECT_CONTAINS(read_error(p), "unsupported .pif version 0");

@@ -275,8 +275,11 @@ TEST(PifDepth, TheDepthSectionRoundTripsAndIsChecked) {
   write_pif(file, s.maps, json{{"camera", {{"model", "equirect"}}}}, options);
   PifContents back = read_pif(file);
   ASSERT_EQ(back.depth.size(), s.depth.size());
-  for (size_t i = 0; i < s.depth.size(); ++i) EXPECT_EQ(back.depth[i], s.depth[i]);
-  EXPECT_EQ(back.header.codec_params["sections"], json::array({"depth"}));
+  // depth_log16: within half a log step of the range [1.5, 1.5 + 0.001·(W·H − 1)].
+  const double step = std::log(double(s.depth.back()) / s.depth.front()) / 65534;
+  for (size_t i = 0; i < s.depth.size(); ++i)
+    EXPECT_LE(std::abs(std::log(double(back.depth[i]) / s.depth[i])), 0.51 * step) << i;
+  EXPECT_EQ(back.header.codec_params["sections"], json::array({"depth_log16"}));
   options.depth.resize(3);
   EXPECT_THROW(write_pif(file, s.maps, json::object(), options), Error);
   write_pif(file, s.maps, json::object(), PifWriteOptions{});

@@ -1,0 +1,157 @@
+// encode_shadow_layer (see shadow_encode.h).
+#include "encode/shadow_encode.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "camera/camera_model.h"
+#include "encode/encoder.h"
+#include "util/error.h"
+
+namespace plenillum {
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+float luminance(const float* rgb) { return 0.2126f * rgb[0] + 0.7152f * rgb[1] + 0.0722f * rgb[2]; }
+
+void check_matching(const CaptureStack& f, const CaptureStack& u) {
+  if (u.width != f.width || u.height != f.height || u.grid.size() != f.grid.size())
+    throw Error(u.dir.string() + ": the unshadowed pass is " + std::to_string(u.width) + "x" +
+                std::to_string(u.height) + " with " + std::to_string(u.grid.size()) +
+                " directions, the capture " + std::to_string(f.width) + "x" +
+                std::to_string(f.height) + " with " + std::to_string(f.grid.size()));
+}
+
+// Every pixel's eye ray in the core frame, [pixel][xyz] (what carving follows where a pixel saw
+// nothing).
+std::vector<float> eye_rays(const Manifest& m) {
+  std::vector<float> rays(size_t(m.width) * m.height * 3);
+#pragma omp parallel for
+  for (int y = 0; y < m.height; ++y)
+    for (int x = 0; x < m.width; ++x) {
+      Vec3 r = m.world_frame.to_core(ray_direction(m.camera, m.width, m.height, x + 0.5, y + 0.5));
+      float* o = rays.data() + (size_t(y) * m.width + x) * 3;
+      o[0] = float(r.x), o[1] = float(r.y), o[2] = float(r.z);
+    }
+  return rays;
+}
+
+// S = max(f, U) into u, and per frame and pixel: 2 lit, 1 shadowed, 0 not significant.
+std::vector<uint8_t> unshadowed_and_masks(const CaptureStack& f, CaptureStack& u,
+                                          const ShadowEncodeOptions& o) {
+  const long n = long(f.samples.size() / 3);
+  float peak = 0;
+#pragma omp parallel for reduction(max : peak)
+  for (long i = 0; i < n; ++i) {
+    float* s = u.samples.data() + 3 * i;
+    const float* g = f.samples.data() + 3 * i;
+    for (int c = 0; c < 3; ++c) s[c] = std::max(s[c], g[c]);
+    peak = std::max(peak, luminance(s));
+  }
+  const float floor = float(o.significant) * peak, ratio = float(o.lit_ratio);
+  std::vector<uint8_t> masks(static_cast<size_t>(n));
+#pragma omp parallel for
+  for (long i = 0; i < n; ++i) {
+    const float ls = luminance(u.samples.data() + 3 * i), lf = luminance(f.samples.data() + 3 * i);
+    masks[i] = ls <= floor ? 0 : (lf >= ratio * ls ? 2 : 1);
+  }
+  return masks;
+}
+
+VisibilityHull carve_hull(const CaptureStack& f, const std::vector<uint8_t>& masks,
+                          const SurfacePoints& points, Vec3 eye, const ShadowEncodeOptions& o,
+                          const ProgressFn& progress) {
+  const VoxelGrid grid = hull_grid_around(points.xyz, o.hull_resolution);
+  HullCarver carver(grid, o.center_radius);
+  carver.carve_eye_rays(eye, points.xyz, eye_rays(f.manifest));
+  const size_t pixels = f.pixels();
+  std::vector<uint8_t> lit(pixels);
+  for (int i = 0; i < f.grid.size(); ++i) {
+    const uint8_t* m = masks.data() + size_t(i) * pixels;
+    for (size_t p = 0; p < pixels; ++p) lit[p] = m[p] == 2;
+    carver.carve_lit_rays(f.grid.direction(i), points.xyz, lit);
+    report_progress(progress, i + 1, f.grid.size(), "carving the visibility hull");
+  }
+  return carver.finish();
+}
+
+// Per pixel, the share of its significant samples whose visibility through the hull (the same
+// shadow map relighting uses) matches its mask; -1 where fewer than min_samples are significant
+// or the pixel has no surface.
+std::vector<float> hull_agreement(const CaptureStack& f, const std::vector<uint8_t>& masks,
+                                  const VisibilityHull& hull, const SurfacePoints& points,
+                                  const ShadowEncodeOptions& o) {
+  const long pixels = long(f.pixels());
+  std::vector<int> counted(size_t(pixels), 0), agreed(size_t(pixels), 0);
+  std::vector<float> visibility;
+  for (int i = 0; i < f.grid.size(); ++i) {
+    hull_visibility(hull, points.xyz, f.grid.direction(i), nullptr, visibility);
+    const uint8_t* m = masks.data() + size_t(i) * pixels;
+#pragma omp parallel for schedule(static)
+    for (long p = 0; p < pixels; ++p) {
+      if (m[p] == 0) continue;
+      ++counted[p];
+      agreed[p] += (visibility[p] > 0.5f) == (m[p] == 2) ? 1 : 0;
+    }
+  }
+  std::vector<float> agreement(size_t(pixels), -1.f);
+  for (long p = 0; p < pixels; ++p)
+    if (!std::isnan(points.xyz[3 * p]) && counted[p] >= o.min_samples)
+      agreement[p] = float(agreed[p]) / float(counted[p]);
+  return agreement;
+}
+
+}  // namespace
+
+ShadowEncoding encode_shadow_layer(const CaptureStack& shadowed, CaptureStack unshadowed,
+                                   const Projector& projector, const SurfacePoints& points,
+                                   Vec3 eye, const ShadowEncodeOptions& o,
+                                   const ProgressFn& progress) {
+  check_matching(shadowed, unshadowed);
+  if (points.width != shadowed.width || points.height != shadowed.height)
+    throw Error(shadowed.dir.string() + ": the shadow layer needs the capture's depth pass");
+  ShadowEncoding out;
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<uint8_t> masks = unshadowed_and_masks(shadowed, unshadowed, o);
+  out.layer.hull = carve_hull(shadowed, masks, points, eye, o, progress);
+  out.report.hull_seconds = since(t0);
+  const VoxelGrid& g = out.layer.hull.grid;
+  out.report.hull_nx = g.nx, out.report.hull_ny = g.ny, out.report.hull_nz = g.nz;
+  out.report.hull_cell = g.cell;
+
+  t0 = std::chrono::steady_clock::now();
+  std::vector<float> agreement = hull_agreement(shadowed, masks, out.layer.hull, points, o);
+  out.report.agreement_seconds = since(t0);
+  const size_t pixels = shadowed.pixels();
+  out.layer.traced.assign(pixels, 0);
+  double sum = 0;
+  size_t counted = 0;
+  for (size_t p = 0; p < pixels; ++p) {
+    if (agreement[p] < 0) continue;
+    sum += agreement[p];
+    ++counted;
+    out.layer.traced[p] = agreement[p] >= o.min_agreement;
+    out.report.traced_pixels += out.layer.traced[p];
+  }
+  out.report.pixels = pixels;
+  out.report.mean_agreement = counted ? sum / double(counted) : 0;
+
+  CoefficientMaps plain = project_capture(shadowed, projector);
+  out.maps = project_capture(unshadowed, projector);  // now holds S
+  const int K = out.maps.count();
+  for (int c = 0; c < out.maps.channels; ++c)
+    for (int k = 0; k < K; ++k) {
+      float* s = out.maps.map(c, k);
+      const float* f = plain.map(c, k);
+      for (size_t p = 0; p < pixels; ++p)
+        if (!out.layer.traced[p]) s[p] = f[p];
+    }
+  return out;
+}
+
+}  // namespace plenillum

@@ -1,0 +1,315 @@
+// The visibility hull (see visibility_hull.h): carving, the bricks' clearance, shadow rays and
+// the section's bytes.
+#include "shadow/visibility_hull.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cstring>
+#include <limits>
+
+#include "codec/zstd_buffer.h"
+#include "util/error.h"
+
+namespace plenillum {
+
+namespace {
+
+bool finite_point(const float* p) {
+  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+}
+
+// The parameter interval [t0, t1] of origin + t·dir inside the grid's box (t0 > t1: misses).
+std::pair<double, double> box_interval(const VoxelGrid& g, Vec3 o, Vec3 d) {
+  const double lo[3] = {g.lo.x, g.lo.y, g.lo.z};
+  const double hi[3] = {g.lo.x + g.nx * g.cell, g.lo.y + g.ny * g.cell, g.lo.z + g.nz * g.cell};
+  const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
+  double t0 = -std::numeric_limits<double>::infinity(), t1 = -t0;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(dd[a]) < 1e-300) {
+      if (oo[a] < lo[a] || oo[a] > hi[a]) return {1, 0};
+      continue;
+    }
+    double ta = (lo[a] - oo[a]) / dd[a], tb = (hi[a] - oo[a]) / dd[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return {t0, t1};
+}
+
+// Calls visit(voxel index) for every voxel the segment origin + t·dir, t ∈ [t0, t1], crosses
+// whose centre lies within sqrt(radius2) of the ray (Amanatides–Woo traversal).
+template <class Visit>
+void for_each_voxel_near_ray(const VoxelGrid& g, Vec3 o, Vec3 d, double t0, double t1,
+                             double radius2, Visit&& visit) {
+  auto [b0, b1] = box_interval(g, o, d);
+  t0 = std::max(t0, b0);
+  t1 = std::min(t1, b1);
+  if (!(t0 < t1)) return;
+  const Vec3 start = o + d * t0;
+  int cell[3] = {int((start.x - g.lo.x) / g.cell), int((start.y - g.lo.y) / g.cell),
+                 int((start.z - g.lo.z) / g.cell)};
+  const int n[3] = {g.nx, g.ny, g.nz};
+  const double dd[3] = {d.x, d.y, d.z}, lo[3] = {g.lo.x, g.lo.y, g.lo.z},
+               oo[3] = {o.x, o.y, o.z};
+  int step[3];
+  double t_next[3], t_delta[3];
+  for (int a = 0; a < 3; ++a) {
+    cell[a] = std::clamp(cell[a], 0, n[a] - 1);
+    step[a] = dd[a] > 0 ? 1 : -1;
+    if (std::abs(dd[a]) < 1e-300) {
+      t_next[a] = t_delta[a] = std::numeric_limits<double>::infinity();
+      continue;
+    }
+    double boundary = lo[a] + (cell[a] + (dd[a] > 0 ? 1 : 0)) * g.cell;
+    t_next[a] = (boundary - oo[a]) / dd[a];
+    t_delta[a] = g.cell / std::abs(dd[a]);
+  }
+  for (double t = t0; t <= t1;) {
+    Vec3 c = g.center(cell[0], cell[1], cell[2]) - o;
+    double along = dot(c, d);
+    if (dot(c, c) - along * along <= radius2 && along >= t0 - g.cell && along <= t1 + g.cell)
+      visit(g.index(cell[0], cell[1], cell[2]));
+    int a = t_next[0] < t_next[1] ? (t_next[0] < t_next[2] ? 0 : 2) : (t_next[1] < t_next[2] ? 1 : 2);
+    t = t_next[a];
+    cell[a] += step[a];
+    if (cell[a] < 0 || cell[a] >= n[a]) return;
+    t_next[a] += t_delta[a];
+  }
+}
+
+}  // namespace
+
+VoxelGrid hull_grid_around(std::span<const float> points, int resolution) {
+  if (resolution < 8) throw Error("visibility hull: a resolution of at least 8 voxels is needed");
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  bool any = false;
+  for (size_t i = 0; i + 2 < points.size(); i += 3) {
+    const float* p = points.data() + i;
+    if (!finite_point(p)) continue;
+    any = true;
+    lo = {std::min(lo.x, double(p[0])), std::min(lo.y, double(p[1])), std::min(lo.z, double(p[2]))};
+    hi = {std::max(hi.x, double(p[0])), std::max(hi.y, double(p[1])), std::max(hi.z, double(p[2]))};
+  }
+  if (!any) throw Error("visibility hull: no pixel of the depth pass sees a surface");
+  Vec3 size = hi - lo;
+  double longest = std::max({size.x, size.y, size.z, 1e-6});
+  VoxelGrid g;
+  g.cell = longest / (resolution - 4);
+  g.lo = lo - Vec3{2 * g.cell, 2 * g.cell, 2 * g.cell};
+  g.nx = int(std::ceil(size.x / g.cell)) + 4;
+  g.ny = int(std::ceil(size.y / g.cell)) + 4;
+  g.nz = int(std::ceil(size.z / g.cell)) + 4;
+  return g;
+}
+
+HullCarver::HullCarver(const VoxelGrid& grid, double center_radius)
+    : grid_(grid),
+      radius2_(center_radius * center_radius * grid.cell * grid.cell),
+      seen_by_eye_(grid.count(), 0),
+      light_votes_(grid.count(), 0) {}
+
+void HullCarver::carve_eye_rays(Vec3 eye, std::span<const float> points,
+                                std::span<const float> rays) {
+  const long pixels = long(points.size() / 3);
+  const double far = grid_.diagonal() + length(eye - grid_.lo) + grid_.cell;
+#pragma omp parallel for schedule(dynamic, 256)
+  for (long i = 0; i < pixels; ++i) {
+    const float* p = points.data() + 3 * i;
+    const float* r = rays.data() + 3 * i;
+    Vec3 d;
+    double t1 = far;
+    if (finite_point(p)) {
+      Vec3 to = Vec3{p[0], p[1], p[2]} - eye;
+      t1 = length(to) - 1.5 * grid_.cell;
+      if (t1 <= 0) continue;
+      d = to * (1.0 / length(to));
+    } else {
+      d = normalize(Vec3{r[0], r[1], r[2]});
+    }
+    for_each_voxel_near_ray(grid_, eye, d, 0, t1, radius2_, [&](size_t v) {
+      std::atomic_ref<uint8_t>(seen_by_eye_[v]).store(1, std::memory_order_relaxed);
+    });
+  }
+}
+
+void HullCarver::carve_lit_rays(Vec3 direction, std::span<const float> points,
+                                std::span<const uint8_t> lit) {
+  const long pixels = long(lit.size());
+  const double offset = 2.0 * grid_.cell, far = grid_.diagonal() + grid_.cell;
+#pragma omp parallel for schedule(dynamic, 256)
+  for (long i = 0; i < pixels; ++i) {
+    if (!lit[i]) continue;
+    const float* p = points.data() + 3 * i;
+    if (!finite_point(p)) continue;
+    for_each_voxel_near_ray(grid_, Vec3{p[0], p[1], p[2]}, direction, offset, far, radius2_,
+                            [&](size_t v) {
+                              std::atomic_ref<uint32_t>(light_votes_[v])
+                                  .fetch_add(1, std::memory_order_relaxed);
+                            });
+  }
+}
+
+VisibilityHull HullCarver::finish(int min_votes) const {
+  VisibilityHull hull;
+  hull.grid = grid_;
+  hull.solid.resize(grid_.count());
+  for (size_t v = 0; v < grid_.count(); ++v)
+    hull.solid[v] = !seen_by_eye_[v] && light_votes_[v] < uint32_t(std::max(1, min_votes));
+  derive_hull_acceleration(hull);
+  return hull;
+}
+
+namespace {
+
+void collect_boundary(VisibilityHull& hull) {
+  const VoxelGrid& g = hull.grid;
+  hull.boundary.clear();
+  auto solid = [&](int i, int j, int k) {
+    return i >= 0 && j >= 0 && k >= 0 && i < g.nx && j < g.ny && k < g.nz &&
+           hull.solid[g.index(i, j, k)];
+  };
+  for (int i = 0; i < g.nx; ++i)
+    for (int j = 0; j < g.ny; ++j)
+      for (int k = 0; k < g.nz; ++k) {
+        if (!hull.solid[g.index(i, j, k)]) continue;
+        if (solid(i - 1, j, k) && solid(i + 1, j, k) && solid(i, j - 1, k) &&
+            solid(i, j + 1, k) && solid(i, j, k - 1) && solid(i, j, k + 1))
+          continue;
+        Vec3 c = g.center(i, j, k);
+        hull.boundary.insert(hull.boundary.end(), {float(c.x), float(c.y), float(c.z)});
+      }
+}
+
+void compute_brick_clearance(VisibilityHull& hull) {
+  const VoxelGrid& g = hull.grid;
+  const int B = kHullBrick;
+  hull.bx = (g.nx + B - 1) / B;
+  hull.by = (g.ny + B - 1) / B;
+  hull.bz = (g.nz + B - 1) / B;
+  auto bidx = [&](int i, int j, int k) { return (size_t(i) * hull.by + j) * hull.bz + k; };
+  std::vector<uint8_t>& c = hull.brick_clearance;
+  c.assign(size_t(hull.bx) * hull.by * hull.bz, 255);
+  for (int i = 0; i < g.nx; ++i)
+    for (int j = 0; j < g.ny; ++j)
+      for (int k = 0; k < g.nz; ++k)
+        if (hull.solid[g.index(i, j, k)]) c[bidx(i / B, j / B, k / B)] = 0;
+  // Chebyshev distance: a forward and a backward raster pass over the 26-neighbourhood.
+  auto relax = [&](int i, int j, int k, int sign) {
+    uint8_t best = c[bidx(i, j, k)];
+    for (int di = -1; di <= 1; ++di)
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int dk = -1; dk <= 1; ++dk) {
+          int order = di * 9 + dj * 3 + dk;  // neighbours already visited in this pass
+          if (order * sign >= 0) continue;
+          int a = i + di, b = j + dj, e = k + dk;
+          if (a < 0 || b < 0 || e < 0 || a >= hull.bx || b >= hull.by || e >= hull.bz) continue;
+          best = std::min<int>(best, c[bidx(a, b, e)] + 1);
+        }
+    c[bidx(i, j, k)] = best;
+  };
+  for (int i = 0; i < hull.bx; ++i)
+    for (int j = 0; j < hull.by; ++j)
+      for (int k = 0; k < hull.bz; ++k) relax(i, j, k, +1);
+  for (int i = hull.bx - 1; i >= 0; --i)
+    for (int j = hull.by - 1; j >= 0; --j)
+      for (int k = hull.bz - 1; k >= 0; --k) relax(i, j, k, -1);
+}
+
+}  // namespace
+
+void derive_hull_acceleration(VisibilityHull& hull) {
+  compute_brick_clearance(hull);
+  collect_boundary(hull);
+}
+
+bool hull_ray_clear(const VisibilityHull& hull, Vec3 o, Vec3 d, double t_start, double t_end) {
+  const VoxelGrid& g = hull.grid;
+  auto [b0, b1] = box_interval(g, o, d);
+  double t = std::max(t_start, b0), t1 = std::min(t_end, b1);
+  const double fine = 0.5 * g.cell, brick = kHullBrick * g.cell, inv = 1.0 / g.cell;
+  while (t < t1) {
+    Vec3 p = o + d * t;
+    int i = int((p.x - g.lo.x) * inv), j = int((p.y - g.lo.y) * inv), k = int((p.z - g.lo.z) * inv);
+    if (i < 0 || j < 0 || k < 0 || i >= g.nx || j >= g.ny || k >= g.nz) {
+      t += fine;  // rounding at the box's faces
+      continue;
+    }
+    int c = hull.brick_clearance[(size_t(i / kHullBrick) * hull.by + j / kHullBrick) * hull.bz +
+                                 k / kHullBrick];
+    if (c == 0) {
+      if (hull.solid[g.index(i, j, k)]) return false;
+      t += fine;
+    } else {
+      t += std::max(fine, (c - 1) * brick + fine);
+    }
+  }
+  return true;
+}
+
+namespace {
+constexpr uint32_t kHullMagic = 0x4c4c5548;  // "HULL"
+void put_f64(std::vector<uint8_t>& out, double v) {
+  uint8_t b[8];
+  std::memcpy(b, &v, 8);
+  out.insert(out.end(), b, b + 8);
+}
+void put_u32(std::vector<uint8_t>& out, uint32_t v) {
+  for (int s = 0; s < 32; s += 8) out.push_back(uint8_t(v >> s));
+}
+uint32_t get_u32(const uint8_t* p) {
+  return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+double get_f64(const uint8_t* p) {
+  double v;
+  std::memcpy(&v, p, 8);
+  return v;
+}
+constexpr size_t kHullHeaderBytes = 4 + 4 * 8 + 3 * 4;
+}  // namespace
+
+std::vector<uint8_t> encode_hull(const VisibilityHull& hull) {
+  const VoxelGrid& g = hull.grid;
+  std::vector<uint8_t> bits((g.count() + 7) / 8, 0);
+  for (size_t v = 0; v < g.count(); ++v)
+    if (hull.solid[v]) bits[v / 8] |= uint8_t(1u << (v % 8));
+  std::vector<uint8_t> out;
+  put_u32(out, kHullMagic);
+  put_f64(out, g.lo.x);
+  put_f64(out, g.lo.y);
+  put_f64(out, g.lo.z);
+  put_f64(out, g.cell);
+  put_u32(out, uint32_t(g.nx));
+  put_u32(out, uint32_t(g.ny));
+  put_u32(out, uint32_t(g.nz));
+  std::vector<uint8_t> packed = zstd_compress(bits.data(), bits.size(), 19);
+  out.insert(out.end(), packed.begin(), packed.end());
+  return out;
+}
+
+VisibilityHull decode_hull(std::span<const uint8_t> bytes, const std::string& where) {
+  if (bytes.size() < kHullHeaderBytes || get_u32(bytes.data()) != kHullMagic)
+    throw Error(where + ": the visibility_hull section is truncated or not a hull");
+  VisibilityHull hull;
+  VoxelGrid& g = hull.grid;
+  const uint8_t* p = bytes.data() + 4;
+  g.lo = {get_f64(p), get_f64(p + 8), get_f64(p + 16)};
+  g.cell = get_f64(p + 24);
+  g.nx = int(get_u32(p + 32));
+  g.ny = int(get_u32(p + 36));
+  g.nz = int(get_u32(p + 40));
+  const bool sane = std::isfinite(g.lo.x) && std::isfinite(g.lo.y) && std::isfinite(g.lo.z) &&
+                    std::isfinite(g.cell) && g.cell > 0 && g.nx > 0 && g.ny > 0 && g.nz > 0 &&
+                    g.nx <= 4096 && g.ny <= 4096 && g.nz <= 4096 &&
+                    g.count() <= (size_t(1) << 31);
+  if (!sane) throw Error(where + ": the visibility_hull section's grid is invalid");
+  std::vector<uint8_t> bits =
+      zstd_decompress(bytes.data() + kHullHeaderBytes, bytes.size() - kHullHeaderBytes,
+                      (g.count() + 7) / 8, where + ": visibility_hull");
+  hull.solid.resize(g.count());
+  for (size_t v = 0; v < g.count(); ++v) hull.solid[v] = (bits[v / 8] >> (v % 8)) & 1;
+  derive_hull_acceleration(hull);
+  return hull;
+}
+
+}  // namespace plenillum

@@ -1,0 +1,96 @@
+// The visibility hull: a voxel grid of the space that may block light, carved from what the
+// capture itself saw, so that relighting can trace a shadow ray to any light direction or
+// position — sharp shadows that move with the light instead of cross-fading between the grid's.
+//
+// Every voxel starts solid. A voxel is carved (known empty) when a ray that reached its target
+// passes close to its centre: the eye's ray to each pixel's surface (the depth pass), and the
+// grid light's ray from each surface point that frame lit (the shadow masks). Whatever no ray
+// crossed stays solid: occluders, and space nothing could see (inside walls, behind objects),
+// which is conservative. Carving only near voxel centres keeps thin occluders (rafters, chair
+// legs) from being carved away by rays that graze them.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "sphere/vec3.h"
+
+namespace plenillum {
+
+// An axis-aligned grid of cubic voxels in the core frame.
+struct VoxelGrid {
+  Vec3 lo;           // corner of voxel (0, 0, 0)
+  double cell = 0;   // edge length of a voxel
+  int nx = 0, ny = 0, nz = 0;
+
+  size_t count() const { return size_t(nx) * ny * nz; }
+  size_t index(int i, int j, int k) const { return (size_t(i) * ny + j) * nz + k; }
+  Vec3 center(int i, int j, int k) const {
+    return lo + Vec3{(i + 0.5) * cell, (j + 0.5) * cell, (k + 0.5) * cell};
+  }
+  double diagonal() const { return cell * std::sqrt(double(nx) * nx + double(ny) * ny + double(nz) * nz); }
+};
+
+// The grid around `points` (xyz triples, NaN entries ignored), padded by two voxels, whose
+// longest side has `resolution` voxels. Throws Error when no point is finite.
+VoxelGrid hull_grid_around(std::span<const float> points, int resolution);
+
+struct VisibilityHull {
+  VoxelGrid grid;
+  std::vector<uint8_t> solid;  // one byte per voxel: 1 solid, 0 empty
+  // Empty-space skipping: bricks of kHullBrick³ voxels, each with its Chebyshev distance in
+  // bricks to the nearest brick holding a solid voxel (0: it holds one; ≤ 255).
+  int bx = 0, by = 0, bz = 0;
+  std::vector<uint8_t> brick_clearance;
+  // Centres of the solid voxels with an empty (or outside) face neighbour, xyz: a ray reaches
+  // the inside of a solid region only through one, so shadow maps splat these alone.
+  std::vector<float> boundary;
+
+  bool empty() const { return solid.empty(); }
+};
+
+// Accumulates the carving rays, then makes the hull. Not thread-safe per call; each call is
+// parallel inside.
+class HullCarver {
+ public:
+  explicit HullCarver(const VoxelGrid& grid, double center_radius = 0.4);
+  // The eye's rays: from `eye` to each pixel's surface point (stopping short by a voxel and a
+  // half), or through the whole grid where the pixel saw nothing (NaN point, `rays` gives the
+  // direction). points and rays are [pixel][xyz].
+  void carve_eye_rays(Vec3 eye, std::span<const float> points, std::span<const float> rays);
+  // One grid frame: from each lit pixel's surface point towards `direction` (unit), out of the
+  // grid. lit is one byte per pixel.
+  void carve_lit_rays(Vec3 direction, std::span<const float> points, std::span<const uint8_t> lit);
+  // Solid: voxels no eye ray crossed and fewer than min_votes light rays did.
+  VisibilityHull finish(int min_votes = 1) const;
+
+ private:
+  VoxelGrid grid_;
+  double radius2_;
+  std::vector<uint8_t> seen_by_eye_;
+  std::vector<uint32_t> light_votes_;
+};
+
+constexpr int kHullBrick = 4;
+// Fills what relighting derives from hull.solid: the bricks' clearance (two chamfer passes over
+// the 26-neighbourhood) and the boundary voxels.
+void derive_hull_acceleration(VisibilityHull& hull);
+
+// Whether the ray origin + t·dir, t in [t_start, t_end], misses every solid voxel; a ray that
+// leaves the grid is unblocked from there on. dir must be unit.
+bool hull_ray_clear(const VisibilityHull& hull, Vec3 origin, Vec3 dir, double t_start,
+                    double t_end);
+
+// The distance a shadow ray starts from its surface point, so that it does not hit the voxels
+// of the surface itself: 2.5 voxels.
+inline double shadow_ray_offset(const VisibilityHull& hull) { return 2.5 * hull.grid.cell; }
+
+// The "visibility_hull" section (docs/format.md): the grid as a small header and the solid bits
+// compressed with zstd. decode_hull checks sizes and names `where` in its errors.
+std::vector<uint8_t> encode_hull(const VisibilityHull& hull);
+VisibilityHull decode_hull(std::span<const uint8_t> bytes, const std::string& where);
+
+}  // namespace plenillum

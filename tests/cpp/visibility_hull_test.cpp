@@ -1,0 +1,149 @@
+// The visibility hull against a closed form: a slab floating over a floor, seen from above.
+// Carved from the eye's rays and from analytic shadow masks at a coarse grid of light
+// directions, the hull must then predict the slab's shadow at directions between the grid's,
+// which no per-pixel interpolation of the masks can.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "shadow/shadow_layer.h"
+#include "shadow/visibility_hull.h"
+#include "sphere/grid.h"
+#include "util/error.h"
+
+namespace plenillum {
+namespace {
+
+// The slab [−0.3, 0.3] × [0.8, 1.0] × [−0.3, 0.3] and the floor y = 0, x, z ∈ [−2, 2].
+constexpr double kSlabLo[3] = {-0.3, 0.8, -0.3}, kSlabHi[3] = {0.3, 1.0, 0.3};
+
+bool ray_hits_slab(Vec3 o, Vec3 d) {
+  double t0 = 1e-9, t1 = 1e30;
+  const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(dd[a]) < 1e-12) {
+      if (oo[a] < kSlabLo[a] || oo[a] > kSlabHi[a]) return false;
+      continue;
+    }
+    double ta = (kSlabLo[a] - oo[a]) / dd[a], tb = (kSlabHi[a] - oo[a]) / dd[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+  }
+  return t0 <= t1;
+}
+
+struct SlabScene {
+  Vec3 eye{0.9, 3.0, -0.7};
+  std::vector<float> points, rays;  // floor samples the eye sees, and the slab's top
+  std::vector<Vec3> floor;
+};
+
+SlabScene make_scene() {
+  SlabScene s;
+  auto add = [&](Vec3 p) {
+    Vec3 r = normalize(p - s.eye);
+    s.points.insert(s.points.end(), {float(p.x), float(p.y), float(p.z)});
+    s.rays.insert(s.rays.end(), {float(r.x), float(r.y), float(r.z)});
+  };
+  for (int i = 0; i < 160; ++i)
+    for (int j = 0; j < 160; ++j) {
+      Vec3 p{-2 + 4 * (i + 0.5) / 160, 0, -2 + 4 * (j + 0.5) / 160};
+      if (ray_hits_slab(s.eye, normalize(p - s.eye))) continue;  // hidden from the eye
+      add(p);
+      s.floor.push_back(p);
+    }
+  for (int i = 0; i < 24; ++i)
+    for (int j = 0; j < 24; ++j)
+      add(Vec3{-0.3 + 0.6 * (i + 0.5) / 24, 1.0, -0.3 + 0.6 * (j + 0.5) / 24});
+  return s;
+}
+
+VisibilityHull carve(const SlabScene& s, const SphereGrid& grid) {
+  HullCarver carver(hull_grid_around(s.points, 96));
+  carver.carve_eye_rays(s.eye, s.points, s.rays);
+  const size_t n = s.points.size() / 3;
+  std::vector<uint8_t> lit(n);
+  for (int i = 0; i < grid.size(); ++i) {
+    const Vec3 d = grid.direction(i);
+    for (size_t p = 0; p < n; ++p) {
+      const Vec3 x{s.points[3 * p], s.points[3 * p + 1], s.points[3 * p + 2]};
+      lit[p] = d.y > 0.05 && !ray_hits_slab(x + d * 1e-6, d);
+    }
+    carver.carve_lit_rays(d, s.points, lit);
+  }
+  return carver.finish();
+}
+
+TEST(VisibilityHull, PredictsTheShadowBetweenGridDirections) {
+  const SlabScene scene = make_scene();
+  const SphereGrid grid(GridSpec{6, 12, GridLayout::gauss_legendre});  // ~30° steps
+  const VisibilityHull hull = carve(scene, grid);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  int tested = 0, agreed = 0, shadowed = 0, shadow_found = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    // Off-grid directions above 35° elevation, where the slab's shadow falls on the floor.
+    double elevation = (35 + 50 * u(rng)) * M_PI / 180, azimuth = 2 * M_PI * u(rng);
+    Vec3 d{std::cos(elevation) * std::cos(azimuth), std::sin(elevation),
+           std::cos(elevation) * std::sin(azimuth)};
+    for (size_t p = 0; p < scene.floor.size(); p += 7) {
+      const Vec3 x = scene.floor[p];
+      const bool truth = !ray_hits_slab(x + d * 1e-6, d);
+      const bool traced = hull_ray_clear(hull, x, d, shadow_ray_offset(hull), 1e30);
+      ++tested;
+      agreed += truth == traced;
+      if (!truth) {
+        ++shadowed;
+        shadow_found += !traced;
+      }
+    }
+  }
+  ASSERT_GT(shadowed, 200);
+  // The shadow's edge is found to within about a voxel (4.3 / 92 units): a few pixels of the
+  // band are off, nowhere near the ~30° ambiguity between grid directions.
+  EXPECT_GT(double(agreed) / tested, 0.985) << agreed << " of " << tested;
+  EXPECT_GT(double(shadow_found) / shadowed, 0.93) << shadow_found << " of " << shadowed;
+}
+
+TEST(VisibilityHull, SpaceNothingSawStaysSolidAndCarvedSpaceIsEmpty) {
+  const SlabScene scene = make_scene();
+  const VisibilityHull hull = carve(scene, SphereGrid(GridSpec{6, 12, GridLayout::gauss_legendre}));
+  const VoxelGrid& g = hull.grid;
+  auto solid_at = [&](Vec3 p) {
+    int i = int((p.x - g.lo.x) / g.cell), j = int((p.y - g.lo.y) / g.cell),
+        k = int((p.z - g.lo.z) / g.cell);
+    return hull.solid[g.index(i, j, k)] != 0;
+  };
+  EXPECT_TRUE(solid_at({0.0, 0.9, 0.0}));    // inside the slab
+  EXPECT_FALSE(solid_at({1.2, 1.5, 1.2}));   // open air the eye and the light crossed
+  EXPECT_FALSE(solid_at({0.0, 0.4, -1.0}));  // air beside the slab
+}
+
+TEST(VisibilityHull, SectionRoundTripsAndRejectsCorruptBytes) {
+  const SlabScene scene = make_scene();
+  const VisibilityHull hull = carve(scene, SphereGrid(GridSpec{4, 8, GridLayout::gauss_legendre}));
+  std::vector<uint8_t> bytes = encode_hull(hull);
+  VisibilityHull back = decode_hull(bytes, "test.pif");
+  EXPECT_EQ(back.solid, hull.solid);
+  EXPECT_EQ(back.brick_clearance, hull.brick_clearance);
+  EXPECT_EQ(back.grid.nx, hull.grid.nx);
+  std::vector<uint8_t> truncated(bytes.begin(), bytes.begin() + 20);
+  EXPECT_THROW(decode_hull(truncated, "test.pif"), Error);
+  std::vector<uint8_t> bad = bytes;
+  bad[bytes.size() - 3] ^= 0xff;  // inside the zstd frame
+  EXPECT_THROW(decode_hull(bad, "test.pif"), Error);
+  std::vector<uint8_t> absurd = bytes;
+  absurd[36] = 0xff, absurd[37] = 0xff, absurd[38] = 0xff;  // nx = 16 million
+  EXPECT_THROW(decode_hull(absurd, "test.pif"), Error);
+}
+
+TEST(ShadowLayer, SelectorRoundTrips) {
+  std::vector<uint8_t> traced(1000);
+  for (size_t i = 0; i < traced.size(); ++i) traced[i] = (i * 7919) % 3 == 0;
+  EXPECT_EQ(decode_selector(encode_selector(traced), traced.size(), "t"), traced);
+  EXPECT_THROW(decode_selector(encode_selector(traced), 1009, "t"), Error);  // 127 bytes, not 125
+}
+
+}  // namespace
+}  // namespace plenillum

@@ -1,0 +1,101 @@
+"""Hard shadows through the shadow layer (docs/shadows.md), against POV-Ray's own renders.
+
+The scene (tests/data/povray/posts.pov): tall thin posts and a beam over a floor, under a 6 x 12
+light grid (about 30° steps, so a post's shadow moves ~20 pixels of the 96 x 64 view between
+neighbouring grid directions). Captured as `plenillum capture povray --depth` does by default
+(shadowed frames, the unshadowed pass, the depth pass), encoded with and without the shadow
+layer, and relit at light directions and positions that were never sampled. The floors are
+set between the measured figures of the shadow layer and those of both plain SH and bilinear
+interpolation of the raw samples, so each of the three is checked against the other two.
+"""
+
+import json
+import os
+import subprocess
+
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+CLI = os.environ.get("PLENILLUM_CLI", os.path.join(ROOT, "build", "bin", "plenillum"))
+POSTS = os.path.join(ROOT, "tests", "data", "povray", "posts.pov")
+
+pytestmark = pytest.mark.skipif(not os.path.exists(CLI), reason="plenillum CLI not built")
+
+VIEW = ["--camera", "perspective", "--fov", "60", "--size", "96x64", "--eye", "0,3.2,-2.6",
+        "--look-at", "0,0,0.2"]
+# Directions between the grid's, from the side so that the shadows fall long across the floor.
+DIRECTIONS = {"east": [0.62, 0.7, -0.35], "north_west": [-0.45, 0.62, 0.64]}
+POINT = [{"type": "point", "position": [0.5, 2.1, -0.9], "intensity": 4}]
+
+
+def plenillum(*args):
+    r = subprocess.run([CLI, *map(str, args)], capture_output=True, text=True, timeout=900)
+    if r.returncode != 0:
+        raise AssertionError(f"plenillum {' '.join(map(str, args))} failed:\n{r.stderr}")
+    return r
+
+
+def read_exr(path):
+    buf = oiio.ImageBuf(str(path))
+    assert not buf.has_error, buf.geterror()
+    return buf.get_pixels(oiio.FLOAT)[..., :3]
+
+
+def compare(reference, test, tolerance=0.05):
+    peak = float(reference.max())
+    psnr = 10 * np.log10(peak * peak / float(np.mean((reference - test) ** 2)))
+    ok = np.abs(test - reference) <= tolerance * np.maximum(reference, 0.01 * peak)
+    return psnr, float(ok.all(axis=-1).mean())
+
+
+@pytest.fixture(scope="module")
+def posts(tmp_path_factory):
+    d = tmp_path_factory.mktemp("posts")
+    plenillum("capture", "povray", POSTS, "--grid", "6x12", *VIEW, "--depth", "-o", d / "capture")
+    plenillum("encode", d / "capture", "--lmax", "5", "-o", d / "shadows.pif")
+    plenillum("encode", d / "capture", "--lmax", "5", "--no-shadows", "-o", d / "plain.pif")
+    return d
+
+
+def relight_all(d, name, lights):
+    path = d / f"{name}.json"
+    path.write_text(json.dumps(lights))
+    ref = d / f"{name}_povray.exr"
+    plenillum("capture", "povray", POSTS, *VIEW, "--reference", path, "-o", ref)
+    out = {}
+    for method in ("shadows", "plain"):
+        plenillum("relight", d / f"{method}.pif", "--lights", path, "-o", d / f"{name}_{method}.exr")
+        out[method] = compare(read_exr(ref), read_exr(d / f"{name}_{method}.exr"))
+    if lights[0]["type"] == "directional":
+        plenillum("relight", d / "capture", "--interp", "bilinear", "--lights", path,
+                  "-o", d / f"{name}_bilinear.exr")
+        out["bilinear"] = compare(read_exr(ref), read_exr(d / f"{name}_bilinear.exr"))
+    return out
+
+
+def test_the_encoder_traces_the_open_floor(posts):
+    info = json.loads(plenillum("info", posts / "shadows.pif", "--json").stdout)
+    shadows = info["meta"]["shadows"]
+    assert shadows["method"] == "visibility_hull"
+    assert shadows["traced_pixels"] > 0.8 * 96 * 64  # floor and posts: everything the light reaches
+    plain = json.loads(plenillum("info", posts / "plain.pif", "--json").stdout)
+    assert "shadows" not in plain["meta"]
+
+
+@pytest.mark.parametrize("name", sorted(DIRECTIONS))
+def test_directional_shadows_beat_sh_and_bilinear(posts, name):
+    r = relight_all(posts, name, [{"type": "directional", "direction": DIRECTIONS[name]}])
+    psnr, within = r["shadows"]
+    print(name, r)
+    assert psnr >= 30.0 and within >= 0.90, r
+    for other in ("plain", "bilinear"):
+        assert r[other][0] < 30.0 and r[other][1] < 0.90, r
+
+
+def test_point_light_shadows_come_from_the_hull(posts):
+    r = relight_all(posts, "point", POINT)
+    print("point", r)
+    assert r["shadows"][0] >= 30.0 and r["shadows"][1] >= 0.90, r
+    assert r["plain"][1] < 0.90, r
