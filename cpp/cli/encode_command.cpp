@@ -68,6 +68,9 @@ void encode_one(const EncodeArgs& a) {
                    ? (" (the first in bands of " + std::to_string(r.plan.scan_rows) + " rows)").c_str()
                    : "",
                double(r.plan.bytes) / (1 << 20));
+  if (r.shadow_layer_left_out)
+    std::fprintf(stderr, "shadow layer: left out: --memory-budget streams the capture and the "
+                 "layer needs it whole (docs/shadows.md); the .pif is the seed's plain SH\n");
   if (r.shadow_layer)
     std::fprintf(stderr, "shadow layer: hull %dx%dx%d of %.4g units, %llu of %llu pixels traced "
                  "(mean agreement with the capture's shadows %.3f); hull %.2f s, agreement %.2f s\n",

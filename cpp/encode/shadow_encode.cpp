@@ -63,18 +63,43 @@ std::vector<uint8_t> unshadowed_and_masks(const CaptureStack& f, CaptureStack& u
   return masks;
 }
 
+// The distance between neighbouring pixels' rays at their surface (depth times the angle between
+// the rays) that three quarters of the pixels stay within: voxels finer than that would be
+// crossed by too few rays to be carved, and the holes would cast false shadows.
+double median_pixel_footprint(const SurfacePoints& points, const std::vector<float>& rays,
+                              Vec3 eye) {
+  std::vector<float> footprint;
+  const int W = points.width;
+  for (size_t p = 0; p + 1 < size_t(points.width) * points.height; ++p) {
+    if (int(p % W) == W - 1) continue;
+    const float* x = points.xyz.data() + 3 * p;
+    if (std::isnan(x[0])) continue;
+    const float* a = rays.data() + 3 * p;
+    const float* b = a + 3;
+    const double c = std::clamp(double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2], -1.0, 1.0);
+    footprint.push_back(float(length(Vec3{x[0], x[1], x[2]} - eye) * std::acos(c)));
+  }
+  if (footprint.empty()) return 0;
+  const size_t at = footprint.size() * 3 / 4;
+  std::nth_element(footprint.begin(), footprint.begin() + at, footprint.end());
+  return footprint[at];
+}
+
 VisibilityHull carve_hull(const CaptureStack& f, const std::vector<uint8_t>& masks,
                           const SurfacePoints& points, Vec3 eye, const ShadowEncodeOptions& o,
                           const ProgressFn& progress) {
-  const VoxelGrid grid = hull_grid_around(points.xyz, o.hull_resolution);
+  const std::vector<float> rays = eye_rays(f.manifest);
+  const VoxelGrid grid =
+      hull_grid_around(points.xyz, o.hull_resolution, median_pixel_footprint(points, rays, eye));
   HullCarver carver(grid, o.center_radius);
-  carver.carve_eye_rays(eye, points.xyz, eye_rays(f.manifest));
+  carver.carve_eye_rays(eye, points.xyz, rays);
   const size_t pixels = f.pixels();
-  std::vector<uint8_t> lit(pixels);
+  std::vector<uint8_t> lit(pixels), shadowed(pixels);
   for (int i = 0; i < f.grid.size(); ++i) {
     const uint8_t* m = masks.data() + size_t(i) * pixels;
-    for (size_t p = 0; p < pixels; ++p) lit[p] = m[p] == 2;
+    for (size_t p = 0; p < pixels; ++p) lit[p] = m[p] == 2, shadowed[p] = m[p] == 1;
     carver.carve_lit_rays(f.grid.direction(i), points.xyz, lit);
+    carver.mark_shadowed_rays(f.grid.direction(i), points.xyz, shadowed);
     report_progress(progress, i + 1, f.grid.size(), "carving the visibility hull");
   }
   return carver.finish();

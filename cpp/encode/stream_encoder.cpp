@@ -240,20 +240,33 @@ class StripReader {
   SamplePeak peak_;  // of every sample read; skipped directions are zero (as capture_peak)
 };
 
+// Whether a capture folder has what the shadow layer needs: an unshadowed pass and depth.
+bool wants_shadow_layer(const fs::path& dir) {
+  const Manifest m = read_manifest(dir);
+  return m.has_unshadowed() && m.depth_file.has_value();
+}
+
 // The capture and its unshadowed pass whole in memory, the shadow layer, then one write_pif.
 StreamEncodeReport encode_with_shadow_layer(const fs::path& dir, const fs::path& output,
                                             const StreamEncodeOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
-  if (o.memory_budget != 0)
-    throw Error(dir.string() + ": the shadow layer is not streamed: encode without "
-                "--memory-budget, or with --no-shadows");
   StreamEncodeReport report;
   LoadOptions load{o.allow_nonfinite, o.progress};
+  load.unshadowed = o.unshadowed_dir.empty();  // the capture's own pass
   CaptureStack f = load_capture(dir, load);
   if (f.depth.empty())
     throw Error(dir.string() + ": the shadow layer needs the capture's depth pass (capture with "
                 "--depth, or encode with --no-shadows)");
-  CaptureStack u = load_capture(o.unshadowed_dir, load);
+  CaptureStack u;
+  if (o.unshadowed_dir.empty()) {
+    u.dir = f.dir, u.manifest = f.manifest, u.grid = f.grid;
+    u.width = f.width, u.height = f.height;
+    u.samples = std::move(f.unshadowed);
+    f.unshadowed = {};
+  } else {
+    load.unshadowed = false;
+    u = load_capture(o.unshadowed_dir, load);
+  }
   report.read_seconds = since(t_start);
   report.projector = make_projector(f.grid, o.fit);
   const Manifest& m = f.manifest;
@@ -367,9 +380,12 @@ StreamPlan plan_stream(int W, int H, int loaded, int lmax, const CodecChoice& co
 
 StreamEncodeReport encode_capture_to_pif(const fs::path& dir, const fs::path& output,
                                          const StreamEncodeOptions& o) {
-  if (o.shadows && !o.unshadowed_dir.empty()) return encode_with_shadow_layer(dir, output, o);
+  // The shadow layer needs the whole capture in memory: a budget streams without it.
+  const bool layer = o.shadows && (!o.unshadowed_dir.empty() || wants_shadow_layer(dir));
+  if (layer && o.memory_budget == 0) return encode_with_shadow_layer(dir, output, o);
   const auto t_start = std::chrono::steady_clock::now();
   StreamEncodeReport report;
+  report.shadow_layer_left_out = layer;
   std::error_code ec;
   const fs::path root = fs::is_directory(dir, ec) ? dir : dir.parent_path();
   const Manifest manifest = read_manifest(dir);

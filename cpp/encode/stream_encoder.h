@@ -52,6 +52,7 @@ struct StreamEncodeReport {
   size_t nonfinite_replaced = 0;
   double read_seconds = 0, project_seconds = 0, code_seconds = 0, seconds = 0;
   bool shadow_layer = false;  // whether the .pif got one
+  bool shadow_layer_left_out = false;  // the capture could have had one, but memory_budget streams
   ShadowEncodeReport shadows;
 };
 

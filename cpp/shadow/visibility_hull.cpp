@@ -80,7 +80,7 @@ void for_each_voxel_near_ray(const VoxelGrid& g, Vec3 o, Vec3 d, double t0, doub
 
 }  // namespace
 
-VoxelGrid hull_grid_around(std::span<const float> points, int resolution) {
+VoxelGrid hull_grid_around(std::span<const float> points, int resolution, double min_cell) {
   if (resolution < 8) throw Error("visibility hull: a resolution of at least 8 voxels is needed");
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
   bool any = false;
@@ -95,7 +95,7 @@ VoxelGrid hull_grid_around(std::span<const float> points, int resolution) {
   Vec3 size = hi - lo;
   double longest = std::max({size.x, size.y, size.z, 1e-6});
   VoxelGrid g;
-  g.cell = longest / (resolution - 4);
+  g.cell = std::max(longest / (resolution - 4), min_cell);
   g.lo = lo - Vec3{2 * g.cell, 2 * g.cell, 2 * g.cell};
   g.nx = int(std::ceil(size.x / g.cell)) + 4;
   g.ny = int(std::ceil(size.y / g.cell)) + 4;
@@ -107,6 +107,7 @@ HullCarver::HullCarver(const VoxelGrid& grid, double center_radius)
     : grid_(grid),
       radius2_(center_radius * center_radius * grid.cell * grid.cell),
       seen_by_eye_(grid.count(), 0),
+      maybe_solid_(grid.count(), 0),
       light_votes_(grid.count(), 0) {}
 
 void HullCarver::carve_eye_rays(Vec3 eye, std::span<const float> points,
@@ -120,6 +121,10 @@ void HullCarver::carve_eye_rays(Vec3 eye, std::span<const float> points,
     Vec3 d;
     double t1 = far;
     if (finite_point(p)) {
+      const int vi = int((p[0] - grid_.lo.x) / grid_.cell), vj = int((p[1] - grid_.lo.y) / grid_.cell),
+                vk = int((p[2] - grid_.lo.z) / grid_.cell);
+      if (vi >= 0 && vj >= 0 && vk >= 0 && vi < grid_.nx && vj < grid_.ny && vk < grid_.nz)
+        std::atomic_ref<uint8_t>(maybe_solid_[grid_.index(vi, vj, vk)]).store(1, std::memory_order_relaxed);
       Vec3 to = Vec3{p[0], p[1], p[2]} - eye;
       t1 = length(to) - 1.5 * grid_.cell;
       if (t1 <= 0) continue;
@@ -150,12 +155,30 @@ void HullCarver::carve_lit_rays(Vec3 direction, std::span<const float> points,
   }
 }
 
+void HullCarver::mark_shadowed_rays(Vec3 direction, std::span<const float> points,
+                                    std::span<const uint8_t> shadowed) {
+  const long pixels = long(shadowed.size());
+  const double offset = 2.0 * grid_.cell, far = grid_.diagonal() + grid_.cell;
+#pragma omp parallel for schedule(dynamic, 256)
+  for (long i = 0; i < pixels; ++i) {
+    if (!shadowed[i]) continue;
+    const float* p = points.data() + 3 * i;
+    if (!finite_point(p)) continue;
+    for_each_voxel_near_ray(grid_, Vec3{p[0], p[1], p[2]}, direction, offset, far, radius2_,
+                            [&](size_t v) {
+                              std::atomic_ref<uint8_t>(maybe_solid_[v]).store(
+                                  1, std::memory_order_relaxed);
+                            });
+  }
+}
+
 VisibilityHull HullCarver::finish(int min_votes) const {
   VisibilityHull hull;
   hull.grid = grid_;
   hull.solid.resize(grid_.count());
   for (size_t v = 0; v < grid_.count(); ++v)
-    hull.solid[v] = !seen_by_eye_[v] && light_votes_[v] < uint32_t(std::max(1, min_votes));
+    hull.solid[v] = maybe_solid_[v] && !seen_by_eye_[v] &&
+                    light_votes_[v] < uint32_t(std::max(1, min_votes));
   derive_hull_acceleration(hull);
   return hull;
 }

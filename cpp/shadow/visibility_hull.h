@@ -2,12 +2,14 @@
 // capture itself saw, so that relighting can trace a shadow ray to any light direction or
 // position — sharp shadows that move with the light instead of cross-fading between the grid's.
 //
-// Every voxel starts solid. A voxel is carved (known empty) when a ray that reached its target
-// passes close to its centre: the eye's ray to each pixel's surface (the depth pass), and the
-// grid light's ray from each surface point that frame lit (the shadow masks). Whatever no ray
-// crossed stays solid: occluders, and space nothing could see (inside walls, behind objects),
-// which is conservative. Carving only near voxel centres keeps thin occluders (rafters, chair
-// legs) from being carved away by rays that graze them.
+// A voxel is solid when something says it may be (it holds a surface point of the depth pass,
+// or a shadowed ray crossed it: the grid light from a surface point that frame left in shadow
+// is blocked somewhere along it) and nothing says it is empty: it is carved when a ray that
+// reached its target passes close to its centre — the eye's ray to each pixel's surface, and
+// the grid light's ray from each surface point that frame lit. Space no ray crossed is empty
+// (outside a perspective camera's view, nothing there explains a shadow). Carving only near
+// voxel centres keeps thin occluders (rafters, chair legs) from being carved away by rays that
+// graze them.
 #pragma once
 
 #include <cmath>
@@ -34,9 +36,10 @@ struct VoxelGrid {
   double diagonal() const { return cell * std::sqrt(double(nx) * nx + double(ny) * ny + double(nz) * nz); }
 };
 
-// The grid around `points` (xyz triples, NaN entries ignored), padded by two voxels, whose
-// longest side has `resolution` voxels. Throws Error when no point is finite.
-VoxelGrid hull_grid_around(std::span<const float> points, int resolution);
+// The grid around `points` (xyz triples, NaN entries ignored), padded by two voxels: voxels of
+// edge min_cell, or coarser where the longest side would need more than `resolution` of them.
+// Throws Error when no point is finite.
+VoxelGrid hull_grid_around(std::span<const float> points, int resolution, double min_cell = 0);
 
 struct VisibilityHull {
   VoxelGrid grid;
@@ -64,13 +67,17 @@ class HullCarver {
   // One grid frame: from each lit pixel's surface point towards `direction` (unit), out of the
   // grid. lit is one byte per pixel.
   void carve_lit_rays(Vec3 direction, std::span<const float> points, std::span<const uint8_t> lit);
-  // Solid: voxels no eye ray crossed and fewer than min_votes light rays did.
+  // The same frame's shadowed pixels: the voxels their rays pass near may block the light.
+  void mark_shadowed_rays(Vec3 direction, std::span<const float> points,
+                          std::span<const uint8_t> shadowed);
+  // Solid: voxels holding a surface point or crossed by a shadowed ray, that no eye ray crossed
+  // and fewer than min_votes light rays did.
   VisibilityHull finish(int min_votes = 1) const;
 
  private:
   VoxelGrid grid_;
   double radius2_;
-  std::vector<uint8_t> seen_by_eye_;
+  std::vector<uint8_t> seen_by_eye_, maybe_solid_;
   std::vector<uint32_t> light_votes_;
 };
 

@@ -63,14 +63,17 @@ VisibilityHull carve(const SlabScene& s, const SphereGrid& grid) {
   HullCarver carver(hull_grid_around(s.points, 96));
   carver.carve_eye_rays(s.eye, s.points, s.rays);
   const size_t n = s.points.size() / 3;
-  std::vector<uint8_t> lit(n);
+  std::vector<uint8_t> lit(n), shadowed(n);
   for (int i = 0; i < grid.size(); ++i) {
     const Vec3 d = grid.direction(i);
     for (size_t p = 0; p < n; ++p) {
       const Vec3 x{s.points[3 * p], s.points[3 * p + 1], s.points[3 * p + 2]};
-      lit[p] = d.y > 0.05 && !ray_hits_slab(x + d * 1e-6, d);
+      const bool blocked = ray_hits_slab(x + d * 1e-6, d);
+      lit[p] = d.y > 0.05 && !blocked;
+      shadowed[p] = d.y > 0.05 && blocked;
     }
     carver.carve_lit_rays(d, s.points, lit);
+    carver.mark_shadowed_rays(d, s.points, shadowed);
   }
   return carver.finish();
 }
@@ -106,7 +109,7 @@ TEST(VisibilityHull, PredictsTheShadowBetweenGridDirections) {
   EXPECT_GT(double(shadow_found) / shadowed, 0.93) << shadow_found << " of " << shadowed;
 }
 
-TEST(VisibilityHull, SpaceNothingSawStaysSolidAndCarvedSpaceIsEmpty) {
+TEST(VisibilityHull, OccludersAreSolidAndOpenSpaceIsEmpty) {
   const SlabScene scene = make_scene();
   const VisibilityHull hull = carve(scene, SphereGrid(GridSpec{6, 12, GridLayout::gauss_legendre}));
   const VoxelGrid& g = hull.grid;
@@ -118,6 +121,7 @@ TEST(VisibilityHull, SpaceNothingSawStaysSolidAndCarvedSpaceIsEmpty) {
   EXPECT_TRUE(solid_at({0.0, 0.9, 0.0}));    // inside the slab
   EXPECT_FALSE(solid_at({1.2, 1.5, 1.2}));   // open air the eye and the light crossed
   EXPECT_FALSE(solid_at({0.0, 0.4, -1.0}));  // air beside the slab
+  EXPECT_FALSE(solid_at({-1.9, 0.9, -1.9}));  // a corner of the box no shadowed ray crossed
 }
 
 TEST(VisibilityHull, SectionRoundTripsAndRejectsCorruptBytes) {
