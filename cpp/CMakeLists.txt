@@ -1,7 +1,7 @@
 # The core library (one folder per concern, see DESIGN.md §3) and the plenillum CLI.
 file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER CORE_SOURCES EXCLUDE REGEX "/cli/")
+list(FILTER CORE_SOURCES EXCLUDE REGEX "/cli/|/image/oiio/")
 
 add_library(plenillum_core STATIC ${CORE_SOURCES})
 target_include_directories(plenillum_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -15,7 +15,22 @@ target_compile_definitions(plenillum_core PUBLIC
   PLENILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(plenillum_core PUBLIC
   Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
-  PRIVATE OpenImageIO::OpenImageIO zstd::libzstd_shared ZLIB::ZLIB)
+  PRIVATE OpenEXR::OpenEXR zstd::libzstd_shared ZLIB::ZLIB ${CMAKE_DL_LIBS})
+
+# Every image format but EXR goes through OpenImageIO in this module, which the core dlopens on
+# first use (image/oiio_loader.h): Debian's OpenImageIO links a few hundred libraries, and a
+# process that only reads captures and writes EXR should not pay for loading them.
+add_library(plenillum_oiio MODULE ${CMAKE_CURRENT_SOURCE_DIR}/image/oiio/oiio_module.cpp)
+target_include_directories(plenillum_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(plenillum_oiio PRIVATE -Wall -Wextra -fvisibility=hidden)
+target_link_libraries(plenillum_oiio PRIVATE OpenImageIO::OpenImageIO)
+set_target_properties(plenillum_oiio PROPERTIES PREFIX "lib"
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+# Only the loader learns where the build put the module (other objects stay the same in every
+# checkout, for ccache).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/image/oiio_loader.cpp PROPERTIES
+  COMPILE_DEFINITIONS "PLENILLUM_OIIO_MODULE_BUILD_PATH=\"$<TARGET_FILE:plenillum_oiio>\"")
+add_dependencies(plenillum_core plenillum_oiio)
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(plenillum ${CLI_SOURCES})

@@ -1,6 +1,6 @@
 // load_capture (see capture_stack.h) and its pieces (load_capture.h): the manifest plus every
-// frame through OpenImageIO, validated frame by frame, read by two threads. Skipped directions
-// stay exactly zero.
+// frame (EXR through OpenEXR, see image_io.h), validated frame by frame, read by two threads.
+// Skipped directions stay exactly zero.
 #include "capture/load_capture.h"
 
 #include <omp.h>
@@ -51,8 +51,8 @@ void check_frame_file(const fs::path& dir, const Manifest& manifest, const Spher
 }
 
 size_t read_frame_rows(const fs::path& file, int y0, int y1, int width, bool allow_nonfinite,
-                       float* dst, std::vector<float>& scratch) {
-  read_image_rows(file, y0, y1, 3, dst, scratch);
+                       float* dst) {
+  read_image_rows(file, y0, y1, 3, dst);
   size_t replaced = 0;
   const size_t n = size_t(y1 - y0) * width * 3;
   for (size_t i = 0; i < n; ++i) {
@@ -121,7 +121,6 @@ CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
   std::exception_ptr cancelled;
 #pragma omp parallel num_threads(2)
   {
-    std::vector<float> scratch;
 #pragma omp for schedule(dynamic, 1)
     for (long k = 0; k < total; ++k) {
       if (stop.load() || k > first_failure.load()) continue;
@@ -129,7 +128,7 @@ CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
       try {
         check_frame_file(stack.dir, stack.manifest, stack.grid, i);
         replaced += read_frame_rows(stack.dir / stack.manifest.frames[i].file, 0, stack.height,
-                                    stack.width, options.allow_nonfinite, stack.frame(i), scratch);
+                                    stack.width, options.allow_nonfinite, stack.frame(i));
       } catch (...) {
         errors[k] = std::current_exception();
         long seen = first_failure.load();

@@ -18,9 +18,9 @@ void check_frame_file(const std::filesystem::path& dir, const Manifest& manifest
 
 // Rows [y0, y1) of a frame's RGB into dst ([y - y0][x][rgb]). A NaN/Inf value is an Error
 // naming the file, pixel and channel, unless `allow_nonfinite`: then it becomes 0 and counts in
-// the returned number. `scratch` is reused between calls (tiled files need it).
+// the returned number.
 size_t read_frame_rows(const std::filesystem::path& file, int y0, int y1, int width,
-                       bool allow_nonfinite, float* dst, std::vector<float>& scratch);
+                       bool allow_nonfinite, float* dst);
 
 // The manifest's depth file ([y][x], +Inf read as 1e10), validated; empty without one.
 std::vector<float> load_capture_depth(const std::filesystem::path& dir, const Manifest& manifest);

@@ -145,7 +145,7 @@ class StripReader {
   StripReader(const fs::path& dir, const Manifest& manifest, const FloatProjector& projector,
               const StreamPlan& plan, bool allow_nonfinite, StreamEncodeReport& report)
       : dir_(dir), manifest_(manifest), p_(projector), plan_(plan), allow_(allow_nonfinite),
-        report_(report), width_(manifest.width), interleaved_(threads()), scratch_(threads()) {}
+        report_(report), width_(manifest.width), interleaved_(threads()) {}
 
   // (Re)sizes the buffers for bands of `rows` rows.
   void use_bands_of(int rows) {
@@ -195,8 +195,7 @@ class StripReader {
       try {
         float* rgb = interleaved_[omp_get_thread_num()].data();
         const fs::path file = dir_ / manifest_.frames[p_.directions[j]].file;
-        replaced += read_frame_rows(file, y0, y0 + h, width_, allow_, rgb,
-                                    scratch_[omp_get_thread_num()]);
+        replaced += read_frame_rows(file, y0, y0 + h, width_, allow_, rgb);
         float* dst = band_.data() + size_t(j) * 3 * plane;
         SamplePeak& peak = peaks[omp_get_thread_num()];
         for (size_t i = 0; i < plane; ++i)
@@ -234,7 +233,7 @@ class StripReader {
   StreamEncodeReport& report_;
   int width_;
   std::vector<float> band_;
-  std::vector<std::vector<float>> interleaved_, scratch_;
+  std::vector<std::vector<float>> interleaved_;
   int rows_ = 0;  // the bands the buffers hold
   SamplePeak peak_;  // of every sample read; skipped directions are zero (as capture_peak)
 };

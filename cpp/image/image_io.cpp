@@ -1,8 +1,8 @@
-// Image files through OpenImageIO (see image_io.h): float reading with errors that name the file,
-// and extension-driven atomic writing (.exr linear float/half, .png/.jpg sRGB 8-bit views).
+// Image files (see image_io.h): EXR through OpenEXR (exr_io.h), every other format through the
+// OpenImageIO module loaded on first use (oiio_loader.h); float reading with errors that name the
+// file, and extension-driven atomic writing (.exr linear float/half, .png/.jpg sRGB 8-bit views).
 #include "image/image_io.h"
 
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cctype>
@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "image/exr_io.h"
+#include "image/oiio_loader.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 
@@ -22,42 +24,54 @@ namespace {
 // Larger images than this are refused before allocation (a corrupt header can claim anything).
 constexpr uint64_t kMaxImageFloats = uint64_t(1) << 30;
 constexpr int kMaxImageSide = 1 << 16;
+constexpr int kJpegQuality = 95;
 
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
   return s;
 }
 
-// OIIO keeps errors in per-thread and per-object buffers; always fetch (and clear) both.
-std::string oiio_error(const OIIO::ImageInput* in) {
-  std::string e = in ? in->geterror() : std::string();
-  std::string g = OIIO::geterror();
-  if (e.empty()) e = g;
-  if (e.empty()) e = "unknown OpenImageIO error";
-  while (!e.empty() && (e.back() == '\n' || e.back() == ' ')) e.pop_back();
-  return e;
+// What image_io needs of any file's header, whichever library read it.
+struct FileSpec {
+  int width = 0, height = 0, channels = 0;
+  int alpha_channel = -1;
+  bool srgb_8bit = false;  // 8-bit sRGB-encoded values (PNG, JPEG): linearised on reading
+  bool exr = false;
+  std::string format;
+};
+
+[[noreturn]] void module_failure(const fs::path& path, const char* error) {
+  throw Error(path.string() + ": " + error);
 }
 
-std::unique_ptr<OIIO::ImageInput> open_input(const fs::path& path) {
+// The header of `path` from OpenEXR (EXR) or the OpenImageIO module (anything else), checked
+// for existence and plausible size before any pixel is allocated.
+FileSpec open_spec(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(path.string() + ": no such file");
   if (fs::is_directory(path, ec)) throw Error(path.string() + ": is a directory, not an image");
-  auto in = OIIO::ImageInput::open(path.string());
-  if (!in) throw Error(path.string() + ": cannot read image: " + oiio_error(nullptr));
-  const OIIO::ImageSpec& s = in->spec();
-  if (s.width <= 0 || s.height <= 0 || s.nchannels <= 0 || s.width > kMaxImageSide ||
-      s.height > kMaxImageSide || uint64_t(s.width) * s.height * s.nchannels > kMaxImageFloats)
+  FileSpec s;
+  if (has_exr_magic(path)) {
+    ExrSpec e = read_exr_spec(path);
+    s = {e.width, e.height, e.channels, -1, false, true, "openexr"};
+  } else {
+    PlenillumOiioSpec o{};
+    char error[1024];
+    if (oiio_module(path).read_spec(path.c_str(), &o, error, sizeof error) != 0)
+      module_failure(path, error);
+    s = {o.width, o.height, o.channels, o.alpha_channel, o.srgb_8bit != 0, false, o.format};
+  }
+  if (s.width <= 0 || s.height <= 0 || s.channels <= 0 || s.width > kMaxImageSide ||
+      s.height > kMaxImageSide || uint64_t(s.width) * s.height * s.channels > kMaxImageFloats)
     throw Error(path.string() + ": implausible image size " + std::to_string(s.width) + "x" +
-                std::to_string(s.height) + " with " + std::to_string(s.nchannels) +
+                std::to_string(s.height) + " with " + std::to_string(s.channels) +
                 " channels (corrupt header?)");
-  return in;
+  return s;
 }
 
 // 8-bit files such as PNG carry sRGB-encoded values; the core works on linear radiance.
-void linearize_if_srgb(const OIIO::ImageSpec& spec, float* data, size_t pixels, int channels) {
-  if (lower(spec.get_string_attribute("oiio:ColorSpace")) != "srgb") return;
-  if (spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF)
-    return;
+void linearize_if_srgb(const FileSpec& spec, float* data, size_t pixels, int channels) {
+  if (!spec.srgb_8bit) return;
   for (size_t p = 0; p < pixels; ++p)
     for (int c = 0; c < channels; ++c)
       if (c != spec.alpha_channel) {
@@ -67,24 +81,31 @@ void linearize_if_srgb(const OIIO::ImageSpec& spec, float* data, size_t pixels, 
 }
 
 // Refuses a file with fewer than `channels` channels.
-void check_channels(const fs::path& path, const OIIO::ImageSpec& spec, int channels) {
-  if (spec.nchannels < channels)
-    throw Error(path.string() + ": has " + std::to_string(spec.nchannels) + " channel" +
-                (spec.nchannels == 1 ? "" : "s") + ", needs at least " + std::to_string(channels) +
+void check_channels(const fs::path& path, const FileSpec& spec, int channels) {
+  if (spec.channels < channels)
+    throw Error(path.string() + ": has " + std::to_string(spec.channels) + " channel" +
+                (spec.channels == 1 ? "" : "s") + ", needs at least " + std::to_string(channels) +
                 (channels == 3 ? " (RGB)" : ""));
 }
 
+void read_rows_of(const fs::path& path, const FileSpec& spec, int y0, int y1, int channels,
+                  float* dst) {
+  if (spec.exr) {
+    read_exr_rows(path, y0, y1, channels, dst);
+  } else {
+    char error[1024];
+    if (oiio_module(path).read_rows(path.c_str(), y0, y1, channels, dst, error, sizeof error))
+      module_failure(path, error);
+  }
+  linearize_if_srgb(spec, dst, size_t(y1 - y0) * spec.width, channels);
+}
+
 Image read_first_channels(const fs::path& path, int channels) {
-  auto in = open_input(path);
-  const OIIO::ImageSpec spec = in->spec();
-  if (channels <= 0) channels = spec.nchannels;
+  const FileSpec spec = open_spec(path);
+  if (channels <= 0) channels = spec.channels;
   check_channels(path, spec, channels);
   Image image(spec.width, spec.height, channels);
-  if (!in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, image.pixels.data()))
-    throw Error(path.string() +
-                ": cannot read pixels (truncated or corrupt file?): " + oiio_error(in.get()));
-  if (!in->close()) oiio_error(in.get());  // a close failure after a full read loses nothing
-  linearize_if_srgb(spec, image.pixels.data(), image.pixel_count(), channels);
+  read_rows_of(path, spec, 0, spec.height, channels, image.pixels.data());
   return image;
 }
 
@@ -93,15 +114,26 @@ uint8_t to_srgb8(float v) {
   return static_cast<uint8_t>(std::lround(linear_to_srgb(v) * 255.f));
 }
 
-void write_with_oiio(const fs::path& target, const fs::path& tmp, const OIIO::ImageSpec& spec,
-                     OIIO::TypeDesc data_type, const void* data) {
-  auto out = OIIO::ImageOutput::create(tmp.string());
-  if (!out) throw Error(target.string() + ": cannot write this format: " + oiio_error(nullptr));
-  if (!out->open(tmp.string(), spec))
-    throw Error(target.string() + ": cannot create file: " + out->geterror());
-  if (!out->write_image(data_type, data))
-    throw Error(target.string() + ": cannot write pixels: " + out->geterror());
-  if (!out->close()) throw Error(target.string() + ": cannot finish file: " + out->geterror());
+// The 8-bit sRGB view of `image` written through the OpenImageIO module (PNG, JPEG).
+void write_srgb8(const fs::path& path, const Image& image, bool jpeg) {
+  // JPEG has no alpha: keep at most RGB there.
+  const int channels = jpeg ? std::min(image.channels, 3) : image.channels;
+  std::vector<uint8_t> bytes(image.pixel_count() * channels);
+  for (size_t p = 0; p < image.pixel_count(); ++p)
+    for (int c = 0; c < channels; ++c) {
+      float v = image.pixels[p * image.channels + c];
+      // Alpha (the fourth channel) is coverage, not radiance: no transfer curve.
+      bytes[p * channels + c] =
+          (c == 3) ? static_cast<uint8_t>(std::lround(std::clamp(v, 0.f, 1.f) * 255.f))
+                   : to_srgb8(v);
+    }
+  const PlenillumOiioApi& module = oiio_module(path);
+  write_atomically(path, [&](const fs::path& tmp) {
+    char error[1024];
+    if (module.write_srgb8(tmp.c_str(), image.width, image.height, channels, bytes.data(),
+                           jpeg ? kJpegQuality : 0, error, sizeof error) != 0)
+      module_failure(path, error);
+  });
 }
 
 }  // namespace
@@ -117,10 +149,8 @@ float srgb_to_linear(float v) {
 }
 
 ImageSpecInfo read_image_spec(const fs::path& path) {
-  auto in = open_input(path);
-  ImageSpecInfo info{in->spec().width, in->spec().height, in->spec().nchannels, in->format_name()};
-  in->close();
-  return info;
+  FileSpec s = open_spec(path);
+  return {s.width, s.height, s.channels, s.format};
 }
 
 Image read_image(const fs::path& path) { return read_first_channels(path, 0); }
@@ -131,37 +161,15 @@ Image read_image_channels(const fs::path& path, int channels) {
   return read_first_channels(path, channels);
 }
 
-void set_exr_decode_threads(int threads) { OIIO::attribute("exr_threads", threads); }
+void set_exr_decode_threads(int threads) { set_exr_threads(threads); }
 
-void read_image_rows(const fs::path& path, int y0, int y1, int channels, float* dst,
-                     std::vector<float>& scratch) {
-  auto in = open_input(path);
-  const OIIO::ImageSpec& spec = in->spec();
+void read_image_rows(const fs::path& path, int y0, int y1, int channels, float* dst) {
+  const FileSpec spec = open_spec(path);
   check_channels(path, spec, channels);
   if (y0 < 0 || y1 > spec.height || y0 >= y1)
     throw Error(path.string() + ": rows " + std::to_string(y0) + ".." + std::to_string(y1) +
                 " are outside its " + std::to_string(spec.height) + " rows");
-  const OIIO::stride_t pixel = OIIO::stride_t(channels) * sizeof(float);
-  bool ok;
-  if (spec.tile_width > 0) {
-    // Tiles must be read whole: the rows of the tiles that hold [y0, y1), then the rows asked.
-    const int th = std::max(spec.tile_height, 1);
-    const int t0 = (y0 / th) * th, t1 = std::min(spec.height, ((y1 + th - 1) / th) * th);
-    scratch.resize(size_t(t1 - t0) * spec.width * channels);
-    ok = in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y + t0, spec.y + t1, spec.z,
-                        spec.z + 1, 0, channels, OIIO::TypeDesc::FLOAT, scratch.data(), pixel);
-    if (ok)
-      std::memcpy(dst, scratch.data() + size_t(y0 - t0) * spec.width * channels,
-                  size_t(y1 - y0) * spec.width * pixel);
-  } else {
-    ok = in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, spec.z, 0, channels,
-                            OIIO::TypeDesc::FLOAT, dst, pixel);
-  }
-  if (!ok)
-    throw Error(path.string() + ": cannot read rows " + std::to_string(y0) + ".." +
-                std::to_string(y1) + " (truncated or corrupt file?): " + oiio_error(in.get()));
-  if (!in->close()) oiio_error(in.get());  // a close failure after a full read loses nothing
-  linearize_if_srgb(spec, dst, size_t(y1 - y0) * spec.width, channels);
+  read_rows_of(path, spec, y0, y1, channels, dst);
 }
 
 void write_image(const fs::path& path, const Image& image, ExrPixelType exr_type) {
@@ -172,32 +180,11 @@ void write_image(const fs::path& path, const Image& image, ExrPixelType exr_type
                 std::to_string(image.channels) + ")");
   std::string ext = lower(path.extension().string());
   if (ext == ".exr") {
-    OIIO::ImageSpec spec(
-        image.width, image.height, image.channels,
-        exr_type == ExrPixelType::half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
-    spec.attribute("compression", "zip");
-    spec.attribute("oiio:ColorSpace", "Linear");
     write_atomically(path, [&](const fs::path& tmp) {
-      write_with_oiio(path, tmp, spec, OIIO::TypeDesc::FLOAT, image.pixels.data());
+      write_exr(tmp, path, image, exr_type == ExrPixelType::half);
     });
   } else if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") {
-    // JPEG has no alpha: keep at most RGB there.
-    int channels = (ext == ".png") ? image.channels : std::min(image.channels, 3);
-    std::vector<uint8_t> bytes(image.pixel_count() * channels);
-    for (size_t p = 0; p < image.pixel_count(); ++p)
-      for (int c = 0; c < channels; ++c) {
-        float v = image.pixels[p * image.channels + c];
-        // Alpha (the fourth channel) is coverage, not radiance: no transfer curve.
-        bytes[p * channels + c] =
-            (c == 3) ? static_cast<uint8_t>(std::lround(std::clamp(v, 0.f, 1.f) * 255.f))
-                     : to_srgb8(v);
-      }
-    OIIO::ImageSpec spec(image.width, image.height, channels, OIIO::TypeDesc::UINT8);
-    spec.attribute("oiio:ColorSpace", "sRGB");
-    if (ext != ".png") spec.attribute("Compression", "jpeg:95");
-    write_atomically(path, [&](const fs::path& tmp) {
-      write_with_oiio(path, tmp, spec, OIIO::TypeDesc::UINT8, bytes.data());
-    });
+    write_srgb8(path, image, ext != ".png");
   } else {
     throw Error(path.string() + ": unsupported image extension '" + path.extension().string() +
                 "' (use .exr, .png or .jpg)");

@@ -1,6 +1,7 @@
-// Image files through OpenImageIO. Reading gives linear float; writing picks the format from the
-// extension: .exr is linear float (half or float), .png/.jpg an sRGB-encoded 8-bit view of the
-// linear values. Writes are atomic (temporary file + rename).
+// Image files. Reading gives linear float; writing picks the format from the extension: .exr is
+// linear float (half or float), .png/.jpg an sRGB-encoded 8-bit view of the linear values. Writes
+// are atomic (temporary file + rename). EXR goes through OpenEXR; every other format through
+// OpenImageIO, in a module loaded only when such a file is first asked for (oiio_loader.h).
 #pragma once
 
 #include <filesystem>
@@ -13,7 +14,7 @@ namespace plenillum {
 
 struct ImageSpecInfo {
   int width = 0, height = 0, channels = 0;
-  std::string format;  // OpenImageIO's format name, e.g. "openexr"
+  std::string format;  // OpenImageIO's format name, e.g. "openexr", "png"
 };
 
 // Header only: size and channels. Throws Error naming the file if it cannot be opened.
@@ -24,12 +25,11 @@ Image read_image(const std::filesystem::path& path);
 Image read_image_channels(const std::filesystem::path& path, int channels);
 
 // Rows [y0, y1) of the first `channels` channels into dst ([y - y0][x][c], float), reading only
-// the scanline chunks or tiles that hold them (scanline and tiled files; `scratch` holds the
-// tiles' extra rows). Throws Error naming the file, like read_image_channels.
-void read_image_rows(const std::filesystem::path& path, int y0, int y1, int channels, float* dst,
-                     std::vector<float>& scratch);
+// the scanline chunks or tiles that hold them (scanline and tiled files). Throws Error naming
+// the file, like read_image_channels.
+void read_image_rows(const std::filesystem::path& path, int y0, int y1, int channels, float* dst);
 
-// OpenEXR's decoding threads for this process (OIIO's "exr_threads"; 0: one per core).
+// OpenEXR's decoding threads for this process (0: one per core; 1: the calling thread only).
 void set_exr_decode_threads(int threads);
 
 enum class ExrPixelType { half, single };
