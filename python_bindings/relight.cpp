@@ -67,12 +67,11 @@ py::dict light_to_dict(const Light& l, const py::object& frame_arg) {
   WorldFrame frame = world_frame_arg(frame_arg, "frame");
   py::dict d;
   d["type"] = to_string(l.type);
-  if (l.type == LightType::directional) {
-    d["direction"] = tuple_of(frame.from_core(l.direction));
-  } else {
-    d["position"] = tuple_of(frame.from_core(l.position));
-    d["direction"] = tuple_of(frame.from_core(l.direction));
-  }
+  // Only fields the lights reader accepts for this type (it rejects any other key).
+  if (l.type == LightType::directional) d["direction"] = tuple_of(frame.from_core(l.direction));
+  if (is_positional(l.type)) d["position"] = tuple_of(frame.from_core(l.position));
+  if (l.type == LightType::spot || l.type == LightType::projector)
+    d["axis"] = tuple_of(frame.from_core(l.axis));
   d["color"] = py::make_tuple(l.color[0], l.color[1], l.color[2]);
   d["intensity"] = l.intensity;
   return d;

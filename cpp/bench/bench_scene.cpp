@@ -8,6 +8,7 @@
 #include "bench/bench_positional.h"
 #include "capture/manifest.h"
 #include "image/image_io.h"
+#include "util/atomic_file.h"
 
 namespace plenillum {
 
@@ -49,7 +50,7 @@ BenchCapture ensure_capture(const BenchOptions& options, GridSpec grid, bool pro
                         {"probed", r.probed},
                         {"skipped_black", r.skipped_black},
                         {"complete_run", r.already_present == 0 && r.already_skipped == 0}};
-    std::ofstream(sidecar) << j.dump(1) << "\n";
+    write_text_atomically(sidecar, j.dump(1) + "\n");
   }
   if (fs::exists(sidecar)) {
     nlohmann::json j = nlohmann::json::parse(std::ifstream(sidecar));

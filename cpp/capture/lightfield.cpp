@@ -1,13 +1,18 @@
 // The light-field index: geometry of the camera plane, the views' eyes and paths, JSON.
 #include "capture/lightfield.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
+#include <type_traits>
 #include <cstdio>
 #include <fstream>
 
 #include "camera/camera_model.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/json_fields.h"
 
 namespace plenillum {
 
@@ -19,42 +24,6 @@ namespace {
 constexpr const char* kFormatName = "plenillum-lightfield";
 
 json vec3_json(Vec3 v) { return json::array({v.x, v.y, v.z}); }
-
-[[noreturn]] void fail(const std::string& source, const std::string& field,
-                       const std::string& what) {
-  throw Error(source + ": field \"" + field + "\" " + what);
-}
-
-const json& need(const json& j, const std::string& key, const std::string& source,
-                 const std::string& path) {
-  if (!j.is_object() || !j.contains(key)) fail(source, path + key, "is missing");
-  return j.at(key);
-}
-
-double number(const json& j, const std::string& key, const std::string& source,
-              const std::string& path = "") {
-  const json& v = need(j, key, source, path);
-  if (!v.is_number() || !std::isfinite(v.get<double>()))
-    fail(source, path + key, "must be a finite number");
-  return v.get<double>();
-}
-
-int integer(const json& j, const std::string& key, const std::string& source,
-            const std::string& path = "") {
-  const json& v = need(j, key, source, path);
-  if (!v.is_number_integer()) fail(source, path + key, "must be an integer");
-  return v.get<int>();
-}
-
-Vec3 vec3(const json& j, const std::string& key, const std::string& source,
-          const std::string& path = "") {
-  const json& v = need(j, key, source, path);
-  if (!v.is_array() || v.size() != 3) fail(source, path + key, "must be an array of 3 numbers");
-  for (const json& e : v)
-    if (!e.is_number() || !std::isfinite(e.get<double>()))
-      fail(source, path + key, "must be an array of 3 finite numbers");
-  return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
-}
 
 std::string view_name(int s, int t) {
   char name[32];
@@ -145,70 +114,95 @@ json light_field_to_json(const LightField& lf) {
           {"views", views}};
 }
 
+namespace {
+
+// [a, b] of two integers or two finite numbers (camera.views, camera.extent).
+template <class T>
+std::array<T, 2> pair_field(const JsonFields& f, const std::string& key, const std::string& what) {
+  const json& v = f.need(key, what);
+  const bool ok = v.is_array() && v.size() == 2 &&
+                  std::all_of(v.begin(), v.end(), [](const json& e) {
+                    return std::is_integral_v<T> ? e.is_number_integer()
+                                                 : e.is_number() && std::isfinite(e.get<double>());
+                  });
+  if (!ok) f.fail(f.field(key), what);
+  return {v[0].get<T>(), v[1].get<T>()};
+}
+
+TwoPlaneGeometry geometry_from_json(const JsonFields& top) {
+  TwoPlaneGeometry g;
+  JsonFields c = top.object("camera");
+  if (c.string("model") != "two_plane") c.fail(c.field("model"), "must be \"two_plane\"");
+  g.center = c.vec3<Vec3>("center");
+  g.forward = c.vec3<Vec3>("forward");
+  if (length(g.forward) < 1e-12) c.fail(c.field("forward"), "must be non-zero");
+  g.forward = normalize(g.forward);
+  g.up = c.vec3<Vec3>("up");
+  c.allow({"right"});  // derived from forward and up, written for other readers
+  g.fov_deg = c.number("fov_deg", "must be a finite number");
+  g.focus_distance = c.number("focus_distance", "must be a finite number");
+  auto views = pair_field<int>(c, "views", "must be [S, T] (integers)");
+  auto extent = pair_field<double>(c, "extent", "must be [extent_s, extent_t] (numbers)");
+  g.views_s = views[0];
+  g.views_t = views[1];
+  g.extent_s = extent[0];
+  g.extent_t = extent[1];
+  c.reject_unknown();
+  JsonFields image = top.object("image");
+  const std::string side = "must be an integer in 1..65536";
+  g.width = image.integer("width", 1, 1 << 16, side);
+  g.height = image.integer("height", 1, 1 << 16, side);
+  image.reject_unknown();
+  return g;
+}
+
+LightFieldView view_from_json(const JsonFields& f, const LightFieldView& want) {
+  LightFieldView v;
+  const char* index = "must be an integer";
+  v.s = f.integer("s", 0, 99, index);
+  v.t = f.integer("t", 0, 99, index);
+  v.eye = f.vec3<Vec3>("eye");
+  v.path = f.string("path", false);
+  fs::path rel(v.path);
+  if (rel.is_absolute() || v.path.find("..") != std::string::npos)
+    f.fail(f.field("path"), "must stay inside the light-field folder");
+  if (v.s != want.s || v.t != want.t)
+    f.fail(f.field("s"), "views must be listed t-major (index t*S + s)");
+  if (length(v.eye - want.eye) > 1e-6 * (1 + length(want.eye)))
+    f.fail(f.field("eye"), "does not lie where the camera plane puts view (s, t)");
+  f.reject_unknown();
+  return v;
+}
+
+}  // namespace
+
 LightField light_field_from_json(const json& j, const std::string& source) {
   if (!j.is_object() || j.value("format", "") != kFormatName)
     throw Error(source + ": not a light-field index (field \"format\" must be \"" + kFormatName +
                 "\")");
+  JsonFields top(j, source);
+  top.allow({"format"});
   LightField lf;
-  lf.version = integer(j, "version", source);
+  lf.version = top.integer("version", 0, std::numeric_limits<int>::max(), "must be an integer");
   if (lf.version != kLightFieldVersion)
     throw Error(source + ": light-field index version " + std::to_string(lf.version) +
                 " is not supported (this build reads version " +
                 std::to_string(kLightFieldVersion) + ")");
-  const json& kind = need(j, "kind", source, "");
-  if (!kind.is_string() || (kind != "capture" && kind != "pif"))
-    fail(source, "kind", "must be \"capture\" or \"pif\"");
-  lf.kind = kind.get<std::string>();
-  const json& c = need(j, "camera", source, "");
-  TwoPlaneGeometry& g = lf.geometry;
-  g.center = vec3(c, "center", source, "camera.");
-  g.forward = vec3(c, "forward", source, "camera.");
-  if (length(g.forward) < 1e-12) fail(source, "camera.forward", "must be non-zero");
-  g.forward = normalize(g.forward);
-  g.up = vec3(c, "up", source, "camera.");
-  g.fov_deg = number(c, "fov_deg", source, "camera.");
-  g.focus_distance = number(c, "focus_distance", source, "camera.");
-  const json& n = need(c, "views", source, "camera.");
-  const json& e = need(c, "extent", source, "camera.");
-  if (!n.is_array() || n.size() != 2 || !n[0].is_number_integer() || !n[1].is_number_integer())
-    fail(source, "camera.views", "must be [S, T] (integers)");
-  if (!e.is_array() || e.size() != 2 || !e[0].is_number() || !e[1].is_number())
-    fail(source, "camera.extent", "must be [extent_s, extent_t] (numbers)");
-  g.views_s = n[0].get<int>();
-  g.views_t = n[1].get<int>();
-  g.extent_s = e[0].get<double>();
-  g.extent_t = e[1].get<double>();
-  const json& image = need(j, "image", source, "");
-  g.width = integer(image, "width", source, "image.");
-  g.height = integer(image, "height", source, "image.");
+  lf.kind = top.string("kind");
+  if (lf.kind != "capture" && lf.kind != "pif") top.fail("kind", "must be \"capture\" or \"pif\"");
+  lf.geometry = geometry_from_json(top);
+  const TwoPlaneGeometry& g = lf.geometry;
   validate_geometry(g, source);
-  const json& depth = need(j, "depth", source, "");
-  if (!depth.is_boolean()) fail(source, "depth", "must be true or false");
-  lf.depth = depth.get<bool>();
+  lf.depth = top.boolean("depth");
 
-  const json& views = need(j, "views", source, "");
-  if (!views.is_array() || views.size() != size_t(g.views_s) * g.views_t)
-    fail(source, "views", "must list " + std::to_string(g.views_s * g.views_t) + " views");
+  const std::string count = "must list " + std::to_string(g.views_s * g.views_t) + " views";
+  const json& views = top.need("views", count);
+  if (!views.is_array() || views.size() != size_t(g.views_s) * g.views_t) top.fail("views", count);
   LightField expected = make_light_field(g, lf.depth, lf.kind);
-  for (size_t i = 0; i < views.size(); ++i) {
-    std::string at = "views[" + std::to_string(i) + "].";
-    LightFieldView v;
-    v.s = integer(views[i], "s", source, at);
-    v.t = integer(views[i], "t", source, at);
-    v.eye = vec3(views[i], "eye", source, at);
-    const json& p = need(views[i], "path", source, at);
-    if (!p.is_string() || p.get<std::string>().empty()) fail(source, at + "path", "must be a name");
-    v.path = p.get<std::string>();
-    fs::path rel(v.path);
-    if (rel.is_absolute() || v.path.find("..") != std::string::npos)
-      fail(source, at + "path", "must stay inside the light-field folder");
-    const LightFieldView& want = expected.views[i];
-    if (v.s != want.s || v.t != want.t)
-      fail(source, at + "s", "views must be listed t-major (index t*S + s)");
-    if (length(v.eye - want.eye) > 1e-6 * (1 + length(want.eye)))
-      fail(source, at + "eye", "does not lie where the camera plane puts view (s, t)");
-    lf.views.push_back(v);
-  }
+  for (size_t i = 0; i < views.size(); ++i)
+    lf.views.push_back(view_from_json(JsonFields(views[i], source, "views[" + std::to_string(i) + "]"),
+                                      expected.views[i]));
+  top.reject_unknown();
   return lf;
 }
 
@@ -236,12 +230,7 @@ LightField read_light_field(const fs::path& path) {
 
 void write_light_field(const LightField& lf, const fs::path& dir) {
   fs::create_directories(dir);
-  std::string text = light_field_to_json(lf).dump(2) + "\n";
-  write_atomically(dir / kLightFieldFile, [&](const fs::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw Error(tmp.string() + ": cannot write the light-field index");
-  });
+  write_text_atomically(dir / kLightFieldFile, light_field_to_json(lf).dump(2) + "\n");
 }
 
 }  // namespace plenillum

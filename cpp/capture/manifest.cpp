@@ -11,6 +11,7 @@
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/json_fields.h"
 
 namespace plenillum {
 
@@ -23,75 +24,10 @@ constexpr const char* kFormatName = "plenillum-capture";
 constexpr int kMaxImageSide = 1 << 16;
 constexpr double kDirectionTolerance = 1e-6;
 
-// Reads typed fields out of one JSON object, naming `source` and the dotted path on failure.
-class Fields {
- public:
-  Fields(const json& j, std::string source, std::string path)
-      : j_(j), source_(std::move(source)), path_(std::move(path)) {
-    if (!j_.is_object()) fail(path_.empty() ? "the manifest" : path_, "must be a JSON object");
-  }
-
-  [[noreturn]] void fail(const std::string& field, const std::string& what) const {
-    throw Error(source_ + ": field \"" + field + "\" " + what);
-  }
-  std::string field(const std::string& key) const {
-    return path_.empty() ? key : path_ + "." + key;
-  }
-  bool has(const std::string& key) const { return j_.contains(key) && !j_.at(key).is_null(); }
-
-  const json& need(const std::string& key, const std::string& expected) const {
-    if (!j_.contains(key)) fail(field(key), "is missing (it " + expected + ")");
-    return j_.at(key);
-  }
-  int integer(const std::string& key, int lo, int hi, const std::string& expected) const {
-    const json& v = need(key, expected);
-    if (!v.is_number_integer()) fail(field(key), expected);
-    long long n = v.get<long long>();
-    if (v.is_number_unsigned() && v.get<unsigned long long>() > (unsigned long long)hi)
-      fail(field(key), expected);
-    if (n < lo || n > hi) fail(field(key), expected);
-    return static_cast<int>(n);
-  }
-  double number(const std::string& key, const std::string& expected) const {
-    const json& v = need(key, expected);
-    if (!v.is_number() || !std::isfinite(v.get<double>())) fail(field(key), expected);
-    return v.get<double>();
-  }
-  std::string string(const std::string& key, bool allow_empty = true) const {
-    std::string expected = allow_empty ? "must be a string" : "must be a non-empty string";
-    const json& v = need(key, expected);
-    if (!v.is_string() || (!allow_empty && v.get<std::string>().empty()))
-      fail(field(key), expected);
-    return v.get<std::string>();
-  }
-  bool boolean(const std::string& key) const {
-    const json& v = need(key, "must be true or false");
-    if (!v.is_boolean()) fail(field(key), "must be true or false");
-    return v.get<bool>();
-  }
-  Vec3 vec3(const std::string& key) const {
-    const char* expected = "must be an array of 3 finite numbers";
-    const json& v = need(key, expected);
-    if (!v.is_array() || v.size() != 3) fail(field(key), expected);
-    for (const json& e : v)
-      if (!e.is_number() || !std::isfinite(e.get<double>())) fail(field(key), expected);
-    return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
-  }
-  Fields object(const std::string& key) const {
-    return Fields(need(key, "must be a JSON object"), source_, field(key));
-  }
-  const json& raw() const { return j_; }
-  const std::string& source() const { return source_; }
-
- private:
-  const json& j_;
-  std::string source_, path_;
-};
-
 json vec3_json(Vec3 v) { return json::array({v.x, v.y, v.z}); }
 
 // A relative path inside the capture folder: frames must join a capture by file name alone.
-std::string relative_file(const Fields& f, const std::string& key) {
+std::string relative_file(const JsonFields& f, const std::string& key) {
   std::string name = f.string(key, false);
   fs::path p(name);
   if (p.is_absolute())
@@ -102,7 +38,7 @@ std::string relative_file(const Fields& f, const std::string& key) {
   return name;
 }
 
-CameraModel camera_fields(const Fields& f) {
+CameraModel camera_fields(const JsonFields& f) {
   CameraModel c;
   c.model = f.string("model", false);
   if (c.model != "equirect" && c.model != "cylindrical" && c.model != "perspective" &&
@@ -110,9 +46,9 @@ CameraModel camera_fields(const Fields& f) {
     f.fail(
         f.field("model"),
         "must be one of equirect, cylindrical, perspective, two_plane (got \"" + c.model + "\")");
-  c.eye = f.vec3("eye");
-  c.look_at = f.vec3("look_at");
-  c.up = f.vec3("up");
+  c.eye = f.vec3<Vec3>("eye");
+  c.look_at = f.vec3<Vec3>("look_at");
+  c.up = f.vec3<Vec3>("up");
   Vec3 forward = c.look_at - c.eye;
   if (length(forward) < 1e-12) f.fail(f.field("look_at"), "must differ from camera.eye");
   if (length(c.up) < 1e-12 || length(cross(normalize(forward), normalize(c.up))) < 1e-9)
@@ -127,10 +63,11 @@ CameraModel camera_fields(const Fields& f) {
     if (!(c.vertical_fov_deg > 0 && c.vertical_fov_deg < 180))
       f.fail(f.field("vertical_fov_deg"), fov_range);
   }
+  f.reject_unknown();
   return c;
 }
 
-std::vector<FrameEntry> frames_from_json(const Fields& top, const SphereGrid& grid,
+std::vector<FrameEntry> frames_from_json(const JsonFields& top, const SphereGrid& grid,
                                          const WorldFrame& world) {
   const json& list = top.need("frames", "must be an array with one entry per grid direction");
   if (!list.is_array()) top.fail("frames", "must be an array with one entry per grid direction");
@@ -141,7 +78,7 @@ std::vector<FrameEntry> frames_from_json(const Fields& top, const SphereGrid& gr
   std::vector<FrameEntry> frames;
   std::map<std::string, int> files;
   for (int i = 0; i < grid.size(); ++i) {
-    Fields f(list[i], top.source(), "frames[" + std::to_string(i) + "]");
+    JsonFields f(list[i], top.source(), "frames[" + std::to_string(i) + "]");
     FrameEntry e;
     e.index =
         f.integer("index", 0, std::numeric_limits<int>::max(), "must be a non-negative integer");
@@ -155,7 +92,7 @@ std::vector<FrameEntry> frames_from_json(const Fields& top, const SphereGrid& gr
     if (!fresh)
       f.fail(f.field("file"), "names \"" + e.file + "\", which frames[" +
                                   std::to_string(seen->second) + "] already uses");
-    e.direction = f.vec3("direction");
+    e.direction = f.vec3<Vec3>("direction");
     Vec3 want = world.from_core(grid.direction(i));
     Vec3 d = e.direction - want;
     if (std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)}) > kDirectionTolerance) {
@@ -171,6 +108,7 @@ std::vector<FrameEntry> frames_from_json(const Fields& top, const SphereGrid& gr
       e.skip_reason = f.string("skip_reason", false);
     else if (f.has("skip_reason"))
       e.skip_reason = f.string("skip_reason");
+    f.reject_unknown();
     frames.push_back(std::move(e));
   }
   return frames;
@@ -179,7 +117,7 @@ std::vector<FrameEntry> frames_from_json(const Fields& top, const SphereGrid& gr
 }  // namespace
 
 CameraModel camera_from_json(const nlohmann::json& camera, const std::string& source) {
-  return camera_fields(Fields(camera, source, "camera"));
+  return camera_fields(JsonFields(camera, source, "camera"));
 }
 
 std::string describe_grid_direction(const SphereGrid& grid, int i) {
@@ -247,7 +185,7 @@ json manifest_to_json(const Manifest& m) {
 }
 
 Manifest manifest_from_json(const json& j, const std::string& source) {
-  Fields top(j, source, "");
+  JsonFields top(j, source, "");
   Manifest m;
   if (top.string("format") != kFormatName)
     top.fail("format",
@@ -259,25 +197,28 @@ Manifest manifest_from_json(const json& j, const std::string& source) {
                 " (this build reads " + std::to_string(kManifestVersion) + ")");
   m.version = kManifestVersion;
 
-  Fields renderer = top.object("renderer");
+  JsonFields renderer = top.object("renderer");
   m.renderer = renderer.string("name", false);
   m.renderer_version = renderer.string("version");
+  renderer.reject_unknown();
   m.world_frame =
       world_frame_by_name(top.string("world_frame", false), source + ": field \"world_frame\"");
   m.camera = camera_fields(top.object("camera"));
 
-  Fields image = top.object("image");
+  JsonFields image = top.object("image");
   std::string side = "must be an integer in 1.." + std::to_string(kMaxImageSide);
   m.width = image.integer("width", 1, kMaxImageSide, side);
   m.height = image.integer("height", 1, kMaxImageSide, side);
+  image.reject_unknown();
 
-  Fields grid = top.object("grid");
+  JsonFields grid = top.object("grid");
   m.grid.n_theta =
       grid.integer("n_theta", 1, std::numeric_limits<int>::max(), "must be a positive integer");
   m.grid.n_phi =
       grid.integer("n_phi", 1, std::numeric_limits<int>::max(), "must be a positive integer");
   if (grid.has("layout"))
     m.grid.layout = parse_grid_layout(grid.string("layout"), source + ": field \"grid.layout\"");
+  grid.reject_unknown();
   std::optional<SphereGrid> sphere;
   try {
     sphere.emplace(m.grid);
@@ -285,10 +226,11 @@ Manifest manifest_from_json(const json& j, const std::string& source) {
     grid.fail("grid", std::string("does not describe a usable grid: ") + e.what());
   }
 
-  Fields unit = top.object("unit_light");
+  JsonFields unit = top.object("unit_light");
   m.unit_light.description = unit.string("description");
   m.unit_light.strength = unit.number("strength", "must be a positive number");
   if (!(m.unit_light.strength > 0)) unit.fail("unit_light.strength", "must be a positive number");
+  unit.reject_unknown();
 
   if (top.has("depth_file")) m.depth_file = relative_file(top, "depth_file");
   if (top.has("sampler")) {
@@ -296,6 +238,7 @@ Manifest manifest_from_json(const json& j, const std::string& source) {
     m.sampler = j.at("sampler");
   }
   m.frames = frames_from_json(top, *sphere, m.world_frame);
+  top.reject_unknown();
   return m;
 }
 
@@ -317,13 +260,7 @@ void write_manifest(const Manifest& manifest, const fs::path& dir) {
   fs::path file = dir / "manifest.json";
   json j = manifest_to_json(manifest);
   manifest_from_json(j, file.string() + " (about to be written)");  // never write a bad manifest
-  std::string text = j.dump(2) + "\n";
-  write_atomically(file, [&](const fs::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    out.write(text.data(), std::streamsize(text.size()));
-    out.close();
-    if (!out) throw Error(file.string() + ": cannot write the manifest");
-  });
+  write_text_atomically(file, j.dump(2) + "\n");
 }
 
 }  // namespace plenillum

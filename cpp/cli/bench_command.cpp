@@ -21,11 +21,7 @@ struct BenchArgs {
 
 void write_text(const std::filesystem::path& path, const std::string& text) {
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-  write_atomically(path, [&](const std::filesystem::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw Error(tmp.string() + ": cannot write");
-  });
+  write_text_atomically(path, text);
 }
 
 std::string quoted(const std::string& s) {

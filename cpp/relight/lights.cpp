@@ -4,8 +4,10 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 
 #include "util/error.h"
+#include "util/json_fields.h"
 
 namespace plenillum {
 
@@ -25,90 +27,60 @@ std::string to_string(LightType type) {
 
 namespace {
 
-LightType parse_type(const json& j, const std::string& where) {
-  if (!j.contains("type") || !j["type"].is_string())
-    throw Error(where + ": field \"type\" is missing or not a string");
-  std::string name = j["type"];
+LightType parse_type(const JsonFields& f) {
+  std::string name = f.string("type", false);
   for (LightType t : {LightType::directional, LightType::point, LightType::spot,
                       LightType::projector, LightType::area, LightType::environment})
     if (to_string(t) == name) return t;
-  throw Error(where + ": unknown light type '" + name +
+  throw Error(f.source() + ": unknown light type '" + name +
               "' (expected directional, point, spot, projector, area or environment)");
 }
 
-double finite_number(const json& v, const std::string& where) {
-  if (!v.is_number()) throw Error(where + " must be a number");
-  double d = v.get<double>();
-  if (!std::isfinite(d)) throw Error(where + " must be finite");
-  return d;
-}
-
-Vec3 vec3_field(const json& j, const std::string& key, const std::string& where) {
-  std::string field = where + ": field \"" + key + "\"";
-  if (!j.contains(key)) throw Error(field + " is missing");
-  const json& v = j[key];
-  if (!v.is_array() || v.size() != 3) throw Error(field + " must be a list of 3 numbers");
-  return {finite_number(v[0], field + "[0]"), finite_number(v[1], field + "[1]"),
-          finite_number(v[2], field + "[2]")};
-}
-
-std::array<float, 3> color_field(const json& j, const std::string& where) {
-  if (!j.contains("color")) return {1, 1, 1};
-  Vec3 c = vec3_field(j, "color", where);
-  if (c.x < 0 || c.y < 0 || c.z < 0)
-    throw Error(where + ": field \"color\" must be linear RGB ≥ 0");
+std::array<float, 3> color_field(const JsonFields& f) {
+  if (!f.has("color")) return {1, 1, 1};
+  Vec3 c = f.vec3<Vec3>("color");
+  if (c.x < 0 || c.y < 0 || c.z < 0) f.fail("color", "must be linear RGB ≥ 0");
   return {float(c.x), float(c.y), float(c.z)};
 }
 
-Vec3 unit_vec3(const json& j, const std::string& key, const std::string& where) {
-  Vec3 v = vec3_field(j, key, where);
-  if (length(v) < 1e-12) throw Error(where + ": field \"" + key + "\" must not be zero");
+Vec3 unit_vec3(const JsonFields& f, const std::string& key) {
+  Vec3 v = f.vec3<Vec3>(key);
+  if (length(v) < 1e-12) f.fail(key, "must not be zero");
   return normalize(v);
 }
 
-double number_field(const json& j, const std::string& key, double fallback, double lo, double hi,
-                    const std::string& where) {
-  if (!j.contains(key)) return fallback;
-  std::string field = where + ": field \"" + key + "\"";
-  double v = finite_number(j[key], field);
-  if (v < lo || v > hi)
-    throw Error(field + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  return v;
-}
-
-std::string image_field(const json& j, const std::filesystem::path& base, const std::string& where) {
-  if (!j.contains("image") || !j["image"].is_string() || j["image"].get<std::string>().empty())
-    throw Error(where + ": field \"image\" (an image file OpenImageIO reads) is missing");
-  std::filesystem::path p = j["image"].get<std::string>();
+std::string image_field(const JsonFields& f, const std::filesystem::path& base) {
+  if (!f.has("image") || !f.raw()["image"].is_string() ||
+      f.raw()["image"].get<std::string>().empty())
+    f.fail("image", "(an image file: EXR, or any format OpenImageIO reads) is missing");
+  std::filesystem::path p = f.raw()["image"].get<std::string>();
   return (p.is_absolute() || base.empty() ? p : base / p).string();
 }
 
-void parse_falloff(const json& j, Light& light, const std::string& where) {
-  if (j.contains("falloff")) {
-    if (!j["falloff"].is_string())
-      throw Error(where + ": field \"falloff\" must be \"inverse_square\", \"none\" or "
-                  "\"povray_fade\"");
-    std::string f = j["falloff"];
-    if (f == "inverse_square") light.falloff = Falloff::inverse_square;
-    else if (f == "none") light.falloff = Falloff::none;
-    else if (f == "povray_fade") light.falloff = Falloff::povray_fade;
-    else
-      throw Error(where + ": unknown falloff '" + f +
-                  "' (expected inverse_square, none or povray_fade)");
+void parse_falloff(const JsonFields& f, Light& light) {
+  if (f.has("falloff")) {
+    const char* expected = "must be \"inverse_square\", \"none\" or \"povray_fade\"";
+    if (!f.raw()["falloff"].is_string()) f.fail("falloff", expected);
+    std::string name = f.raw()["falloff"];
+    if (name == "inverse_square") light.falloff = Falloff::inverse_square;
+    else if (name == "none") light.falloff = Falloff::none;
+    else if (name == "povray_fade") light.falloff = Falloff::povray_fade;
+    else f.fail("falloff", "is an unknown falloff '" + name +
+                           "' (expected inverse_square, none or povray_fade)");
   }
-  light.fade_distance = number_field(j, "fade_distance", 1, 0, 1e30, where);
-  light.fade_power = number_field(j, "fade_power", 2, 0, 100, where);
+  light.fade_distance = f.number_or("fade_distance", 1, 0, 1e30);
+  light.fade_power = f.number_or("fade_power", 2, 0, 100);
 }
 
 // The axis of a spot or projector: "point_at" (a position) or "axis" (from the light outwards).
-Vec3 aim_field(const json& j, Vec3 position_renderer, const std::string& where) {
-  if (j.contains("point_at")) {
-    Vec3 to = vec3_field(j, "point_at", where) - position_renderer;
-    if (length(to) < 1e-12) throw Error(where + ": field \"point_at\" must differ from position");
+Vec3 aim_field(const JsonFields& f, Vec3 position_renderer) {
+  if (f.has("point_at")) {
+    Vec3 to = f.vec3<Vec3>("point_at") - position_renderer;
+    if (length(to) < 1e-12) f.fail("point_at", "must differ from position");
     return normalize(to);
   }
-  if (j.contains("axis")) return unit_vec3(j, "axis", where);
-  throw Error(where + ": give \"point_at\" (a position) or \"axis\" (the way the light faces)");
+  if (f.has("axis")) return unit_vec3(f, "axis");
+  throw Error(f.source() + ": give \"point_at\" (a position) or \"axis\" (the way the light faces)");
 }
 
 // Row-major 3×3 product.
@@ -133,12 +105,11 @@ std::array<double, 9> euler_rotation(Vec3 deg) {
 
 // "rotation": degrees about the vertical (y) axis, or [x, y, z] degrees; returned in the core
 // frame as M = C·R·C⁻¹ (C: renderer → core).
-std::array<double, 9> rotation_field(const json& j, const WorldFrame& frame,
-                                     const std::string& where) {
-  if (!j.contains("rotation")) return {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  Vec3 deg = j["rotation"].is_number()
-                 ? Vec3{0, finite_number(j["rotation"], where + ": field \"rotation\""), 0}
-                 : vec3_field(j, "rotation", where);
+std::array<double, 9> rotation_field(const JsonFields& f, const WorldFrame& frame) {
+  if (!f.has("rotation")) return {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  Vec3 deg = f.raw()["rotation"].is_number()
+                 ? Vec3{0, f.number("rotation", "must be degrees or [x, y, z] degrees"), 0}
+                 : f.vec3<Vec3>("rotation");
   std::array<double, 9> r = euler_rotation(deg), m{};
   for (int col = 0; col < 3; ++col) {
     Vec3 e{col == 0 ? 1. : 0., col == 1 ? 1. : 0., col == 2 ? 1. : 0.};
@@ -153,66 +124,62 @@ std::array<double, 9> rotation_field(const json& j, const WorldFrame& frame,
   return m;
 }
 
-void parse_area(const json& j, const WorldFrame& frame, Light& light, const std::string& where) {
-  std::string shape = j.value("shape", std::string("rectangle"));
+void parse_area(const JsonFields& f, const WorldFrame& frame, Light& light) {
+  std::string shape = f.has("shape") ? f.string("shape") : "rectangle";
   if (shape == "rectangle") {
     light.shape = AreaShape::rectangle;
-    Vec3 u = vec3_field(j, "axis1", where), v = vec3_field(j, "axis2", where);
-    if (length(cross(u, v)) < 1e-12)
-      throw Error(where + ": fields \"axis1\" and \"axis2\" must span a rectangle");
+    Vec3 u = f.vec3<Vec3>("axis1"), v = f.vec3<Vec3>("axis2");
+    if (length(cross(u, v)) < 1e-12) f.fail("axis2", "must span a rectangle with \"axis1\"");
     light.edge_u = frame.to_core(u);
     light.edge_v = frame.to_core(v);
     light.axis = normalize(cross(light.edge_u, light.edge_v));
   } else if (shape == "disk") {
     light.shape = AreaShape::disk;
-    light.radius = number_field(j, "radius", 0.5, 1e-9, 1e30, where);
-    light.axis = normalize(frame.to_core(unit_vec3(j, "normal", where)));
+    light.radius = f.number_or("radius", 0.5, 1e-9, 1e30);
+    light.axis = normalize(frame.to_core(unit_vec3(f, "normal")));
   } else {
-    throw Error(where + ": field \"shape\" must be \"rectangle\" or \"disk\", got '" + shape + "'");
+    f.fail("shape", "must be \"rectangle\" or \"disk\", got '" + shape + "'");
   }
-  light.samples = int(number_field(j, "samples", 16, 1, 65536, where));
+  light.samples = int(f.number_or("samples", 16, 1, 65536));
 }
 
-Light parse_light(const json& j, const WorldFrame& frame, const std::string& where,
+Light parse_light(const JsonFields& f, const WorldFrame& frame,
                   const std::filesystem::path& base) {
-  if (!j.is_object()) throw Error(where + " must be a JSON object");
   Light light;
-  light.type = parse_type(j, where);
-  light.color = color_field(j, where);
-  if (j.contains("intensity")) {
-    light.intensity = finite_number(j["intensity"], where + ": field \"intensity\"");
-    if (light.intensity < 0) throw Error(where + ": field \"intensity\" must be ≥ 0");
-  }
+  light.type = parse_type(f);
+  light.color = color_field(f);
+  light.intensity = f.number_or("intensity", 1, 0, std::numeric_limits<double>::max());
   if (light.type == LightType::directional) {
-    Vec3 d = vec3_field(j, "direction", where);
-    if (length(d) < 1e-12) throw Error(where + ": field \"direction\" must not be zero");
+    Vec3 d = f.vec3<Vec3>("direction");
+    if (length(d) < 1e-12) f.fail("direction", "must not be zero");
     light.direction = normalize(frame.to_core(d));
   }
-  if (j.contains("position")) light.position = frame.to_core(vec3_field(j, "position", where));
   if (is_positional(light.type)) {
-    Vec3 position = vec3_field(j, "position", where);  // required
-    parse_falloff(j, light, where);
+    Vec3 position = f.vec3<Vec3>("position");  // required
+    light.position = frame.to_core(position);
+    parse_falloff(f, light);
     if (light.type == LightType::spot || light.type == LightType::projector)
-      light.axis = normalize(frame.to_core(aim_field(j, position, where)));
+      light.axis = normalize(frame.to_core(aim_field(f, position)));
   }
   if (light.type == LightType::spot) {
-    light.cone_angle_deg = number_field(j, "cone_angle", 30, 1e-6, 90, where);
-    light.blend = number_field(j, "blend", 0.15, 0, 1, where);
-    light.tightness = number_field(j, "tightness", 0, 0, 1e4, where);
+    light.cone_angle_deg = f.number_or("cone_angle", 30, 1e-6, 90);
+    light.blend = f.number_or("blend", 0.15, 0, 1);
+    light.tightness = f.number_or("tightness", 0, 0, 1e4);
   }
   if (light.type == LightType::projector) {
-    light.image = image_field(j, base, where);
-    light.fov_deg = number_field(j, "fov", 40, 1e-3, 179, where);
+    light.image = image_field(f, base);
+    light.fov_deg = f.number_or("fov", 40, 1e-3, 179);
     // The core's +y is every renderer's own up (POV-Ray +y, Blender +z).
-    light.up = j.contains("up") ? frame.to_core(unit_vec3(j, "up", where)) : Vec3{0, 1, 0};
+    light.up = f.has("up") ? frame.to_core(unit_vec3(f, "up")) : Vec3{0, 1, 0};
     if (length(cross(light.up, light.axis)) < 1e-9)
-      throw Error(where + ": field \"up\" must not be parallel to the projector's axis");
+      f.fail("up", "must not be parallel to the projector's axis");
   }
-  if (light.type == LightType::area) parse_area(j, frame, light, where);
+  if (light.type == LightType::area) parse_area(f, frame, light);
   if (light.type == LightType::environment) {
-    light.image = image_field(j, base, where);
-    light.rotation = rotation_field(j, frame, where);
+    light.image = image_field(f, base);
+    light.rotation = rotation_field(f, frame);
   }
+  f.reject_unknown();  // a misspelt optional field must not silently be its default
   return light;
 }
 
@@ -228,18 +195,19 @@ std::vector<Light> parse_lights(const json& j, const WorldFrame& capture_frame,
   const json* list = &j;
   WorldFrame frame = capture_frame;
   if (j.is_object()) {
-    if (!j.contains("lights")) throw Error(source + ": expected a list of lights or {\"lights\": [...]}");
-    if (j.contains("frame")) {
-      if (!j["frame"].is_string()) throw Error(source + ": field \"frame\" must be a string");
-      frame = world_frame_by_name(j["frame"], source + ": field \"frame\"");
-    }
+    JsonFields top(j, source);
+    if (!top.has("lights"))
+      throw Error(source + ": expected a list of lights or {\"lights\": [...]}");
+    if (top.has("frame"))
+      frame = world_frame_by_name(top.string("frame"), source + ": field \"frame\"");
+    top.reject_unknown();
     list = &j["lights"];
   }
   if (!list->is_array()) throw Error(source + ": expected a JSON list of lights");
   std::vector<Light> lights;
   for (size_t i = 0; i < list->size(); ++i)
-    lights.push_back(
-        parse_light((*list)[i], frame, source + ": light " + std::to_string(i), base_dir));
+    lights.push_back(parse_light(JsonFields((*list)[i], source + ": light " + std::to_string(i)),
+                                 frame, base_dir));
   return lights;
 }
 

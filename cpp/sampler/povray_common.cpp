@@ -31,15 +31,6 @@ std::string host_name() {
 
 }  // namespace
 
-void write_text_atomically(const fs::path& path, const std::string& text) {
-  write_atomically(path, [&](const fs::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    out.close();
-    if (!out) throw Error(path.string() + ": cannot write");
-  });
-}
-
 void remove_stale_temporaries(const fs::path& dir) {
   static const std::regex name(R"(\.plenillum-tmp-(.+)-(\d+)-\d+)");
   std::string host = host_name();

@@ -5,6 +5,7 @@
 #include "image/image_io.h"
 #include "relight/environment.h"
 #include "sampler/povray_internal.h"
+#include "util/atomic_file.h"
 #include "sampler/povray_sdl.h"
 #include "util/error.h"
 

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <string>
 
 namespace plenillum {
 
@@ -16,6 +17,10 @@ namespace plenillum {
 // (OpenImageIO) work. Stale temporaries of `target` from dead processes are removed first.
 void write_atomically(const std::filesystem::path& target,
                       const std::function<void(const std::filesystem::path& tmp)>& write);
+
+// `text` as the whole of `target`, through write_atomically. The stream is checked after it is
+// closed, so a failed final flush (a full disk) is an Error naming `target`, never a short file.
+void write_text_atomically(const std::filesystem::path& target, const std::string& text);
 
 // The temporary this process writes `target` through.
 std::filesystem::path temporary_path_for(const std::filesystem::path& target);

@@ -2,9 +2,11 @@
 // processes (a SIGKILLed encode) are removed by the next write of the same target, while those
 // of live processes and every other file are left alone.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -88,6 +90,37 @@ TEST(AtomicFile, StaleTemporariesOfDeadProcessesAreRemovedOthersKept) {
   EXPECT_TRUE(fs::exists(other)) << other;
   EXPECT_TRUE(fs::exists(dir / "notes.pif"));
   EXPECT_FALSE(fs::exists(temporary_path_for(target)));
+  fs::remove_all(dir);
+}
+
+// A text smaller than the stream's buffer reaches the disk only when the stream is closed: a
+// file-size limit (standing in for a full disk) must make that flush an error, leaving the old
+// file. Run in a child process, whose limit cannot affect the other tests.
+TEST(AtomicFile, WriteTextChecksTheFlushAtClose) {
+  fs::path dir = fresh_dir("flush");
+  write_text(dir / "index.json", "old");
+  pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::signal(SIGXFSZ, SIG_IGN);  // then an oversized write fails with EFBIG instead
+    rlimit limit{100, 100};
+    ::setrlimit(RLIMIT_FSIZE, &limit);
+    int status = 3;
+    try {
+      write_text_atomically(dir / "index.json", std::string(1000, 'x'));
+    } catch (const Error& e) {
+      status = std::string(e.what()).find("index.json: cannot write") != std::string::npos ? 0 : 4;
+    }
+    ::_exit(status);
+  }
+  int status = -1;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "3: no error; 4: an error not naming the file";
+  EXPECT_EQ(read_text(dir / "index.json"), "old");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+  write_text_atomically(dir / "index.json", "new\n");
+  EXPECT_EQ(read_text(dir / "index.json"), "new\n");
   fs::remove_all(dir);
 }
 
