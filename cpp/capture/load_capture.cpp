@@ -1,6 +1,6 @@
 // load_capture (see capture_stack.h) and its pieces (load_capture.h): the manifest plus every
-// frame (EXR through OpenEXR, see image_io.h), validated frame by frame, read by two threads.
-// Skipped directions stay exactly zero.
+// frame (EXR through OpenEXR, see image_io.h), validated frame by frame, read in parallel by
+// OpenMP's threads (OMP_NUM_THREADS). Skipped directions stay exactly zero.
 #include "capture/load_capture.h"
 
 #include <omp.h>
@@ -119,7 +119,7 @@ CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
   std::atomic<long> first_failure{total};  // frames after a failure need not be read
   std::atomic<size_t> replaced{0};
   std::exception_ptr cancelled;
-#pragma omp parallel num_threads(2)
+#pragma omp parallel
   {
 #pragma omp for schedule(dynamic, 1)
     for (long k = 0; k < total; ++k) {

@@ -171,7 +171,9 @@ void dct_visit_stream(const std::vector<uint8_t>& stream, int n_planes, int widt
           positions[n] = uint8_t(kZigzag[i]);
           values[n++] = float(level) * step * qm[kZigzag[i]];
         }
-        prev_dc += dc_delta;
+        // A forged stream can carry any 64-bit delta: overflow is corruption, not arithmetic.
+        if (__builtin_add_overflow(prev_dc, dc_delta, &prev_dc))
+          throw Error(where + ": DCT DC level overflows (corrupt stream)");
         positions[0] = 0;
         values[0] = float(prev_dc) * step * qm[0];
         if (prev_dc != 0) visitor.sparse_block(p, bx, by, positions, values, n);

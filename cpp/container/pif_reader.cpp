@@ -37,6 +37,13 @@ PifHeader parse_header(const std::string& text, const std::string& file) {
   h.lmax = header_int(j, "lmax", 0, pif::kMaxLmax, file);
   h.channels = header_int(j, "channels", 1, pif::kMaxChannels, file);
   h.tile_size = header_int(j, "tile_size", 1, pif::kMaxTileSize, file);
+  // The tile count is an int everywhere after this; a forged size must not overflow it (the
+  // index's own count is checked against the file's bytes later).
+  const uint64_t tiles = uint64_t(h.tiles_x()) * uint64_t(h.tiles_y());
+  if (tiles > uint64_t(INT32_MAX) - 16)
+    throw Error(file + ": a " + std::to_string(h.width) + "x" + std::to_string(h.height) +
+                " image in tiles of " + std::to_string(h.tile_size) + " has " +
+                std::to_string(tiles) + " tiles, more than a .pif can index (corrupt header?)");
   if (!j.contains("codec") || !j["codec"].is_string())
     throw Error(file + ": header field \"codec\" must be a string");
   h.codec = j["codec"].get<std::string>();

@@ -1,6 +1,7 @@
 // Environment lights folded into SH weights (see environment.h).
 #include "relight/environment.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -26,28 +27,38 @@ void fold_environment(const Light& light, const Image& image, ChannelWeights& we
   const int K = basis.count();
   const auto& m = light.rotation;
   auto rad = light.radiance();
-  std::vector<double> acc(size_t(3) * K, 0.0);
+  // Each block of rows sums into its own partial, and the partials are added in block order:
+  // the weights are the same bits whatever the number of threads (a reduction in completion
+  // order would not be).
+  constexpr int kRowsPerBlock = 8;
+  const int blocks = (image.height + kRowsPerBlock - 1) / kRowsPerBlock;
+  std::vector<double> partial(size_t(blocks) * 3 * K, 0.0);
 #pragma omp parallel
   {
-    std::vector<double> local(size_t(3) * K, 0.0), y(K);
+    std::vector<double> y(K);
 #pragma omp for schedule(static)
-    for (int row = 0; row < image.height; ++row) {
-      const double solid = environment_pixel_solid_angle(image.width, image.height, row);
-      for (int col = 0; col < image.width; ++col) {
-        Vec3 e = environment_direction(image.width, image.height, col + 0.5, row + 0.5);
-        Vec3 d{m[0] * e.x + m[1] * e.y + m[2] * e.z, m[3] * e.x + m[4] * e.y + m[5] * e.z,
-               m[6] * e.x + m[7] * e.y + m[8] * e.z};
-        basis.eval(d, y.data());
-        for (int c = 0; c < 3; ++c) {
-          const double l = image.at(col, row, c) * solid;
-          if (l == 0) continue;
-          for (int k = 0; k < K; ++k) local[size_t(c) * K + k] += l * y[k];
+    for (int b = 0; b < blocks; ++b) {
+      double* local = partial.data() + size_t(b) * 3 * K;
+      for (int row = b * kRowsPerBlock; row < std::min(image.height, (b + 1) * kRowsPerBlock);
+           ++row) {
+        const double solid = environment_pixel_solid_angle(image.width, image.height, row);
+        for (int col = 0; col < image.width; ++col) {
+          Vec3 e = environment_direction(image.width, image.height, col + 0.5, row + 0.5);
+          Vec3 d{m[0] * e.x + m[1] * e.y + m[2] * e.z, m[3] * e.x + m[4] * e.y + m[5] * e.z,
+                 m[6] * e.x + m[7] * e.y + m[8] * e.z};
+          basis.eval(d, y.data());
+          for (int c = 0; c < 3; ++c) {
+            const double l = image.at(col, row, c) * solid;
+            if (l == 0) continue;
+            for (int k = 0; k < K; ++k) local[size_t(c) * K + k] += l * y[k];
+          }
         }
       }
     }
-#pragma omp critical
-    for (size_t i = 0; i < acc.size(); ++i) acc[i] += local[i];
   }
+  std::vector<double> acc(size_t(3) * K, 0.0);
+  for (int b = 0; b < blocks; ++b)
+    for (size_t i = 0; i < acc.size(); ++i) acc[i] += partial[size_t(b) * 3 * K + i];
   for (int c = 0; c < 3; ++c)
     for (int k = 0; k < K; ++k) weights.w[c][k] += float(rad[c] * acc[size_t(c) * K + k]);
 }

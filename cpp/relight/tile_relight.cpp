@@ -165,7 +165,9 @@ void relight_stream(const std::vector<uint8_t>& stream, int w, int h, int stored
         if (i >= 64) throw Error(where + ": DCT block runs past 64 coefficients");
         const int64_t level = unzigzag(in.varint());
         if (i == 0) {
-          prev_dc += level;
+          // A forged stream can carry any 64-bit delta: overflow is corruption.
+          if (__builtin_add_overflow(prev_dc, level, &prev_dc))
+            throw Error(where + ": DCT DC level overflows (corrupt stream)");
           continue;
         }
         if (!acc) continue;

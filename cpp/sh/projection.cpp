@@ -2,7 +2,6 @@
 #include "sh/projection.h"
 
 #include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -60,14 +59,6 @@ Eigen::MatrixXd design_matrix(const SphereGrid& grid, int lmax) {
 
 namespace {
 
-// Condition number of a symmetric positive semi-definite matrix (λ_max / λ_min).
-double spd_condition(const Eigen::MatrixXd& A) {
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A, Eigen::EigenvaluesOnly);
-  const auto& ev = eig.eigenvalues();
-  double lo = ev(0), hi = ev(ev.size() - 1);
-  return lo > 0 ? hi / lo : std::numeric_limits<double>::infinity();
-}
-
 std::string grid_name(const SphereGrid& grid) {
   return std::to_string(grid.n_theta()) + "x" + std::to_string(grid.n_phi()) + " " +
          to_string(grid.spec().layout) + " grid";
@@ -99,23 +90,44 @@ Eigen::VectorXd penalty_diagonal(Regularizer reg, int lmax) {
   return d;
 }
 
+// σ_max/σ_min of a tall matrix (∞ when it is rank-deficient).
+double matrix_condition(const Eigen::MatrixXd& A) {
+  Eigen::BDCSVD<Eigen::MatrixXd> svd(A);
+  const auto& s = svd.singularValues();
+  return s(s.size() - 1) > 0 ? s(0) / s(s.size() - 1) : std::numeric_limits<double>::infinity();
+}
+
+// Least squares by a QR factorisation of the (regularised) basis matrix itself, never of the
+// normal equations YᵀY, whose condition is the square of Y's: with a regulariser the system is
+// A = [Y; √λ·D^½], whose AᵀA is YᵀY + λD. The projector is the first N columns of A⁺ = Π·R⁻¹·Qᵀ.
 Projector least_squares_projector(const SphereGrid& grid, const FitOptions& opt) {
   bool regularised = opt.regularizer != Regularizer::none && opt.lambda > 0;
   if (!regularised && opt.lmax > grid.max_lsq_lmax())
     throw Error("the " + grid_name(grid) + " supports a least-squares fit only up to l_max " +
                 std::to_string(grid.max_lsq_lmax()) + "; asked for " + std::to_string(opt.lmax) +
                 " (use a lower --lmax, a finer grid, or a regulariser)");
-  Eigen::MatrixXd Y = design_matrix(grid, opt.lmax);
-  Eigen::MatrixXd normal = Y.transpose() * Y;
-  if (regularised) normal.diagonal() += opt.lambda * penalty_diagonal(opt.regularizer, opt.lmax);
+  const Eigen::MatrixXd Y = design_matrix(grid, opt.lmax);
+  const Eigen::Index N = Y.rows(), K = Y.cols();
+  Eigen::MatrixXd A = Y;
+  if (regularised) {
+    A.conservativeResize(N + K, K);
+    A.bottomRows(K) =
+        (opt.lambda * penalty_diagonal(opt.regularizer, opt.lmax)).cwiseSqrt().asDiagonal();
+  }
   Projector p{opt, {}, 0, 0};
-  p.design_condition = std::sqrt(spd_condition(Y.transpose() * Y));  // σ_max/σ_min of Y
-  p.condition_number = spd_condition(normal);
+  p.design_condition = matrix_condition(Y);
+  p.condition_number = regularised ? matrix_condition(A) : p.design_condition;
   if (!regularised && !(p.design_condition < 1e6))
     throw Error("the least-squares fit at l_max " + std::to_string(opt.lmax) + " on the " +
                 grid_name(grid) + " is ill-conditioned (condition number " +
                 std::to_string(p.design_condition) + "); use a regulariser or a lower --lmax");
-  p.matrix = normal.ldlt().solve(Y.transpose());
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
+  const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(A.rows(), K);
+  const Eigen::MatrixXd x = qr.matrixR()
+                                .topLeftCorner(K, K)
+                                .triangularView<Eigen::Upper>()
+                                .solve(Q.topRows(N).transpose());
+  p.matrix = qr.colsPermutation() * x;
   return p;
 }
 

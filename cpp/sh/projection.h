@@ -28,7 +28,7 @@ struct FitOptions {
 struct Projector {
   FitOptions options;
   Eigen::MatrixXd matrix;         // K × N: coefficients = matrix · samples
-  double condition_number = 1;    // of the (regularised) system actually solved
+  double condition_number = 1;    // σ_max/σ_min of the (regularised) basis matrix QR solves
   double design_condition = 1;    // σ_max/σ_min of the bare N × K design matrix
   std::string summary() const;    // one line for logs and the CLI
 };

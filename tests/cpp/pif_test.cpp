@@ -232,7 +232,19 @@ TEST(Pif, AbsurdSizesAreRefusedBeforeAllocating) {
             {"codec", "raw"},
             {"codec_params", json::object()},
             {"meta", json::object()}};
-  put_bytes(p, forged(h, uint64_t(1) << 40));  // 2^40 tiles claimed, matching the header
+  // 2^40 tiles: more than an int counts, refused from the header alone (before, with a depth
+  // section, the tile count overflowed an int on the way to the index check).
+  put_bytes(p, forged(h, uint64_t(1) << 40));
+  EXPECT_CONTAINS(read_error(p), "has 1099511627776 tiles, more than a .pif can index");
+  h["codec_params"] = {{"sections", {"depth"}}};
+  put_bytes(p, forged(h, (uint64_t(1) << 40) + 1));
+  EXPECT_CONTAINS(read_error(p), "has 1099511627776 tiles, more than a .pif can index");
+  h["codec_params"] = json::object();
+  h["tile_size"] = 16;  // 2^32 tiles: still too many for an int
+  put_bytes(p, forged(h, 1));
+  EXPECT_CONTAINS(read_error(p), "has 4294967296 tiles");
+  h["tile_size"] = 256;  // 2^24 tiles: an index of that many entries does not fit the file
+  put_bytes(p, forged(h, uint64_t(1) << 24));
   EXPECT_CONTAINS(read_error(p), "bytes can hold");
   put_bytes(p, forged(h, ~uint64_t(0)));
   EXPECT_CONTAINS(read_error(p), "the tile index claims 18446744073709551615 tiles");

@@ -51,6 +51,30 @@ TEST(Projection, LeastSquaresRoundTripBeyondTheQuadratureLimit) {
   EXPECT_LT(round_trip_error(grid, opt), 1e-9);
 }
 
+// The fit solves the basis matrix by QR, so a band-limited round trip loses about ε·cond(Y);
+// the normal equations YᵀY it used to solve lose ε·cond(Y)², which at cond(Y) ≥ 1e4 is ≥ 1e-8.
+TEST(Projection, LeastSquaresKeepsAccuracyOnAnIllConditionedGrid) {
+  for (int n_theta = 4; n_theta <= 12; ++n_theta) {
+    SphereGrid grid({n_theta, 2 * n_theta, GridLayout::upper_hemisphere});
+    for (int lmax = 1; lmax <= grid.max_lsq_lmax(); ++lmax) {
+      FitOptions opt{lmax, FitMethod::least_squares};
+      Projector p;
+      try {
+        p = make_projector(grid, opt);
+      } catch (const Error&) {
+        continue;  // refused: condition ≥ 1e6
+      }
+      if (p.design_condition < 1e4) continue;
+      EXPECT_EQ(p.condition_number, p.design_condition);
+      EXPECT_LT(round_trip_error(grid, opt), 1e-14 * p.design_condition * 100)
+          << n_theta << " rows, l_max " << lmax << ", condition " << p.design_condition;
+      EXPECT_LT(round_trip_error(grid, opt), 1e-9);
+      return;
+    }
+  }
+  FAIL() << "no hemisphere grid gave an accepted fit with condition in [1e4, 1e6)";
+}
+
 TEST(Projection, RefusesUnsupportedOrderNamingTheLimit) {
   SphereGrid grid({10, 20, GridLayout::fejer});
   try {
