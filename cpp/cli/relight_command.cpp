@@ -1,10 +1,15 @@
-// plenillum relight INPUT --lights L.json -o OUT: relight a .pif (SH) or, for comparison, a
-// capture folder straight from its raw samples (--interp nearest|bilinear|bicubic).
+// plenillum relight INPUT --lights L.json [M.json ...] -o OUT: relight a .pif (SH) or, for
+// comparison, a capture folder straight from its raw samples (--interp nearest|bilinear|bicubic),
+// under one lights file (OUT an image) or many (OUT a folder), reading the input once.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <optional>
+#include <vector>
 
 #include "capture/capture_stack.h"
+#include "capture/manifest.h"
 #include "cli/commands.h"
 #include "cli/progress_line.h"
 #include "container/pif.h"
@@ -23,7 +28,8 @@ namespace fs = std::filesystem;
 namespace {
 
 struct RelightArgs {
-  std::string input, lights, output, interp, window;
+  std::string input, output, interp, window, format = "exr";
+  std::vector<std::string> lights;
 };
 
 PixelWindow parse_window(const std::string& text) {
@@ -39,21 +45,12 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Positional lights need every pixel's surface point: the maps and the depth section are read
-// whole, and the window is cut from the relit image.
-Image relight_pif_positional(const RelightArgs& a, const std::vector<Light>& lights, double& ms) {
-  PifContents pif = read_pif(a.input);
-  SurfacePoints points;  // stays empty without depth: relight_scene then says why it is needed
-  if (!pif.depth.empty())
-    points = surface_points_from_meta(pif.header.meta, pif.maps.width, pif.maps.height, pif.depth,
-                                      a.input);
-  auto t0 = std::chrono::steady_clock::now();
-  Image full = relight_scene(pif.maps, lights, &points, a.input);
-  ms = ms_since(t0);
-  PixelWindow w = parse_window(a.window);
+// Cuts the window out of an image relit whole (positional lights need every surface point).
+Image crop_to_window(const Image& full, const std::string& window, const std::string& input) {
+  PixelWindow w = parse_window(window);
   if (w.width == 0 || w.height == 0) return full;
   if (w.x0 < 0 || w.y0 < 0 || w.x0 + w.width > full.width || w.y0 + w.height > full.height)
-    throw Error(a.input + ": --window is outside the " + std::to_string(full.width) + "x" +
+    throw Error(input + ": --window is outside the " + std::to_string(full.width) + "x" +
                 std::to_string(full.height) + " image");
   Image out(w.width, w.height, 3);
   for (int y = 0; y < w.height; ++y)
@@ -62,47 +59,126 @@ Image relight_pif_positional(const RelightArgs& a, const std::vector<Light>& lig
   return out;
 }
 
-// Relights straight from the compressed tiles the window touches (cache cold: a fresh open).
-// The lights are read first (the header alone gives their frame), so a positional light's
-// whole-file read is the only read of the tiles.
-Image relight_pif(const RelightArgs& a, double& ms) {
-  auto lights = read_lights_file(
-      a.lights, world_frame_of_meta(PifReader(a.input).header().meta, a.input));
-  if (any_positional(lights)) return relight_pif_positional(a, lights, ms);
-  CompressedRelightable pif(a.input);
-  auto t0 = std::chrono::steady_clock::now();
-  Image out = pif.relight(lights, parse_window(a.window));
-  ms = ms_since(t0);
-  std::fprintf(stderr, "%s: %s codec, %d tiles decoded, %.2f MB in memory (%.2f MB compressed)\n",
-               a.input.c_str(), pif.header().codec.c_str(), pif.last_stats().tiles_touched,
-               pif.memory_in_use() / 1e6, pif.compressed_bytes() / 1e6);
-  return out;
+// A .pif opened once for every lights file of the run. Directional and environment lights are
+// relit straight from the compressed tiles the window touches (the first set cache cold);
+// positional lights need the maps and the depth section whole, read the first time a set has
+// one. Only the header is read up front: it gives the frame the lights are in.
+class PifRelighter {
+ public:
+  explicit PifRelighter(const std::string& input)
+      : input_(input), meta_(PifReader(input).header().meta) {}
+
+  WorldFrame frame() const { return world_frame_of_meta(meta_, input_); }
+
+  Image relight(const std::vector<Light>& lights, const std::string& window, double& ms) {
+    if (any_positional(lights)) return relight_positional(lights, window, ms);
+    if (!coded_) coded_.emplace(input_);
+    auto t0 = std::chrono::steady_clock::now();
+    Image out = coded_->relight(lights, parse_window(window));
+    ms = ms_since(t0);
+    std::fprintf(stderr, "%s: %s codec, %d tiles decoded, %.2f MB in memory (%.2f MB compressed)\n",
+                 input_.c_str(), coded_->header().codec.c_str(), coded_->last_stats().tiles_touched,
+                 coded_->memory_in_use() / 1e6, coded_->compressed_bytes() / 1e6);
+    return out;
+  }
+
+ private:
+  Image relight_positional(const std::vector<Light>& lights, const std::string& window,
+                           double& ms) {
+    if (!whole_) {
+      whole_.emplace(read_pif(input_));
+      if (!whole_->depth.empty())  // without depth relight_scene says why it is needed
+        points_ = surface_points_from_meta(whole_->header.meta, whole_->maps.width,
+                                           whole_->maps.height, whole_->depth, input_);
+    }
+    auto t0 = std::chrono::steady_clock::now();
+    Image full = relight_scene(whole_->maps, lights, &points_, input_);
+    ms = ms_since(t0);
+    return crop_to_window(full, window, input_);
+  }
+
+  std::string input_;
+  nlohmann::json meta_;
+  std::optional<CompressedRelightable> coded_;
+  std::optional<PifContents> whole_;
+  SurfacePoints points_;
+};
+
+// Where each lights file's image goes: -o itself for one lights file and an image name;
+// otherwise -o is a folder and each image is named after its lights file (a.json → DIR/a.exr).
+std::vector<fs::path> output_paths(const RelightArgs& a) {
+  const fs::path out(a.output);
+  const std::string ext = out.extension().string();
+  const bool image_name = ext == ".exr" || ext == ".png" || ext == ".jpg" || ext == ".jpeg";
+  if (a.lights.size() == 1 && image_name && !fs::is_directory(out)) return {out};
+  if (image_name)
+    throw Error("-o " + a.output + ": with " + std::to_string(a.lights.size()) +
+                " lights files, -o is the folder their images go to (one per lights file)");
+  if (a.format != "exr" && a.format != "png" && a.format != "jpg")
+    throw Error("--format: expected exr, png or jpg, got '" + a.format + "'");
+  std::vector<fs::path> paths;
+  std::map<fs::path, std::string> taken;
+  for (const std::string& lights : a.lights) {
+    fs::path target = out / (fs::path(lights).stem().string() + "." + a.format);
+    auto [it, fresh] = taken.emplace(target, lights);
+    if (!fresh)
+      throw Error(lights + " and " + it->second + " would both write " + target.string() +
+                  " (rename one of the lights files)");
+    paths.push_back(target);
+  }
+  return paths;
 }
 
-Image relight_capture(const RelightArgs& a, double& ms) {
+void report(const fs::path& output, const Image& out, double ms, const std::string& method) {
+  std::printf("%s: %dx%d relit in %.2f ms (%s)\n", output.c_str(), out.width, out.height, ms,
+              method.c_str());
+  std::fflush(stdout);
+}
+
+// Every lights file is read and checked before the first image is relit, so a bad one costs
+// nothing and leaves no partial set of outputs.
+void relight_pif_files(const RelightArgs& a, const std::vector<fs::path>& outputs) {
+  PifRelighter pif(a.input);
+  std::vector<std::vector<Light>> sets;
+  for (const std::string& file : a.lights) sets.push_back(read_lights_file(file, pif.frame()));
+  for (size_t i = 0; i < sets.size(); ++i) {
+    double ms = 0;
+    Image out = pif.relight(sets[i], a.window, ms);
+    write_image(outputs[i], out);
+    report(outputs[i], out, ms, "spherical harmonics");
+  }
+}
+
+void relight_capture_files(const RelightArgs& a, const std::vector<fs::path>& outputs) {
   if (a.interp.empty())
     throw Error(a.input + " is a capture folder: give --interp nearest|bilinear|bicubic "
                 "(or relight its encoded .pif)");
   Interp interp = parse_interp(a.interp, "--interp");
+  Manifest manifest = read_manifest(a.input);
+  std::vector<std::vector<Light>> sets;
+  for (const std::string& file : a.lights)
+    sets.push_back(read_lights_file(file, manifest.world_frame));
   CaptureStack capture = load_capture(a.input, {false, progress_line("loading frames")});
-  auto lights = read_lights_file(a.lights, capture.manifest.world_frame);
-  auto t0 = std::chrono::steady_clock::now();
-  Image out = relight_samples(capture, lights, interp);
-  ms = ms_since(t0);
-  return out;
+  for (size_t i = 0; i < sets.size(); ++i) {
+    auto t0 = std::chrono::steady_clock::now();
+    Image out = relight_samples(capture, sets[i], interp);
+    double ms = ms_since(t0);
+    write_image(outputs[i], out);
+    report(outputs[i], out, ms, "raw samples, " + a.interp);
+  }
 }
 
 void run_relight(const RelightArgs& a) {
-  double ms = 0;
   bool is_capture = fs::is_directory(a.input);
   if (is_capture && !a.window.empty())
     throw Error("--window relights part of a .pif; it does not apply to a capture folder");
   if (!is_capture && !a.interp.empty())
     throw Error("--interp relights raw samples: give a capture folder, not " + a.input);
-  Image out = is_capture ? relight_capture(a, ms) : relight_pif(a, ms);
-  write_image(a.output, out);
-  std::printf("%s: %dx%d relit in %.2f ms (%s)\n", a.output.c_str(), out.width, out.height, ms,
-              is_capture ? ("raw samples, " + a.interp).c_str() : "spherical harmonics");
+  const std::vector<fs::path> outputs = output_paths(a);
+  if (is_capture)
+    relight_capture_files(a, outputs);
+  else
+    relight_pif_files(a, outputs);
 }
 
 }  // namespace
@@ -112,10 +188,16 @@ void add_relight_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("relight", "Relight a .pif (or a capture's raw samples)");
   cmd->add_option("input", args->input, ".pif file, or a capture folder with --interp")
       ->required()->check(CLI::ExistingPath);
-  cmd->add_option("--lights", args->lights, "Lights JSON file (renderer coordinates)")
-      ->required()->check(CLI::ExistingFile);
-  cmd->add_option("-o,--output", args->output, "Output image (.exr linear, .png sRGB)")
+  cmd->add_option("--lights", args->lights,
+                  "Lights JSON file(s) (renderer coordinates); several relight the input once "
+                  "each into the -o folder")
+      ->required()->expected(1, -1)->check(CLI::ExistingFile);
+  cmd->add_option("-o,--output", args->output,
+                  "Output image (.exr linear, .png sRGB), or the folder of one image per lights "
+                  "file (named after it)")
       ->required();
+  cmd->add_option("--format", args->format, "exr | png | jpg: the images' format in an -o folder")
+      ->capture_default_str();
   cmd->add_option("--interp", args->interp, "nearest | bilinear | bicubic (capture folders)");
   cmd->add_option("--window", args->window, "X,Y,WIDTH,HEIGHT: relight only this crop (.pif)");
   cmd->callback([args] { run_relight(*args); });

@@ -35,8 +35,9 @@ fs::path directory_of_this_code() {
 }
 
 std::vector<fs::path> candidates() {
+  // An explicit setting is the only place looked in (a test or a packager can rely on it).
+  if (const char* env = std::getenv("PLENILLUM_OIIO_MODULE"); env && *env) return {fs::path(env)};
   std::vector<fs::path> out;
-  if (const char* env = std::getenv("PLENILLUM_OIIO_MODULE"); env && *env) out.emplace_back(env);
   fs::path here = directory_of_this_code();
   if (!here.empty())
     for (const char* sub : {".", "../lib", "../lib/plenillum", "../../lib"})

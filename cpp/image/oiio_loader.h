@@ -1,7 +1,7 @@
 // Finds and loads libplenillum_oiio.so (image/oiio_module_api.h) the first time a non-EXR image
-// is read or written. Looked for, in order: $PLENILLUM_OIIO_MODULE (the file itself); beside the
-// binary or Python extension that holds the core, and in its ../lib and ../lib/plenillum; the
-// build tree it was built in.
+// is read or written. Looked for at $PLENILLUM_OIIO_MODULE (the file itself) only, when that is
+// set; otherwise beside the binary or Python extension that holds the core, in its ../lib,
+// ../lib/plenillum and ../../lib, then in the build tree it was built in.
 #pragma once
 
 #include <filesystem>
