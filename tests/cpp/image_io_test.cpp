@@ -1,4 +1,5 @@
-// image_io: OpenImageIO reading and writing, checked by reading back with OpenImageIO directly.
+// image_io: EXR through OpenEXR and other formats through the OpenImageIO module, checked against
+// OpenImageIO read or written directly (an independent implementation).
 #include "image/image_io.h"
 
 #include <OpenImageIO/imageio.h>
@@ -8,6 +9,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "error_text.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -31,16 +33,6 @@ Image ramp(int w, int h, int c) {
     for (int x = 0; x < w; ++x)
       for (int k = 0; k < c; ++k) im.at(x, y, k) = 0.1f * x - 0.37f * y + 1.5f * k + 0.001f;
   return im;
-}
-
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 TEST(ImageIo, FloatExrRoundTripIsBitExact) {
@@ -67,6 +59,38 @@ TEST(ImageIo, HalfExrKeepsHalfPrecision) {
   Image back = read_image(dir.path / "h.exr");
   for (size_t i = 0; i < im.pixels.size(); ++i)
     EXPECT_NEAR(back.pixels[i], im.pixels[i], std::abs(im.pixels[i]) * 1e-3 + 1e-6);
+}
+
+// EXR is read with OpenEXR; OpenImageIO, an independent reader, writes the files: tiled, half,
+// with an offset data window and extra channels, which must come back in OpenImageIO's channel
+// order (R, G, B, A first, whatever the file's alphabetical order), row band by row band.
+TEST(ImageIo, ExrWrittenByOpenImageIoReadsBackTiledHalfAndOffset) {
+  ScratchDir dir("oiio");
+  const int w = 21, h = 13;
+  OIIO::ImageSpec spec(w, h, 5, OIIO::TypeDesc::HALF);
+  spec.channelnames = {"R", "G", "B", "A", "Z"};
+  spec.alpha_channel = 3;
+  spec.z_channel = 4;
+  spec.x = 3;
+  spec.y = -2;
+  spec.tile_width = spec.tile_height = 8;
+  std::vector<float> px(size_t(w) * h * 5);
+  for (size_t i = 0; i < px.size(); ++i) px[i] = float(int(i % 977)) / 8;  // exact in half
+  auto out = OIIO::ImageOutput::create((dir.path / "t.exr").string());
+  ASSERT_TRUE(out && out->open((dir.path / "t.exr").string(), spec));
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+  ASSERT_TRUE(out->close());
+  Image all = read_image(dir.path / "t.exr");
+  ASSERT_EQ(all.width, w);
+  ASSERT_EQ(all.height, h);
+  ASSERT_EQ(all.channels, 5);
+  EXPECT_EQ(all.pixels, px);
+  std::vector<float> rows(size_t(3) * w * 3);  // 3 rows of RGB
+  read_image_rows(dir.path / "t.exr", 7, 10, 3, rows.data());
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(rows[(size_t(y) * w + x) * 3 + c], px[(size_t(y + 7) * w + x) * 5 + c]);
 }
 
 TEST(ImageIo, RgbFromRgbaAndRefusesTooFewChannels) {

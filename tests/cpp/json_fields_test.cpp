@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "capture/lightfield.h"
+#include "error_text.h"
 #include "capture/manifest.h"
 #include "relight/lights.h"
 #include "temp_folder.h"
@@ -17,19 +18,6 @@ namespace plenillum {
 namespace {
 
 using nlohmann::json;
-
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
-#define EXPECT_CONTAINS(text, needle) \
-  EXPECT_NE(std::string(text).find(needle), std::string::npos) << "got: " << (text)
 
 TEST(JsonFields, TypedReadsNameTheSourceAndTheDottedPath) {
   json j = json::parse(R"({"a": {"n": 3.5, "v": [1, 2], "s": ""}, "k": 7})");
