@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <fstream>
-#include <limits>
 
 #include "util/error.h"
 #include "util/json_fields.h"
@@ -148,7 +147,10 @@ Light parse_light(const JsonFields& f, const WorldFrame& frame,
   Light light;
   light.type = parse_type(f);
   light.color = color_field(f);
-  light.intensity = f.number_or("intensity", 1, 0, std::numeric_limits<double>::max());
+  if (f.has("intensity")) {
+    light.intensity = f.number("intensity", "must be a finite number ≥ 0");
+    if (light.intensity < 0) f.fail("intensity", "must be a finite number ≥ 0");
+  }
   if (light.type == LightType::directional) {
     Vec3 d = f.vec3<Vec3>("direction");
     if (length(d) < 1e-12) f.fail("direction", "must not be zero");
