@@ -54,7 +54,9 @@ const PlenillumOiioApi* load(const fs::path& for_file) {
     tried += "\n  " + path.string();
     std::error_code ec;
     if (!fs::exists(path, ec)) continue;
-    void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    // Lazy binding: OpenImageIO pulls in a few hundred libraries, most of whose symbols a PNG
+    // never calls; resolving them all up front (RTLD_NOW) costs more than the work.
+    void* handle = ::dlopen(path.c_str(), RTLD_LAZY | RTLD_LOCAL);
     if (!handle) {
       problems += std::string("\n  ") + ::dlerror();
       continue;
