@@ -15,7 +15,7 @@ target_compile_definitions(plenillum_core PUBLIC
   PLENILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(plenillum_core PUBLIC
   Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
-  PRIVATE OpenEXR::OpenEXR zstd::libzstd_shared ZLIB::ZLIB ${CMAKE_DL_LIBS})
+  PRIVATE OpenEXR::OpenEXR PNG::PNG zstd::libzstd_shared ZLIB::ZLIB ${CMAKE_DL_LIBS})
 
 # Every image format but EXR goes through OpenImageIO in this module, which the core dlopens on
 # first use (image/oiio_loader.h): Debian's OpenImageIO links a few hundred libraries, and a

@@ -1,5 +1,5 @@
-// Image files (see image_io.h): EXR through OpenEXR (exr_io.h), every other format through the
-// OpenImageIO module loaded on first use (oiio_loader.h); float reading with errors that name the
+// Image files (see image_io.h): EXR through OpenEXR (exr_io.h), PNG writing through libpng
+// (png_io.h), everything else through the OpenImageIO module loaded on first use (oiio_loader.h); float reading with errors that name the
 // file, and extension-driven atomic writing (.exr linear float/half, .png/.jpg sRGB 8-bit views).
 #include "image/image_io.h"
 
@@ -12,6 +12,7 @@
 
 #include "image/exr_io.h"
 #include "image/oiio_loader.h"
+#include "image/png_io.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 
@@ -114,7 +115,7 @@ uint8_t to_srgb8(float v) {
   return static_cast<uint8_t>(std::lround(linear_to_srgb(v) * 255.f));
 }
 
-// The 8-bit sRGB view of `image` written through the OpenImageIO module (PNG, JPEG).
+// The 8-bit sRGB view of `image`: PNG through libpng, JPEG through the OpenImageIO module.
 void write_srgb8(const fs::path& path, const Image& image, bool jpeg) {
   // JPEG has no alpha: keep at most RGB there.
   const int channels = jpeg ? std::min(image.channels, 3) : image.channels;
@@ -127,6 +128,12 @@ void write_srgb8(const fs::path& path, const Image& image, bool jpeg) {
           (c == 3) ? static_cast<uint8_t>(std::lround(std::clamp(v, 0.f, 1.f) * 255.f))
                    : to_srgb8(v);
     }
+  if (!jpeg) {
+    write_atomically(path, [&](const fs::path& tmp) {
+      write_png_srgb8(tmp, path, image.width, image.height, channels, bytes.data());
+    });
+    return;
+  }
   const PlenillumOiioApi& module = oiio_module(path);
   write_atomically(path, [&](const fs::path& tmp) {
     char error[1024];

@@ -1,7 +1,8 @@
 // Image files. Reading gives linear float; writing picks the format from the extension: .exr is
 // linear float (half or float), .png/.jpg an sRGB-encoded 8-bit view of the linear values. Writes
-// are atomic (temporary file + rename). EXR goes through OpenEXR; every other format through
-// OpenImageIO, in a module loaded only when such a file is first asked for (oiio_loader.h).
+// are atomic (temporary file + rename). EXR goes through OpenEXR and PNG writing through libpng;
+// every other format through OpenImageIO, in a module loaded only when such a file is first asked
+// for (oiio_loader.h).
 #pragma once
 
 #include <filesystem>

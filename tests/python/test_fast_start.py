@@ -1,6 +1,6 @@
 """The EXR path needs no OpenImageIO: the CLI does not link it, captures encode and .pif files
-relight to .exr with its module unavailable, and other formats load the module on demand (or
-fail naming it). One CLI run relights many lights files, reading the .pif once, and gives the
+relight to .exr (and .png, through libpng) with its module unavailable, and other formats load
+the module on demand (or fail naming it). One CLI run relights many lights files, reading the .pif once, and gives the
 same images as one run per file.
 """
 
@@ -67,18 +67,28 @@ def test_the_cli_does_not_link_openimageio():
     assert "OpenImageIO" not in needed, needed
 
 
-def test_exr_work_runs_without_the_module_and_other_formats_name_it(scene):
+def test_exr_and_png_work_without_the_module_and_other_formats_name_it(scene):
+    import OpenImageIO as oiio
+
     path, lights = scene
     cli("relight", path / "s.pif", "--lights", lights[0], "-o", path / "a.exr", env=NO_MODULE)
-    assert read_exr(path / "a.exr").shape == (24, 40, 3)
-    r = cli("relight", path / "s.pif", "--lights", lights[0], "-o", path / "a.png",
+    linear = read_exr(path / "a.exr")
+    assert linear.shape == (24, 40, 3)
+    # PNG is written by libpng: the sRGB encoding of the same relit values, read back by OIIO.
+    cli("relight", path / "s.pif", "--lights", lights[0], "-o", path / "a.png", env=NO_MODULE)
+    png = oiio.ImageBuf(str(path / "a.png"))
+    assert png.spec().get_string_attribute("oiio:ColorSpace") == "sRGB"
+    v = np.clip(linear, 0, 1)
+    srgb = np.where(v <= 0.0031308, 12.92 * v, 1.055 * v ** (1 / 2.4) - 0.055)
+    assert np.abs(png.get_pixels(oiio.UINT8).astype(int) - np.round(srgb * 255)).max() <= 1
+    r = cli("relight", path / "s.pif", "--lights", lights[0], "-o", path / "a.jpg",
             env=NO_MODULE, check=False)
     assert r.returncode != 0
-    assert "a.png" in r.stderr and "libplenillum_oiio.so" in r.stderr, r.stderr
+    assert "a.jpg" in r.stderr and "libplenillum_oiio.so" in r.stderr, r.stderr
     assert "PLENILLUM_OIIO_MODULE" in r.stderr, r.stderr
-    assert not (path / "a.png").exists()
-    cli("relight", path / "s.pif", "--lights", lights[0], "-o", path / "a.png")
-    assert (path / "a.png").stat().st_size > 0
+    assert not (path / "a.jpg").exists()
+    cli("relight", path / "s.pif", "--lights", lights[0], "-o", path / "a.jpg")
+    assert (path / "a.jpg").stat().st_size > 0
 
 
 def test_a_python_process_loads_openimageio_only_for_other_formats(scene, tmp_path):
@@ -92,8 +102,9 @@ assert not loaded(), "reading an EXR loaded OpenImageIO"
 plenillum.write_image({str(tmp_path / 'b.exr')!r}, img)
 assert not loaded(), "writing an EXR loaded OpenImageIO"
 plenillum.write_image({str(tmp_path / 'b.png')!r}, img)
-assert loaded(), "writing a PNG did not go through OpenImageIO"
+assert not loaded(), "writing a PNG (libpng) loaded OpenImageIO"
 back = plenillum.read_image({str(tmp_path / 'b.png')!r})
+assert loaded(), "reading a PNG did not go through OpenImageIO"
 assert back.shape == img.shape
 print("ok")
 """
