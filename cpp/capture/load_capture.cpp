@@ -1,6 +1,7 @@
 // load_capture (see capture_stack.h) and its pieces (load_capture.h): the manifest plus every
-// frame (and, when asked, every unshadowed frame) through OpenImageIO, validated frame by frame,
-// read by two threads. Skipped directions stay exactly zero.
+// frame (and, when asked, every unshadowed frame; EXR through OpenEXR, see image_io.h),
+// validated frame by frame, read in parallel by OpenMP's threads (OMP_NUM_THREADS). Skipped
+// directions stay exactly zero.
 #include "capture/load_capture.h"
 
 #include <omp.h>
@@ -52,8 +53,8 @@ void check_frame_file(const fs::path& dir, const Manifest& manifest, const Spher
 }
 
 size_t read_frame_rows(const fs::path& file, int y0, int y1, int width, bool allow_nonfinite,
-                       float* dst, std::vector<float>& scratch) {
-  read_image_rows(file, y0, y1, 3, dst, scratch);
+                       float* dst) {
+  read_image_rows(file, y0, y1, 3, dst);
   size_t replaced = 0;
   const size_t n = size_t(y1 - y0) * width * 3;
   for (size_t i = 0; i < n; ++i) {
@@ -133,9 +134,8 @@ CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
   std::atomic<long> first_failure{total};  // frames after a failure need not be read
   std::atomic<size_t> replaced{0};
   std::exception_ptr cancelled;
-#pragma omp parallel num_threads(2)
+#pragma omp parallel
   {
-    std::vector<float> scratch;
 #pragma omp for schedule(dynamic, 1)
     for (long k = 0; k < total; ++k) {
       if (stop.load() || k > first_failure.load()) continue;
@@ -144,7 +144,7 @@ CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
         check_frame_file(stack.dir, stack.manifest, stack.grid, image.index, image.pass);
         replaced += read_frame_rows(
             stack.dir / frame_pass_file(stack.manifest, image.index, image.pass).file, 0,
-            stack.height, stack.width, options.allow_nonfinite, image.dst, scratch);
+            stack.height, stack.width, options.allow_nonfinite, image.dst);
       } catch (...) {
         errors[k] = std::current_exception();
         long seen = first_failure.load();
