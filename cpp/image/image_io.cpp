@@ -112,6 +112,18 @@ float linear_to_srgb(float v) {
   return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1 / 2.4f) - 0.055f;
 }
 
+void write_png_bytes(const fs::path& path, int width, int height, int channels,
+                     const std::vector<uint8_t>& bytes, int compression) {
+  if (width <= 0 || height <= 0 || channels <= 0 ||
+      bytes.size() != size_t(width) * height * channels)
+    throw Error(path.string() + ": cannot write an empty or inconsistent image");
+  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
+  spec.attribute("png:compressionLevel", compression);
+  write_atomically(path, [&](const fs::path& tmp) {
+    write_with_oiio(path, tmp, spec, OIIO::TypeDesc::UINT8, bytes.data());
+  });
+}
+
 float srgb_to_linear(float v) {
   return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
 }

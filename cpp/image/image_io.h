@@ -3,6 +3,7 @@
 // linear values. Writes are atomic (temporary file + rename).
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -35,6 +36,11 @@ void set_exr_decode_threads(int threads);
 enum class ExrPixelType { half, single };
 void write_image(const std::filesystem::path& path, const Image& image,
                  ExrPixelType exr_type = ExrPixelType::single);
+
+// 8-bit data written as it is (no transfer curve: the bytes are not radiance), as PNG, atomically.
+// `compression` is zlib's level 0..9.
+void write_png_bytes(const std::filesystem::path& path, int width, int height, int channels,
+                     const std::vector<uint8_t>& bytes, int compression = 9);
 
 // sRGB transfer of one linear value, clamped to [0, 1].
 float linear_to_srgb(float v);

@@ -1,0 +1,68 @@
+"""Measures a web export in headless Chromium (software WebGL2, SwiftShader): its size, the
+time from navigation to the first frame, and frame times (relight + display, and display alone
+when looking around), served from 127.0.0.1.
+
+    PYTHONPATH=build/python:tests/python /usr/bin/python3 bench/web_viewer.py EXPORT_DIR [--runs 5]
+
+Prints JSON. Timing belongs here, not in the tests (tests/python/test_web_viewer.py).
+"""
+
+import argparse
+import json
+import os
+import statistics
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "python"))
+from web_browser import StaticServer, call_api, chromium, wait_ready  # noqa: E402
+
+
+def folder_bytes(path):
+    return sum(os.path.getsize(os.path.join(path, f)) for f in os.listdir(path)
+               if os.path.isfile(os.path.join(path, f)))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("export")
+    parser.add_argument("--runs", type=int, default=5)
+    args = parser.parse_args()
+    scene = json.load(open(os.path.join(args.export, "scene.json")))
+    server, driver = StaticServer(args.export), chromium()
+    try:
+        loads = []
+        for _ in range(args.runs):
+            driver.get(server.url + "?view=flat")
+            ready = wait_ready(driver, timeout=120)
+            assert "error" not in ready, ready
+            # performance.now() counts from the navigation's start.
+            loads.append(call_api(driver, "return performance.now();"))
+        relight = []
+        for i in range(args.runs * 4):
+            light = [{"type": "directional", "direction": [0.3 * (i % 5 - 2), 1, 0.2]}]
+            relight.append(call_api(driver, "return await window.plenillum.setLights(args[0]);", light))
+        driver.get(server.url)
+        assert "error" not in wait_ready(driver, timeout=120)
+        look = [call_api(driver, "return await window.plenillum.setView(args[0]);",
+                         {"yaw": 10 * i, "pitch": 0, "fov": 75}) for i in range(args.runs * 4)]
+        size = driver.execute_script("const c = document.getElementById('view');"
+                                     "return [c.width, c.height];")
+    finally:
+        driver.quit()
+        server.stop()
+    K = (scene["lmax"] + 1) ** 2
+    pixels = scene["width"] * scene["height"]
+    print(json.dumps({
+        "export": args.export, "width": scene["width"], "height": scene["height"],
+        "lmax": scene["lmax"], "bytes_total": folder_bytes(args.export),
+        "bytes_data": sum(scene["files"].values()),
+        "first_frame_ms_median": statistics.median(loads), "first_frame_ms_all": loads,
+        "relight_frame_ms_median": statistics.median(relight),
+        "look_frame_ms_median": statistics.median(look), "look_canvas": size,
+        "relight_reads_bytes_per_frame": pixels * K * 4,
+        "relight_writes_bytes_per_frame": pixels * 8,
+    }, indent=1))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,252 @@
+"""The web viewer (`plenillum export web`, web/) in a real browser: headless Chromium with
+software WebGL2 (SwiftShader), the export served from 127.0.0.1 by a server this module starts.
+
+A tiny real capture (the attic, POV-Ray, 64x32, 6x12 light grid, l_max 4) is encoded and
+exported. The page's flat view is screenshotted under directional, coloured, two and
+environment lights and compared pixel by pixel with `plenillum relight -o out.png` for the same
+lights (the CLI is the reference; the export's 8-bit planes and the GPU's float arithmetic are
+what is measured). The page's SH basis and light folding are checked against the core's at
+many directions, its environment projection against numpy's, and load errors (a missing plane,
+a corrupt one, a truncated one, bad lights) must show on the page as text.
+"""
+
+import json
+import os
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import plenillum
+from web_browser import StaticServer, call_api, canvas_pixels, chromium, wait_ready
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+CLI = os.environ.get("PLENILLUM_CLI", os.path.join(ROOT, "build", "bin", "plenillum"))
+ATTIC = os.path.join(ROOT, "povray_templates", "scenes", "attic.pov")
+LMAX = 4
+
+pytestmark = [
+    pytest.mark.skipif(not os.path.exists(CLI), reason="plenillum CLI not built"),
+    pytest.mark.skipif(not os.path.exists("/usr/bin/chromedriver"), reason="chromium-driver missing"),
+]
+
+
+def run(*args):
+    r = subprocess.run([CLI, *map(str, args)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, f"plenillum {' '.join(map(str, args))} failed:\n{r.stderr}"
+    return r
+
+
+@pytest.fixture(scope="module")
+def export(tmp_path_factory):
+    base = tmp_path_factory.mktemp("web")
+    run("capture", "povray", ATTIC, "--grid", "6x12", "--camera", "equirect", "--size", "64x32",
+        "--eye", "0,1.3,-1.5", "--look-at", "0,1.3,1", "-o", base / "capture")
+    run("encode", base / "capture", "--lmax", LMAX, "-o", base / "attic.pif")
+    run("export", "web", base / "attic.pif", "-o", base / "site")
+    # An environment image beside the page, for the page and the CLI alike (8-bit sRGB PNG).
+    env = np.zeros((16, 32, 3), np.uint8)
+    env[:8] = (90, 140, 230)
+    env[2:5, 20:23] = 255
+    Image.fromarray(env).save(base / "site" / "sky.png")
+    return base
+
+
+@pytest.fixture(scope="module")
+def server(export):
+    s = StaticServer(export / "site")
+    yield s
+    s.stop()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    driver = chromium()
+    yield driver
+    driver.quit()
+
+
+def open_page(browser, url, query="?view=flat"):
+    browser.get(url + query)
+    return wait_ready(browser)
+
+
+def cli_png(export, lights, name):
+    path = export / f"{name}.json"
+    path.write_text(json.dumps(lights))
+    shutil.copy(export / "site" / "sky.png", export / "sky.png")
+    run("relight", export / "attic.pif", "--lights", path, "-o", export / f"{name}.png")
+    return np.asarray(Image.open(export / f"{name}.png").convert("RGB"))
+
+
+def psnr8(a, b):
+    mse = np.mean((a.astype(float) - b.astype(float)) ** 2)
+    return np.inf if mse == 0 else 10 * np.log10(255**2 / mse)
+
+
+CASES = {
+    "directional": [{"type": "directional", "direction": [0.3, 1, 0.4]}],
+    "coloured": [{"type": "directional", "direction": [-0.5, 0.8, -0.2], "color": [1, 0.55, 0.2],
+                  "intensity": 1.7}],
+    "two_lights": [{"type": "directional", "direction": [0.6, 0.7, 0.3], "color": [0.2, 0.4, 1]},
+                   {"type": "directional", "direction": [-0.4, 0.9, -0.5], "color": [1, 0.9, 0.3]}],
+    "environment": [{"type": "environment", "image": "sky.png", "rotation": 30, "intensity": 2}],
+}
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_flat_view_matches_the_cli(export, server, browser, name):
+    assert "error" not in open_page(browser, server.url)
+    result = call_api(browser, "return await window.plenillum.setLights(args[0]);", CASES[name])
+    assert not (isinstance(result, dict) and "error" in result), result
+    page = canvas_pixels(browser)
+    cli = cli_png(export, CASES[name], name)
+    assert page.shape == cli.shape == (32, 64, 3)
+    assert cli.max() > 60, "the lights must light the scene for the comparison to mean anything"
+    value = psnr8(page, cli)
+    print(f"{name}: page vs CLI {value:.1f} dB, max |diff| {np.abs(page.astype(int) - cli).max()}")
+    assert value >= 35
+
+
+def test_sh_basis_matches_the_core(server, browser, rng):
+    open_page(browser, server.url)
+    d = rng.normal(size=(300, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    page = np.array(call_api(browser, "return window.plenillum.shBasis(9, args[0]);", d.tolist()))
+    core = plenillum.sh_basis_directions(9, d)
+    assert np.abs(page - core).max() < 1e-12
+
+
+@pytest.mark.parametrize("frame", ["povray", "blender"])
+def test_folded_weights_match_the_core(server, browser, rng, frame):
+    open_page(browser, server.url)
+    lights = [{"type": "directional", "direction": list(rng.normal(size=3)),
+               "color": list(rng.uniform(0, 2, 3)), "intensity": float(rng.uniform(0.1, 3))}
+              for _ in range(5)]
+    call_api(browser, "await window.plenillum.setLights(args[0]);",
+             {"frame": frame, "lights": lights})
+    page = np.array(call_api(browser, "return window.plenillum.weights();")).reshape(3, -1)
+    core = plenillum.fold_lights(lights, LMAX, frame)
+    assert np.abs(page - core).max() < 1e-5 * np.abs(core).max()
+
+
+def test_environment_projection_matches_numpy(export, server, browser):
+    """The page's projection of sky.png (rotated 30° about the vertical) against one written
+    here: every pixel's direction and exact solid angle, the basis from the core."""
+    open_page(browser, server.url)
+    light = {"type": "environment", "image": "sky.png", "rotation": 30, "intensity": 2}
+    call_api(browser, "await window.plenillum.setLights(args[0]);", [light])
+    page = np.array(call_api(browser, "return window.plenillum.weights();")).reshape(3, -1)
+    srgb = np.asarray(Image.open(export / "site" / "sky.png").convert("RGB")) / 255.0
+    linear = np.where(srgb <= 0.04045, srgb / 12.92, ((srgb + 0.055) / 1.055) ** 2.4)
+    h, w, _ = linear.shape
+    lam = 2 * np.pi * ((np.arange(w) + 0.5) / w - 0.5)
+    beta = np.pi * (0.5 - (np.arange(h) + 0.5) / h)
+    B, L = np.meshgrid(beta, lam, indexing="ij")
+    dirs = np.stack([np.cos(B) * np.sin(L), np.sin(B), np.cos(B) * np.cos(L)], -1).reshape(-1, 3)
+    a = np.radians(30)  # POV-Ray's rotate <0, 30, 0>: about +y
+    rot = np.array([[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]])
+    edges = np.pi * (0.5 - np.arange(h + 1) / h)
+    solid = (np.sin(edges[:-1]) - np.sin(edges[1:])) * 2 * np.pi / w
+    y = plenillum.sh_basis_directions(LMAX, dirs @ rot.T)
+    weighted = (linear * solid[:, None, None]).reshape(-1, 3)
+    expected = 2 * weighted.T @ y
+    assert np.abs(page - expected).max() < 1e-5 * np.abs(expected).max()
+
+
+def srgb_to_linear(v):
+    v = np.asarray(v, float) / 255
+    return np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
+
+
+def test_panorama_view_looks_where_the_flat_image_says(server, browser):
+    """The 360° view's centre, swept round the panorama level and 22.5° down, lands between
+    the four flat-image pixels docs/conventions.md ("Cameras") puts there: longitude λ at
+    px = W(λ/2π + ½), latitude β at py = H(½ − β/π). The view samples the relit radiance
+    bilinearly, so the comparison is in linear radiance. The mirrored mapping (yaw the wrong
+    way) must not fit: the sweep tells them apart."""
+    open_page(browser, server.url)
+    lights = CASES["two_lights"]
+    call_api(browser, "await window.plenillum.setLights(args[0]);", lights)
+    flat = srgb_to_linear(canvas_pixels(browser))
+    open_page(browser, server.url, "")
+    seen, right, mirrored = 0, [], []
+    for pitch, row in ((0, 16), (-22.5, 20)):
+        for yaw in np.arange(-180, 180, 22.5):
+            call_api(browser, "await window.plenillum.setLights(args[0]);"
+                     "window.plenillum.setView({yaw: args[1], pitch: args[2], fov: 2});",
+                     lights, float(yaw), pitch)
+            view = canvas_pixels(browser)
+            h, w, _ = view.shape
+            centre = srgb_to_linear(view[h // 2 - 1: h // 2 + 1, w // 2 - 1: w // 2 + 1]).mean((0, 1))
+            column = int(round(32 + yaw / 360 * 64))
+            patch = lambda c: flat[row - 1:row + 1, [(c - 1) % 64, c % 64]].mean((0, 1))
+            expected = patch(column)
+            if expected.max() < 0.02:
+                continue  # a black spot tells nothing
+            seen += 1
+            right.append(np.abs(centre - expected).max() / expected.max())
+            mirrored.append(np.abs(centre - patch(64 - column)).max() / expected.max())
+    assert seen >= 16
+    assert max(right) < 0.1, right
+    assert max(mirrored) > 0.3, mirrored
+
+
+def broken_site(export, tmp_path, damage):
+    site = tmp_path / "site"
+    shutil.copytree(export / "site", site)
+    damage(site)
+    return site
+
+
+def page_error(browser, site):
+    s = StaticServer(site)
+    try:
+        browser.get(s.url + "?view=flat")
+        result = wait_ready(browser)
+        status = browser.find_element("id", "status").text
+    finally:
+        s.stop()
+    assert isinstance(result, dict) and "error" in result, result
+    return status
+
+
+def test_missing_plane_is_shown_on_the_page(export, browser, tmp_path):
+    site = broken_site(export, tmp_path, lambda d: (d / "sh_03.png").unlink())
+    status = page_error(browser, site)
+    assert "sh_03.png" in status and "missing" in status and "404" in status
+
+
+def test_corrupt_plane_is_shown_on_the_page(export, browser, tmp_path):
+    def corrupt(d):
+        data = bytearray((d / "sh_02.png").read_bytes())
+        data[8:40] = bytes(32)  # the IHDR chunk: no decoder takes it
+        (d / "sh_02.png").write_bytes(bytes(data))
+    status = page_error(browser, broken_site(export, tmp_path, corrupt))
+    assert "sh_02.png" in status and "cannot be decoded" in status
+
+
+def test_truncated_plane_is_shown_on_the_page(export, browser, tmp_path):
+    def truncate(d):
+        data = (d / "sh_05.png").read_bytes()
+        (d / "sh_05.png").write_bytes(data[: len(data) // 2])
+    status = page_error(browser, broken_site(export, tmp_path, truncate))
+    assert "sh_05.png" in status and "truncated" in status
+
+
+def test_corrupt_scene_json_is_shown_on_the_page(export, browser, tmp_path):
+    status = page_error(browser, broken_site(
+        export, tmp_path, lambda d: (d / "scene.json").write_text('{"format": "plenillum-web",')))
+    assert "scene.json" in status and "not valid JSON" in status
+
+
+def test_bad_lights_are_refused_with_the_field(server, browser):
+    open_page(browser, server.url)
+    result = call_api(browser, "return await window.plenillum.setLights(args[0]);",
+                      [{"type": "directional", "direction": [0, 1, 0]}, {"type": "directional"}])
+    assert result == {"error": 'lights: light 1: field "direction" is missing'}
+    result = call_api(browser, "return await window.plenillum.setLights(args[0]);",
+                      [{"type": "environment", "image": "nowhere.png"}])
+    assert "nowhere.png" in result["error"] and "404" in result["error"]

@@ -1,0 +1,146 @@
+// WebGL2 side of the viewer: the coefficient planes as one texture array, a relight pass into a
+// float target at the panorama's resolution (relight.frag.glsl, the core's kernel), and a
+// display pass (display.frag.glsl: flat or 360°, exposure, sRGB). Relighting runs only when the
+// lights change; looking around re-runs the display pass alone.
+
+const MAX_COEFFS = 100;
+
+function compile(gl, type, source, name) {
+  const shader = gl.createShader(type);
+  gl.shaderSource(shader, source);
+  gl.compileShader(shader);
+  if (!gl.getShaderParameter(shader, gl.COMPILE_STATUS))
+    throw new Error(`${name}: ${gl.getShaderInfoLog(shader)}`);
+  return shader;
+}
+
+function program(gl, vertex, fragment, name) {
+  const p = gl.createProgram();
+  gl.attachShader(p, compile(gl, gl.VERTEX_SHADER, vertex, 'fullscreen.vert.glsl'));
+  gl.attachShader(p, compile(gl, gl.FRAGMENT_SHADER, fragment, name));
+  gl.linkProgram(p);
+  if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error(`${name}: ${gl.getProgramInfoLog(p)}`);
+  const uniforms = {};
+  const n = gl.getProgramParameter(p, gl.ACTIVE_UNIFORMS);
+  for (let i = 0; i < n; ++i) {
+    const name = gl.getActiveUniform(p, i).name.replace(/\[0\]$/, '');
+    uniforms[name] = gl.getUniformLocation(p, name);
+  }
+  return { program: p, uniforms };
+}
+
+export class Renderer {
+  // shaders: {vertex, relight, display} GLSL sources; scene: scene.json; planes: ImageBitmaps.
+  constructor(canvas, shaders, scene, planes) {
+    const gl = canvas.getContext('webgl2', { alpha: false, antialias: false, preserveDrawingBuffer: true });
+    if (!gl) throw new Error('this browser has no WebGL2: the viewer relights on the GPU with WebGL2');
+    if (!gl.getExtension('EXT_color_buffer_float'))
+      throw new Error('WebGL2 without EXT_color_buffer_float: cannot relight into a float target');
+    this.gl = gl;
+    this.canvas = canvas;
+    this.scene = scene;
+    this.count = planes.length;
+    if (this.count > MAX_COEFFS) throw new Error(`scene.json: ${this.count} planes, at most ${MAX_COEFFS}`);
+    this.relightPass = program(gl, shaders.vertex, shaders.relight, 'relight.frag.glsl');
+    this.displayPass = program(gl, shaders.vertex, shaders.display, 'display.frag.glsl');
+    this.vao = gl.createVertexArray();
+    this.uploadPlanes(planes);
+    this.createTarget();
+    this.weights = null;
+    this.dirty = true;
+    this.lastFrameMs = NaN;
+  }
+
+  uploadPlanes(planes) {
+    const gl = this.gl, { width, height } = this.scene;
+    this.planes = gl.createTexture();
+    gl.bindTexture(gl.TEXTURE_2D_ARRAY, this.planes);
+    gl.texStorage3D(gl.TEXTURE_2D_ARRAY, 1, gl.RGBA8, width, height, planes.length);
+    // The bytes are coefficients, not colours: no colour-space conversion, no premultiplication.
+    gl.pixelStorei(gl.UNPACK_COLORSPACE_CONVERSION_WEBGL, gl.NONE);
+    gl.pixelStorei(gl.UNPACK_PREMULTIPLY_ALPHA_WEBGL, false);
+    gl.pixelStorei(gl.UNPACK_FLIP_Y_WEBGL, false);
+    planes.forEach((bitmap, k) =>
+      gl.texSubImage3D(gl.TEXTURE_2D_ARRAY, 0, 0, 0, k, width, height, 1, gl.RGBA, gl.UNSIGNED_BYTE, bitmap));
+    for (const p of [gl.TEXTURE_MIN_FILTER, gl.TEXTURE_MAG_FILTER]) gl.texParameteri(gl.TEXTURE_2D_ARRAY, p, gl.NEAREST);
+  }
+
+  createTarget() {
+    const gl = this.gl, { width, height } = this.scene;
+    this.relit = gl.createTexture();
+    gl.bindTexture(gl.TEXTURE_2D, this.relit);
+    gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA16F, width, height);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.REPEAT);  // longitude wraps around
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+    this.framebuffer = gl.createFramebuffer();
+    gl.bindFramebuffer(gl.FRAMEBUFFER, this.framebuffer);
+    gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, this.relit, 0);
+    if (gl.checkFramebufferStatus(gl.FRAMEBUFFER) !== gl.FRAMEBUFFER_COMPLETE)
+      throw new Error('cannot render into an RGBA16F target on this GPU');
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+  }
+
+  // weights: Float64Array [c·K + k] from sh.js, K = (l_max + 1)²; folded with the planes' scales
+  // (relight.frag.glsl says how).
+  setWeights(weights) {
+    const K = this.count, planes = this.scene.planes;
+    const w = new Float32Array(MAX_COEFFS * 3), bias = new Float32Array(3);
+    for (let c = 0; c < 3; ++c) {
+      bias[c] = weights[c * K];
+      for (let k = 1; k < K; ++k) {
+        const s = planes[k].scale[c];
+        w[k * 3 + c] = (weights[c * K + k] * s * 255) / 127;
+        bias[c] -= (weights[c * K + k] * s * 128) / 127;
+      }
+    }
+    this.weights = { w, bias };
+    this.dirty = true;
+  }
+
+  relight() {
+    const gl = this.gl, { program: p, uniforms: u } = this.relightPass, { width, height } = this.scene;
+    gl.bindFramebuffer(gl.FRAMEBUFFER, this.framebuffer);
+    gl.viewport(0, 0, width, height);
+    gl.useProgram(p);
+    gl.activeTexture(gl.TEXTURE0);
+    gl.bindTexture(gl.TEXTURE_2D_ARRAY, this.planes);
+    gl.uniform1i(u.u_planes, 0);
+    gl.uniform1i(u.u_count, this.count);
+    gl.uniform3fv(u.u_scale0, this.scene.planes[0].scale);
+    gl.uniform1f(u.u_gamma, this.scene.dc_gamma);
+    gl.uniform3fv(u.u_bias, this.weights.bias);
+    gl.uniform3fv(u.u_weights, this.weights.w);
+    gl.bindVertexArray(this.vao);
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    this.dirty = false;
+  }
+
+  // view: {mode: 'flat' | 'panorama', gain, rotation (mat3, column-major), tanHalf}
+  draw(view) {
+    const t0 = performance.now();
+    if (this.dirty) this.relight();
+    const gl = this.gl, { program: p, uniforms: u } = this.displayPass, cam = this.scene.camera;
+    gl.viewport(0, 0, this.canvas.width, this.canvas.height);
+    gl.useProgram(p);
+    gl.activeTexture(gl.TEXTURE0);
+    gl.bindTexture(gl.TEXTURE_2D, this.relit);
+    gl.uniform1i(u.u_relit, 0);
+    gl.uniform2i(u.u_size, this.scene.width, this.scene.height);
+    gl.uniform1i(u.u_mode, view.mode === 'flat' ? 0 : 1);
+    gl.uniform1f(u.u_gain, view.gain);
+    gl.uniform2f(u.u_canvas, this.canvas.width, this.canvas.height);
+    gl.uniformMatrix3fv(u.u_view, false, view.rotation);
+    gl.uniform1f(u.u_tan_half, view.tanHalf);
+    gl.uniform1i(u.u_model, cam.model === 'cylindrical' ? 1 : 0);
+    gl.uniform1f(u.u_cyl_height, 2 * Math.tan((cam.vertical_fov_deg * Math.PI) / 360));
+    gl.bindVertexArray(this.vao);
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    // Reading one pixel back waits for the GPU, so the time covers its work, not just the calls.
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
+    this.lastFrameMs = performance.now() - t0;
+    return this.lastFrameMs;
+  }
+}
