@@ -36,7 +36,7 @@ def main():
             ready = wait_ready(driver, timeout=120)
             assert "error" not in ready, ready
             # performance.now() counts from the navigation's start.
-            loads.append(call_api(driver, "return performance.now();"))
+            loads.append(call_api(driver, "return window.plenillum.timings;"))
         relight = []
         for i in range(args.runs * 4):
             light = [{"type": "directional", "direction": [0.3 * (i % 5 - 2), 1, 0.2]}]
@@ -56,7 +56,8 @@ def main():
         "export": args.export, "width": scene["width"], "height": scene["height"],
         "lmax": scene["lmax"], "bytes_total": folder_bytes(args.export),
         "bytes_data": sum(scene["files"].values()),
-        "first_frame_ms_median": statistics.median(loads), "first_frame_ms_all": loads,
+        "first_frame_ms_median": statistics.median(t["first_frame"] for t in loads),
+        "load_steps_ms_median": {k: statistics.median(t[k] for t in loads) for k in loads[0]},
         "relight_frame_ms_median": statistics.median(relight),
         "look_frame_ms_median": statistics.median(look), "look_canvas": size,
         "relight_reads_bytes_per_frame": pixels * K * 4,

@@ -6,8 +6,10 @@
 export class LightsError extends Error {}
 
 const TYPES = ['directional', 'point', 'spot', 'projector', 'area', 'environment'];
-// Positional lights need each pixel's surface point; this page relights distant lights only.
-const POSITIONAL = ['point', 'spot', 'projector', 'area'];
+// Positional lights need each pixel's surface point (the export's depth); the page relights
+// point and spot lights, not yet projectors and area lights.
+export const POSITIONAL = ['point', 'spot', 'projector', 'area'];
+const FALLOFFS = ['inverse_square', 'none', 'povray_fade'];
 
 function finiteNumber(v, where) {
   if (typeof v !== 'number') throw new LightsError(`${where} must be a number`);
@@ -63,15 +65,51 @@ function rotationField(j, toCore, where) {
   return m;
 }
 
+function numberField(j, key, fallback, lo, hi, where) {
+  if (!(key in j)) return fallback;
+  const field = `${where}: field "${key}"`;
+  const v = finiteNumber(j[key], field);
+  if (v < lo || v > hi) throw new LightsError(`${field} must be in [${lo}, ${hi}]`);
+  return v;
+}
+
+// point and spot (the core's parse_falloff, aim_field and spot fields), core frame.
+function parsePositional(j, toCore, where, light) {
+  const position = vec3Field(j, 'position', where);
+  light.position = mulVec(toCore, position);
+  light.falloff = 'falloff' in j ? j.falloff : 'inverse_square';
+  if (!FALLOFFS.includes(light.falloff))
+    throw new LightsError(typeof j.falloff === 'string'
+      ? `${where}: unknown falloff '${j.falloff}' (expected inverse_square, none or povray_fade)`
+      : `${where}: field "falloff" must be "inverse_square", "none" or "povray_fade"`);
+  light.fadeDistance = numberField(j, 'fade_distance', 1, 0, 1e30, where);
+  light.fadePower = numberField(j, 'fade_power', 2, 0, 100, where);
+  if (j.type !== 'spot') return;
+  let axis;
+  if ('point_at' in j) {
+    axis = vec3Field(j, 'point_at', where).map((v, i) => v - position[i]);
+    if (length(axis) < 1e-12) throw new LightsError(`${where}: field "point_at" must differ from position`);
+  } else if ('axis' in j) {
+    axis = vec3Field(j, 'axis', where);
+    if (length(axis) < 1e-12) throw new LightsError(`${where}: field "axis" must not be zero`);
+  } else {
+    throw new LightsError(`${where}: give "point_at" (a position) or "axis" (the way the light faces)`);
+  }
+  light.axis = normalize(mulVec(toCore, normalize(axis)));
+  light.coneAngle = numberField(j, 'cone_angle', 30, 1e-6, 90, where);
+  light.blend = numberField(j, 'blend', 0.15, 0, 1, where);
+  light.tightness = numberField(j, 'tightness', 0, 0, 1e4, where);
+}
+
 function parseLight(j, toCore, where) {
   if (j === null || typeof j !== 'object' || Array.isArray(j))
     throw new LightsError(`${where} must be a JSON object`);
   if (typeof j.type !== 'string') throw new LightsError(`${where}: field "type" is missing or not a string`);
   if (!TYPES.includes(j.type))
     throw new LightsError(`${where}: unknown light type '${j.type}' (expected ${TYPES.slice(0, -1).join(', ')} or environment)`);
-  if (POSITIONAL.includes(j.type))
+  if (j.type === 'projector' || j.type === 'area')
     throw new LightsError(`${where}: ${j.type} lights are not relit by the web viewer yet ` +
-                          '(directional and environment lights are); use plenillum relight');
+                          '(directional, environment, point and spot lights are); use plenillum relight');
   let color = [1, 1, 1], intensity = 1;
   if ('color' in j) {
     color = vec3Field(j, 'color', where);
@@ -86,6 +124,8 @@ function parseLight(j, toCore, where) {
     const d = vec3Field(j, 'direction', where);
     if (length(d) < 1e-12) throw new LightsError(`${where}: field "direction" must not be zero`);
     light.direction = normalize(mulVec(toCore, d));
+  } else if (POSITIONAL.includes(j.type)) {
+    parsePositional(j, toCore, where, light);
   } else {
     if (typeof j.image !== 'string' || j.image === '')
       throw new LightsError(`${where}: field "image" (an image file the browser decodes) is missing`);

@@ -40,9 +40,10 @@ function checkScene(scene) {
     if (typeof p.file !== 'string' || !Array.isArray(p.scale) || p.scale.length !== 3 ||
         !p.scale.every(Number.isFinite))
       throw new LoadError(`scene.json: planes[${k}] needs "file" and a "scale" of 3 numbers`);
+  });
+  for (const p of [...scene.planes, ...(scene.depth ? [scene.depth] : [])])
     if (!(scene.files && Number.isInteger(scene.files[p.file])))
       throw new LoadError(`scene.json: field "files" does not give the size of ${p.file}`);
-  });
   if (!scene.camera || !['equirect', 'cylindrical', 'perspective'].includes(scene.camera.model))
     throw new LoadError('scene.json: field "camera.model" must be equirect, cylindrical or perspective');
   if (!scene.frames || !(scene.world_frame in scene.frames))
@@ -71,6 +72,7 @@ export async function decodeImage(blob, name) {
 }
 
 async function loadPlane(base, scene, plane) {
+  if (!plane) return null;
   const blob = await (await fetchOk(`${base}${plane.file}`)).blob();
   const expected = scene.files[plane.file];
   if (blob.size !== expected)
@@ -89,4 +91,11 @@ export async function loadPlanes(base, scene, onProgress) {
     onProgress(++done, scene.planes.length);
     return bitmap;
   }));
+}
+
+// The depth plane, or null when the export has none.
+export async function loadDepth(base, scene) {
+  if (scene.depth && !(Number.isFinite(scene.depth.max) && scene.depth.max >= 0))
+    throw new LoadError('scene.json: field "depth.max" must be a number ≥ 0');
+  return loadPlane(base, scene, scene.depth);
 }

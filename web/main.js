@@ -9,8 +9,8 @@
 // weights() (the folded per-channel weights, [c·K + k]).
 // ?view=flat shows the flat image at its own resolution; the default is the 360° view.
 
-import { loadScene, loadPlanes, fetchText } from './loader.js';
-import { parseLights } from './lights.js';
+import { loadScene, loadPlanes, loadDepth, fetchText } from './loader.js';
+import { parseLights, POSITIONAL } from './lights.js';
 import { ShBasis, foldDistantLights } from './sh.js';
 import { Renderer } from './renderer.js';
 import { environmentFromUrl, PRESETS } from './environment.js';
@@ -78,9 +78,11 @@ class Viewer {
     const lights = parseLights(json, this.scene.frames, this.scene.world_frame, 'lights');
     for (const light of lights)
       if (light.type === 'environment') Object.assign(light, await environmentImage(light.image));
+    const weights = foldDistantLights(lights, this.scene.lmax);
+    this.renderer.setEmitters(lights.filter((l) => POSITIONAL.includes(l.type)));
+    this.renderer.setWeights(weights);
+    this.weights = weights;
     this.lightList = JSON.parse(JSON.stringify(json));
-    this.weights = foldDistantLights(lights, this.scene.lmax);
-    this.renderer.setWeights(this.weights);
     this.draw();
   }
 
@@ -114,18 +116,28 @@ function defaultLights(scene) {
   return [{ type: 'directional', direction: renderer.map((v) => +v.toFixed(4)), color: [1, 1, 1], intensity: 1 }];
 }
 
+// Milliseconds since the navigation started at each step of loading (api.timings).
+const timings = {};
+const mark = (name) => { timings[name] = performance.now(); };
+
 async function start() {
   showStatus('loading scene.json');
   const scene = await loadScene('./');
-  const [vertex, relight, display, planes] = await Promise.all([
+  mark('scene_json');
+  const [vertex, relight, display, planes, depth] = await Promise.all([
     fetchText('fullscreen.vert.glsl'), fetchText('relight.frag.glsl'), fetchText('display.frag.glsl'),
     loadPlanes('./', scene, (done, total) => showStatus(`loading coefficient planes ${done}/${total}`)),
+    loadDepth('./', scene),
   ]);
-  const renderer = new Renderer(canvas, { vertex, relight, display }, scene, planes);
+  mark('planes_decoded');
+  const renderer = new Renderer(canvas, { vertex, relight, display }, scene, planes, depth);
   planes.forEach((bitmap) => bitmap.close());
+  if (depth) depth.close();
+  mark('textures_uploaded');
   const viewer = new Viewer(scene, renderer);
   const controls = new Controls(viewer, scene, PRESETS);
   await viewer.setLights(defaultLights(scene));
+  mark('first_frame');
   controls.sync();
   showStatus('');
   return { viewer, controls };
@@ -135,6 +147,7 @@ let started = null;
 const api = {
   error: null,
   ready: null,
+  timings,
   async setLights(json) {
     const { viewer, controls } = await started;
     await viewer.setLights(json);

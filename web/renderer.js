@@ -4,6 +4,8 @@
 // lights change; looking around re-runs the display pass alone.
 
 const MAX_COEFFS = 100;
+export const MAX_EMITTERS = 8;  // positional lights per frame (relight.frag.glsl's arrays)
+const FALLOFF_CODE = { inverse_square: 0, none: 1, povray_fade: 2 };
 
 function compile(gl, type, source, name) {
   const shader = gl.createShader(type);
@@ -30,8 +32,9 @@ function program(gl, vertex, fragment, name) {
 }
 
 export class Renderer {
-  // shaders: {vertex, relight, display} GLSL sources; scene: scene.json; planes: ImageBitmaps.
-  constructor(canvas, shaders, scene, planes) {
+  // shaders: {vertex, relight, display} GLSL sources; scene: scene.json; planes: ImageBitmaps;
+  // depth: the depth plane's ImageBitmap, or null.
+  constructor(canvas, shaders, scene, planes, depth) {
     const gl = canvas.getContext('webgl2', { alpha: false, antialias: false, preserveDrawingBuffer: true });
     if (!gl) throw new Error('this browser has no WebGL2: the viewer relights on the GPU with WebGL2');
     if (!gl.getExtension('EXT_color_buffer_float'))
@@ -45,8 +48,10 @@ export class Renderer {
     this.displayPass = program(gl, shaders.vertex, shaders.display, 'display.frag.glsl');
     this.vao = gl.createVertexArray();
     this.uploadPlanes(planes);
+    this.depth = depth ? this.uploadDepth(depth) : null;
     this.createTarget();
     this.weights = null;
+    this.emitters = [];
     this.dirty = true;
     this.lastFrameMs = NaN;
   }
@@ -63,6 +68,15 @@ export class Renderer {
     planes.forEach((bitmap, k) =>
       gl.texSubImage3D(gl.TEXTURE_2D_ARRAY, 0, 0, 0, k, width, height, 1, gl.RGBA, gl.UNSIGNED_BYTE, bitmap));
     for (const p of [gl.TEXTURE_MIN_FILTER, gl.TEXTURE_MAG_FILTER]) gl.texParameteri(gl.TEXTURE_2D_ARRAY, p, gl.NEAREST);
+  }
+
+  uploadDepth(bitmap) {
+    const gl = this.gl, texture = gl.createTexture();
+    gl.bindTexture(gl.TEXTURE_2D, texture);
+    gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA8, bitmap.width, bitmap.height);
+    gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, bitmap.width, bitmap.height, gl.RGBA, gl.UNSIGNED_BYTE, bitmap);
+    for (const p of [gl.TEXTURE_MIN_FILTER, gl.TEXTURE_MAG_FILTER]) gl.texParameteri(gl.TEXTURE_2D, p, gl.NEAREST);
+    return texture;
   }
 
   createTarget() {
@@ -99,6 +113,48 @@ export class Renderer {
     this.dirty = true;
   }
 
+  // emitters: parsed point and spot lights (lights.js), core frame.
+  setEmitters(emitters) {
+    if (emitters.length > MAX_EMITTERS)
+      throw new Error(`lights: ${emitters.length} point and spot lights, the viewer takes at most ${MAX_EMITTERS}`);
+    if (emitters.length && !this.depth)
+      throw new Error('lights: point and spot lights light each pixel from its surface point, which ' +
+                      'needs depth: export a .pif encoded from a capture made with --depth');
+    this.emitters = emitters;
+    this.dirty = true;
+  }
+
+  setEmitterUniforms(u) {
+    const gl = this.gl, n = this.emitters.length, k = Math.PI / 180;
+    const pack = (f, size) => {
+      const a = new Float32Array(MAX_EMITTERS * size);
+      this.emitters.forEach((e, i) => a.set(f(e), i * size));
+      return a;
+    };
+    gl.uniform1i(u.u_emitters, n);
+    // Samplers of different types must never share a unit, even when one goes unused.
+    gl.uniform1i(u.u_depth, 1);
+    if (!n) return;
+    gl.uniform3fv(u.u_em_pos, pack((e) => e.position, 3));
+    gl.uniform3fv(u.u_em_rgb, pack((e) => e.radiance, 3));
+    gl.uniform3fv(u.u_em_axis, pack((e) => e.axis || [0, -1, 0], 3));
+    gl.uniform4fv(u.u_em_falloff, pack((e) => [FALLOFF_CODE[e.falloff], e.fadeDistance, e.fadePower, 0], 4));
+    gl.uniform4fv(u.u_em_cone, pack((e) => (e.type === 'spot'
+      ? [1, Math.cos(e.coneAngle * k), Math.cos(e.coneAngle * (1 - e.blend) * k), e.tightness] : [0, 0, 0, 0]), 4));
+    const scales = new Float32Array(MAX_COEFFS * 3);
+    this.scene.planes.forEach((p, i) => scales.set(p.scale, i * 3));
+    gl.uniform3fv(u.u_scale, scales);
+    const cam = this.scene.camera;
+    gl.activeTexture(gl.TEXTURE1);
+    gl.bindTexture(gl.TEXTURE_2D, this.depth);
+    gl.uniform1f(u.u_depth_max, this.scene.depth.max);
+    gl.uniform1i(u.u_model, { equirect: 0, cylindrical: 1, perspective: 2 }[cam.model]);
+    for (const name of ['eye', 'right', 'up', 'forward']) gl.uniform3fv(u[`u_${name}`], cam[name]);
+    gl.uniform1f(u.u_cyl_height, 2 * Math.tan((cam.vertical_fov_deg * k) / 2));
+    gl.uniform1f(u.u_tan_fov, Math.tan((cam.fov_deg * k) / 2));
+    gl.uniform2f(u.u_size, this.scene.width, this.scene.height);
+  }
+
   relight() {
     const gl = this.gl, { program: p, uniforms: u } = this.relightPass, { width, height } = this.scene;
     gl.bindFramebuffer(gl.FRAMEBUFFER, this.framebuffer);
@@ -108,10 +164,12 @@ export class Renderer {
     gl.bindTexture(gl.TEXTURE_2D_ARRAY, this.planes);
     gl.uniform1i(u.u_planes, 0);
     gl.uniform1i(u.u_count, this.count);
+    gl.uniform1i(u.u_lmax, this.scene.lmax);
     gl.uniform3fv(u.u_scale0, this.scene.planes[0].scale);
     gl.uniform1f(u.u_gamma, this.scene.dc_gamma);
     gl.uniform3fv(u.u_bias, this.weights.bias);
     gl.uniform3fv(u.u_weights, this.weights.w);
+    this.setEmitterUniforms(u);
     gl.bindVertexArray(this.vao);
     gl.drawArrays(gl.TRIANGLES, 0, 3);
     gl.bindFramebuffer(gl.FRAMEBUFFER, null);

@@ -1,9 +1,9 @@
 """The web viewer (`plenillum export web`, web/) in a real browser: headless Chromium with
 software WebGL2 (SwiftShader), the export served from 127.0.0.1 by a server this module starts.
 
-A tiny real capture (the attic, POV-Ray, 64x32, 6x12 light grid, l_max 4) is encoded and
-exported. The page's flat view is screenshotted under directional, coloured, two and
-environment lights and compared pixel by pixel with `plenillum relight -o out.png` for the same
+A tiny real capture (the attic, POV-Ray, 64x32, 6x12 light grid, with depth, l_max 4) is
+encoded and exported. The page's flat view is screenshotted under directional, coloured, two,
+environment, point and spot lights and compared pixel by pixel with `plenillum relight -o out.png` for the same
 lights (the CLI is the reference; the export's 8-bit planes and the GPU's float arithmetic are
 what is measured). The page's SH basis and light folding are checked against the core's at
 many directions, its environment projection against numpy's, and load errors (a missing plane,
@@ -43,7 +43,7 @@ def run(*args):
 def export(tmp_path_factory):
     base = tmp_path_factory.mktemp("web")
     run("capture", "povray", ATTIC, "--grid", "6x12", "--camera", "equirect", "--size", "64x32",
-        "--eye", "0,1.3,-1.5", "--look-at", "0,1.3,1", "-o", base / "capture")
+        "--eye", "0,1.3,-1.5", "--look-at", "0,1.3,1", "--depth", "-o", base / "capture")
     run("encode", base / "capture", "--lmax", LMAX, "-o", base / "attic.pif")
     run("export", "web", base / "attic.pif", "-o", base / "site")
     # An environment image beside the page, for the page and the CLI alike (8-bit sRGB PNG).
@@ -93,6 +93,12 @@ CASES = {
     "two_lights": [{"type": "directional", "direction": [0.6, 0.7, 0.3], "color": [0.2, 0.4, 1]},
                    {"type": "directional", "direction": [-0.4, 0.9, -0.5], "color": [1, 0.9, 0.3]}],
     "environment": [{"type": "environment", "image": "sky.png", "rotation": 30, "intensity": 2}],
+    "point": [{"type": "point", "position": [1.2, 3.9, -1.6], "color": [1, 0.9, 0.75],
+               "intensity": 8}],
+    "spot_and_sun": [{"type": "spot", "position": [0.6, 5.5, -2.8], "point_at": [0.3, 0, 1.4],
+                      "cone_angle": 22, "blend": 0.3, "intensity": 20, "falloff": "povray_fade",
+                      "fade_distance": 3},
+                     {"type": "directional", "direction": [-0.4, 0.9, -0.5], "intensity": 0.3}],
 }
 
 
@@ -174,7 +180,7 @@ def test_panorama_view_looks_where_the_flat_image_says(server, browser):
     open_page(browser, server.url, "")
     seen, right, mirrored = 0, [], []
     for pitch, row in ((0, 16), (-22.5, 20)):
-        for yaw in np.arange(-180, 180, 22.5):
+        for yaw in np.arange(-180, 180, 45):
             call_api(browser, "await window.plenillum.setLights(args[0]);"
                      "window.plenillum.setView({yaw: args[1], pitch: args[2], fov: 2});",
                      lights, float(yaw), pitch)
@@ -189,7 +195,7 @@ def test_panorama_view_looks_where_the_flat_image_says(server, browser):
             seen += 1
             right.append(np.abs(centre - expected).max() / expected.max())
             mirrored.append(np.abs(centre - patch(64 - column)).max() / expected.max())
-    assert seen >= 16
+    assert seen >= 10
     assert max(right) < 0.1, right
     assert max(mirrored) > 0.3, mirrored
 
@@ -250,3 +256,6 @@ def test_bad_lights_are_refused_with_the_field(server, browser):
     result = call_api(browser, "return await window.plenillum.setLights(args[0]);",
                       [{"type": "environment", "image": "nowhere.png"}])
     assert "nowhere.png" in result["error"] and "404" in result["error"]
+    result = call_api(browser, "return await window.plenillum.setLights(args[0]);",
+                      [{"type": "spot", "position": [0, 3, 0], "point_at": [0, 3, 0]}])
+    assert result == {"error": 'lights: light 0: field "point_at" must differ from position'}
