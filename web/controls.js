@@ -1,5 +1,6 @@
 // The page's controls: the list of lights (add, remove, pick one), a sphere gizmo to drag the
-// picked directional light's direction, its colour and intensity, environment presets and
+// picked directional light's direction (or move a point or spot light around the eye), its
+// colour and intensity, environment presets and
 // uploads, exposure, the lights as JSON (the CLI's --lights form, editable), and looking around
 // the 360° view (drag, wheel). Every change goes through viewer.setLights with the JSON list.
 
@@ -26,6 +27,13 @@ export class Controls {
     this.gizmo = $('gizmo');
     for (const name of Object.keys(presets)) $('preset').add(new Option(name, name));
     $('add-directional').onclick = () => this.add({ type: 'directional', direction: this.fromCore(scene.camera.up), color: [1, 1, 1], intensity: 1 });
+    const eye = this.fromCore(scene.camera.eye), above = (h) => eye.map((v, i) => +(v + h * this.fromCore(scene.camera.up)[i]).toFixed(3));
+    $('add-point').onclick = () => this.add({ type: 'point', position: above(1), color: [1, 1, 1], intensity: 1 });
+    $('add-spot').onclick = () => this.add({ type: 'spot', position: above(1.5), point_at: above(-1.5), cone_angle: 30, blend: 0.3, color: [1, 1, 1], intensity: 2 });
+    for (const id of ['add-point', 'add-spot']) {
+      $(id).disabled = !scene.depth;
+      if (!scene.depth) $(id).title = 'needs depth: export a .pif encoded from a capture made with --depth';
+    }
     $('add-environment').onclick = () => this.add({ type: 'environment', image: `preset:${$('preset').value}`, intensity: 1 });
     $('upload').onchange = (e) => this.upload(e.target.files[0]);
     $('remove').onclick = () => this.edit((lights) => lights.splice(this.selected, 1));
@@ -83,7 +91,7 @@ export class Controls {
     const g = this.gizmo;
     const set = (e) => {
       const light = this.viewer.lightList[this.selected];
-      if (!light || light.type !== 'directional') return;
+      if (!light || !['directional', 'point', 'spot'].includes(light.type)) return;
       const rect = g.getBoundingClientRect();
       let x = ((e.clientX - rect.left) / rect.width) * 2 - 1, y = ((e.clientY - rect.top) / rect.height) * 2 - 1;
       const r = Math.hypot(x, y);
@@ -91,7 +99,14 @@ export class Controls {
       const h = Math.sqrt(Math.max(0, 1 - x * x - y * y)) * ($('below').checked ? -1 : 1);
       const { right, up, forward } = this.scene.camera;
       const core = [0, 1, 2].map((i) => x * right[i] + h * up[i] - y * forward[i]);
-      this.edit((l) => { l[this.selected].direction = this.fromCore(core); });
+      this.edit((l) => {
+        const light = l[this.selected];
+        if (light.type === 'directional') { light.direction = this.fromCore(core); return; }
+        // A point or spot light moves on the sphere around the eye through where it is.
+        const eye = this.fromCore(this.scene.camera.eye), dir = this.fromCore(core);
+        const r = Math.hypot(...light.position.map((v, i) => v - eye[i])) || 1;
+        light.position = eye.map((v, i) => +(v + r * dir[i]).toFixed(4));
+      });
     };
     g.onpointerdown = (e) => { g.setPointerCapture(e.pointerId); set(e); };
     g.onpointermove = (e) => { if (g.hasPointerCapture(e.pointerId)) set(e); };
@@ -125,15 +140,18 @@ export class Controls {
     ctx.beginPath(); ctx.arc(cx, cx, R, 0, 2 * Math.PI); ctx.fill();
     ctx.strokeStyle = '#556'; ctx.stroke();
     ctx.fillStyle = '#889'; ctx.font = '10px sans-serif'; ctx.fillText('view', cx - 11, 12);
+    const eye = this.fromCore(this.scene.camera.eye);
     this.viewer.lightList.forEach((light, i) => {
-      if (light.type !== 'directional') return;
-      const d = this.toCoreVec(light.direction), n = Math.hypot(...d);
+      if (!['directional', 'point', 'spot'].includes(light.type)) return;
+      const d = this.toCoreVec(light.type === 'directional' ? light.direction : light.position.map((v, j) => v - eye[j]));
+      const n = Math.hypot(...d) || 1;
       const p = this.gizmoPoint(d.map((x) => x / n));
       if (p.below !== $('below').checked) return;
       ctx.beginPath();
       ctx.arc(cx + p.x * R, cx + p.y * R, i === this.selected ? 7 : 5, 0, 2 * Math.PI);
       ctx.fillStyle = linearToHex(light.color || [1, 1, 1]);
       ctx.fill();
+      if (light.type !== 'directional') { ctx.fillStyle = '#000'; ctx.fillText(light.type[0], cx + p.x * R - 3, cx + p.y * R + 3); }
       ctx.strokeStyle = i === this.selected ? '#fff' : '#000';
       ctx.stroke();
     });
@@ -145,7 +163,7 @@ export class Controls {
     this.selected = Math.min(this.selected, Math.max(0, lights.length - 1));
     list.replaceChildren(...lights.map((light, i) => {
       const item = document.createElement('li');
-      const what = light.type === 'environment' ? `environment ${light.image.startsWith('blob:') ? '(uploaded)' : light.image}` : 'directional';
+      const what = light.type === 'environment' ? `environment ${light.image.startsWith('blob:') ? '(uploaded)' : light.image}` : light.type;
       item.textContent = `${i + 1}. ${what}`;
       item.className = i === this.selected ? 'selected' : '';
       item.onclick = () => { this.selected = i; this.sync(); };

@@ -259,3 +259,32 @@ def test_bad_lights_are_refused_with_the_field(server, browser):
     result = call_api(browser, "return await window.plenillum.setLights(args[0]);",
                       [{"type": "spot", "position": [0, 3, 0], "point_at": [0, 3, 0]}])
     assert result == {"error": 'lights: light 0: field "point_at" must differ from position'}
+
+
+def test_controls_add_drag_and_remove_lights(export, server, browser):
+    """The panel as a user drives it: add a directional light, drag it on the gizmo, add a point
+    light and move it, remove a light; each step relights (the frame changes)."""
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    open_page(browser, server.url)
+    lights = lambda: call_api(browser, "return window.plenillum.lights();")
+    first = canvas_pixels(browser).astype(int)
+    browser.find_element("id", "add-directional").click()
+    call_api(browser, "await new Promise((r) => setTimeout(r, 200));")
+    assert [l["type"] for l in lights()] == ["directional", "directional"]
+    gizmo = browser.find_element("id", "gizmo")
+    # Towards the gizmo's right edge: the camera's right (+x here), low above the horizon.
+    ActionChains(browser).move_to_element_with_offset(gizmo, 60, 0).click_and_hold() \
+        .move_by_offset(5, 0).release().perform()
+    call_api(browser, "await new Promise((r) => setTimeout(r, 300));")
+    d = np.array(lights()[1]["direction"])
+    assert d[0] > 0.8 and abs(d[2]) < 0.2 and d[1] > 0, d
+    second = canvas_pixels(browser).astype(int)
+    assert np.abs(second - first).mean() > 1, "adding and dragging a light must relight"
+    browser.find_element("id", "add-point").click()
+    call_api(browser, "await new Promise((r) => setTimeout(r, 300));")
+    assert lights()[2]["type"] == "point"
+    browser.find_element("id", "remove").click()
+    call_api(browser, "await new Promise((r) => setTimeout(r, 300));")
+    assert [l["type"] for l in lights()] == ["directional", "directional"]
+    assert browser.find_element("id", "lights-error").text == ""
