@@ -35,6 +35,7 @@ void declare_encode(py::module_& m);
 void declare_relight(py::module_& m);
 void declare_povray(py::module_& m);
 void declare_lightfield(py::module_& m);
+void declare_export(py::module_& m);
 
 // A numpy array viewing `data` (C order, `shape`), kept alive by `base` (the owning Python object).
 template <typename T>

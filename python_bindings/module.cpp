@@ -17,4 +17,5 @@ PYBIND11_MODULE(_core, m) {
   declare_relight(m);
   declare_povray(m);
   declare_lightfield(m);
+  declare_export(m);
 }

@@ -84,13 +84,20 @@ bool is_earlier_export(const fs::path& dir) {
   return j.is_object() && j.value("format", "") == "plenillum-web";
 }
 
+// Throws when `out_dir` holds something an export must not replace (checked before the work and
+// again before the rename).
+void check_replaceable(const fs::path& out_dir) {
+  if (fs::exists(out_dir) &&
+      (!fs::is_directory(out_dir) || (!fs::is_empty(out_dir) && !is_earlier_export(out_dir))))
+    throw Error(out_dir.string() +
+                ": exists and is not an earlier web export; choose another -o or remove it");
+}
+
 // Puts the finished temporary folder in place of `out_dir` (see export_web).
 void move_into_place(const fs::path& tmp, const fs::path& out_dir) {
   std::error_code ec;
+  check_replaceable(out_dir);
   if (fs::exists(out_dir)) {
-    if (!fs::is_directory(out_dir) || (!fs::is_empty(out_dir) && !is_earlier_export(out_dir)))
-      throw Error(out_dir.string() +
-                  ": exists and is not an earlier web export; choose another -o or remove it");
     fs::remove_all(out_dir, ec);
     if (ec) throw Error(out_dir.string() + ": cannot replace the earlier export: " + ec.message());
   }
@@ -137,6 +144,7 @@ fs::path web_assets_dir() {
 WebExportReport export_web(const fs::path& pif_path, const fs::path& out_dir,
                            const WebExportOptions& options, const ProgressFn& progress) {
   const std::string source = pif_path.string();
+  check_replaceable(out_dir);
   const fs::path assets = options.assets_dir.empty() ? web_assets_dir() : options.assets_dir;
   PifContents pif = read_pif(pif_path);
   const int lmax = options.lmax < 0 ? pif.maps.lmax : options.lmax;
