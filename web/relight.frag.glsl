@@ -13,6 +13,9 @@
 // Σ_k W_k c_k = c0·(W_0 + Σ_{k≥1} W_k r_k); for the distant weights the page folds s_k·255/127
 // into u_weights[k] and W_0 − Σ W_k s_k·128/127 into u_bias: one multiply-add per coefficient.
 // A later per-pixel visibility factor (hard shadows) multiplies `sum` as one more texture.
+//
+// The page compiles it twice, with POSITIONAL 0 and 1 defined after the first line: the
+// positional code, even unused, makes a software rasteriser's every pixel slower.
 precision highp float;
 precision highp int;
 precision highp sampler2DArray;
@@ -26,8 +29,11 @@ uniform vec3 u_scale0;            // s0 per channel
 uniform float u_gamma;            // the DC curve's γ
 uniform vec3 u_bias;
 uniform vec3 u_weights[MAX_COEFFS];  // index 0 unused
-uniform vec3 u_scale[MAX_COEFFS];    // s_k per channel (positional lights)
 
+out vec4 o_radiance;
+
+#if POSITIONAL
+uniform vec3 u_scale[MAX_COEFFS];  // s_k per channel
 // Positional lights, core frame.
 uniform int u_emitters;
 uniform vec3 u_em_pos[MAX_EMITTERS];
@@ -44,7 +50,6 @@ uniform vec3 u_eye, u_right, u_up, u_forward;
 uniform float u_cyl_height;  // cylindrical: 2·tan(vertical_fov / 2)
 uniform float u_tan_fov;     // perspective: tan(fov / 2)
 uniform vec2 u_size;
-out vec4 o_radiance;
 
 const float PI = 3.14159265358979;
 
@@ -134,12 +139,14 @@ vec3 positional(ivec2 p, vec3 x) {
   }
   return total;
 }
+#endif
 
 void main() {
   ivec2 p = ivec2(gl_FragCoord.xy);
   vec3 c0 = u_scale0 * pow(texelFetch(u_planes, ivec3(p, 0), 0).rgb, vec3(u_gamma));
   vec3 sum = u_bias;
   for (int k = 1; k < u_count; ++k) sum += u_weights[k] * texelFetch(u_planes, ivec3(p, k), 0).rgb;
+#if POSITIONAL
   if (u_emitters > 0) {
     vec3 b = floor(texelFetch(u_depth, p, 0).rgb * 255.0 + 0.5);
     float v = b.r * 65536.0 + b.g * 256.0 + b.b;
@@ -148,5 +155,6 @@ void main() {
       sum += positional(p, x);
     }
   }
+#endif
   o_radiance = vec4(c0 * sum, 1.0);
 }

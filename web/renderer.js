@@ -44,7 +44,8 @@ export class Renderer {
     this.scene = scene;
     this.count = planes.length;
     if (this.count > MAX_COEFFS) throw new Error(`scene.json: ${this.count} planes, at most ${MAX_COEFFS}`);
-    this.relightPass = program(gl, shaders.vertex, shaders.relight, 'relight.frag.glsl');
+    this.shaders = shaders;
+    this.relightPasses = [this.relightVariant(0), null];  // distant only; with positional lights
     this.displayPass = program(gl, shaders.vertex, shaders.display, 'display.frag.glsl');
     this.vao = gl.createVertexArray();
     this.uploadPlanes(planes);
@@ -54,6 +55,13 @@ export class Renderer {
     this.emitters = [];
     this.dirty = true;
     this.lastFrameMs = NaN;
+  }
+
+  // relight.frag.glsl with POSITIONAL defined (after its #version line) as 0 or 1.
+  relightVariant(positional) {
+    const [first, ...rest] = this.shaders.relight.split('\n');
+    const source = [first, `#define POSITIONAL ${positional}`, ...rest].join('\n');
+    return program(this.gl, this.shaders.vertex, source, `relight.frag.glsl (POSITIONAL ${positional})`);
   }
 
   uploadPlanes(planes) {
@@ -131,10 +139,10 @@ export class Renderer {
       this.emitters.forEach((e, i) => a.set(f(e), i * size));
       return a;
     };
+    if (!n) return;  // the distant-only variant has none of these uniforms
     gl.uniform1i(u.u_emitters, n);
     // Samplers of different types must never share a unit, even when one goes unused.
     gl.uniform1i(u.u_depth, 1);
-    if (!n) return;
     gl.uniform3fv(u.u_em_pos, pack((e) => e.position, 3));
     gl.uniform3fv(u.u_em_rgb, pack((e) => e.radiance, 3));
     gl.uniform3fv(u.u_em_axis, pack((e) => e.axis || [0, -1, 0], 3));
@@ -156,7 +164,9 @@ export class Renderer {
   }
 
   relight() {
-    const gl = this.gl, { program: p, uniforms: u } = this.relightPass, { width, height } = this.scene;
+    const n = this.emitters.length ? 1 : 0;
+    if (!this.relightPasses[n]) this.relightPasses[n] = this.relightVariant(n);  // on first use
+    const gl = this.gl, { program: p, uniforms: u } = this.relightPasses[n], { width, height } = this.scene;
     gl.bindFramebuffer(gl.FRAMEBUFFER, this.framebuffer);
     gl.viewport(0, 0, width, height);
     gl.useProgram(p);
