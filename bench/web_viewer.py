@@ -2,18 +2,28 @@
 time from navigation to the first frame, and frame times (relight + display, and display alone
 when looking around), served from 127.0.0.1.
 
-    PYTHONPATH=build/python:tests/python /usr/bin/python3 bench/web_viewer.py EXPORT_DIR [--runs 5]
+    PYTHONPATH=build/python /usr/bin/python3 bench/web_viewer.py EXPORT_DIR [--runs 5] \
+        [--pif SCENE.pif]
 
-Prints JSON. Timing belongs here, not in the tests (tests/python/test_web_viewer.py).
+With --pif, also the flat view under two coloured lights against `plenillum relight -o
+out.png` of that .pif (PSNR, 8-bit, the canvas read back whole). Prints JSON. Timing belongs here, not in the tests (tests/python/test_web_viewer.py).
 """
 
 import argparse
+import base64
+import io
 import json
 import os
 import statistics
+import subprocess
 import sys
+import tempfile
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "python"))
+import numpy as np
+from PIL import Image
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.join(ROOT, "tests", "python"))
 from web_browser import StaticServer, call_api, chromium, wait_ready  # noqa: E402
 
 
@@ -22,10 +32,34 @@ def folder_bytes(path):
                if os.path.isfile(os.path.join(path, f)))
 
 
+TWO_LIGHTS = [
+    {"type": "directional", "direction": [0.5, 0.8, 0.4], "color": [1, 0.75, 0.45], "intensity": 1.2},
+    {"type": "directional", "direction": [-0.6, 0.7, -0.3], "color": [0.35, 0.5, 1], "intensity": 0.8},
+]
+
+
+def flat_psnr(driver, url, pif):
+    """The flat view (the canvas read back, every pixel) against the CLI's PNG."""
+    driver.get(url + "?view=flat")
+    assert "error" not in wait_ready(driver, timeout=120)
+    call_api(driver, "await window.plenillum.setLights(args[0]);", TWO_LIGHTS)
+    data = driver.execute_script("return document.getElementById('view').toDataURL('image/png');")
+    page = np.asarray(Image.open(io.BytesIO(base64.b64decode(data.split(",")[1]))).convert("RGB"))
+    with tempfile.TemporaryDirectory() as tmp:
+        lights, out = os.path.join(tmp, "l.json"), os.path.join(tmp, "cli.png")
+        json.dump(TWO_LIGHTS, open(lights, "w"))
+        subprocess.run([os.path.join(ROOT, "build", "bin", "plenillum"), "relight", pif,
+                        "--lights", lights, "-o", out], check=True, capture_output=True)
+        cli = np.asarray(Image.open(out).convert("RGB"))
+    diff = page.astype(float) - cli
+    return {"psnr_db": 10 * np.log10(255**2 / np.mean(diff**2)), "max_abs": float(np.abs(diff).max())}
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("export")
     parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--pif", help="the .pif the export was made from (adds the PSNR)")
     args = parser.parse_args()
     scene = json.load(open(os.path.join(args.export, "scene.json")))
     server, driver = StaticServer(args.export), chromium()
@@ -47,6 +81,7 @@ def main():
                          {"yaw": 10 * i, "pitch": 0, "fov": 75}) for i in range(args.runs * 4)]
         size = driver.execute_script("const c = document.getElementById('view');"
                                      "return [c.width, c.height];")
+        psnr = flat_psnr(driver, server.url, args.pif) if args.pif else None
     finally:
         driver.quit()
         server.stop()
@@ -62,6 +97,7 @@ def main():
         "look_frame_ms_median": statistics.median(look), "look_canvas": size,
         "relight_reads_bytes_per_frame": pixels * K * 4,
         "relight_writes_bytes_per_frame": pixels * 8,
+        "flat_vs_cli": psnr,
     }, indent=1))
 
 
