@@ -288,3 +288,13 @@ def test_controls_add_drag_and_remove_lights(export, server, browser):
     call_api(browser, "await new Promise((r) => setTimeout(r, 300));")
     assert [l["type"] for l in lights()] == ["directional", "directional"]
     assert browser.find_element("id", "lights-error").text == ""
+
+
+def test_page_fetches_only_its_own_folder(server, browser):
+    """Offline by construction: every resource the page loaded (scripts, shaders, planes, the
+    environment image) came from the export's own folder on the local server."""
+    open_page(browser, server.url)
+    call_api(browser, "await window.plenillum.setLights(args[0]);", CASES["environment"])
+    urls = call_api(browser, "return performance.getEntriesByType('resource').map((e) => e.name);")
+    assert any(u.endswith("sh_24.png") for u in urls) and any(u.endswith("sky.png") for u in urls)
+    assert all(u.startswith(server.url) for u in urls), [u for u in urls if not u.startswith(server.url)]
