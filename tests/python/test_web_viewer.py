@@ -298,3 +298,18 @@ def test_page_fetches_only_its_own_folder(server, browser):
     urls = call_api(browser, "return performance.getEntriesByType('resource').map((e) => e.name);")
     assert any(u.endswith("sh_24.png") for u in urls) and any(u.endswith("sky.png") for u in urls)
     assert all(u.startswith(server.url) for u in urls), [u for u in urls if not u.startswith(server.url)]
+
+
+def test_exposure_is_a_gain_before_srgb(export, server, browser):
+    """+1 EV on the slider shows what the CLI writes for the lights at twice the intensity."""
+    open_page(browser, server.url)
+    light = CASES["directional"][0]
+    call_api(browser, "await window.plenillum.setLights(args[0]);", [light])
+    browser.execute_script(
+        "const s = document.getElementById('exposure'); s.value = '1';"
+        "s.dispatchEvent(new Event('input'));")
+    call_api(browser, "await new Promise((r) => requestAnimationFrame(() => setTimeout(r, 50)));")
+    page = canvas_pixels(browser)
+    cli = cli_png(export, [{**light, "intensity": 2}], "exposure")
+    assert psnr8(page, cli) >= 35
+    assert psnr8(page, cli_png(export, [light], "no_exposure")) < 30
