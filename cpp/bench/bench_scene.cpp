@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 PovraySettings bench_povray_settings(const BenchOptions& options) {
   PovraySettings s;
   s.scene = options.scene.empty()
-                ? fs::path(PLENILLUM_SOURCE_DIR) / "povray_templates/scenes/attic.pov"
+                ? povray_templates_dir(PovraySettings{}) / "scenes/attic.pov"
                 : options.scene;
   s.width = options.width;
   s.height = options.height;

@@ -13,6 +13,7 @@
 #include "sampler/child_process.h"
 #include "sampler/povray_internal.h"
 #include "util/atomic_file.h"
+#include "util/data_dir.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -30,15 +31,6 @@ std::string host_name() {
 }
 
 }  // namespace
-
-void write_text_atomically(const fs::path& path, const std::string& text) {
-  write_atomically(path, [&](const fs::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    out.close();
-    if (!out) throw Error(path.string() + ": cannot write");
-  });
-}
 
 void remove_stale_temporaries(const fs::path& dir) {
   static const std::regex name(R"(\.plenillum-tmp-(.+)-(\d+)-\d+)");
@@ -109,8 +101,7 @@ TempDir::~TempDir() {
 fs::path povray_templates_dir(const PovraySettings& settings) {
   fs::path dir = settings.templates_dir;
   if (dir.empty()) {
-    const char* env = std::getenv("PLENILLUM_POVRAY_TEMPLATES");
-    dir = env && *env ? fs::path(env) : fs::path(PLENILLUM_SOURCE_DIR) / "povray_templates";
+    dir = find_data_dir("povray_templates", "PLENILLUM_POVRAY_TEMPLATES", "plenillum.inc");
   }
   if (!fs::is_regular_file(dir / "plenillum.inc")) {
     throw Error((dir / "plenillum.inc").string() +

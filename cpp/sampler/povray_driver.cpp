@@ -26,7 +26,7 @@ namespace {
 
 const char* kGridInclude = "plenillum_grid.inc";
 const char* kCaptureScene = "plenillum_capture.pov";
-const char* kSkipSuffix = ".skipped";
+const char* kSkipSuffix = kSkipMarkerSuffix;
 const char* kDepthFile = "depth.exr";
 
 void note(const LogFn& log, const std::string& message) {

@@ -35,7 +35,7 @@ struct PovraySettings {
   CameraModel camera;           // renderer (POV-Ray) coordinates
   int width = 512, height = 256;
   std::string povray = "povray";        // executable: a path, or a name looked up on PATH
-  std::filesystem::path templates_dir;  // empty: $PLENILLUM_POVRAY_TEMPLATES or the source tree's
+  std::filesystem::path templates_dir;  // empty: find_data_dir (util/data_dir.h)
   std::vector<std::string> declares;    // NAME=VALUE, passed to POV-Ray as Declare=NAME=VALUE
   double light_distance = 1e5;          // see kDefaultPovrayLightDistance
 };
@@ -58,6 +58,10 @@ struct PovrayCaptureOptions {
   ProgressFn progress;
   LogFn log;  // notes such as "frame_0003.exr is truncated: rendering it again"
 };
+
+// A direction whose probe was black has, instead of its frame, a marker file named after the
+// frame with this suffix (frame_0007.exr.skipped) holding the reason.
+inline constexpr const char* kSkipMarkerSuffix = ".skipped";
 
 // Depth files hold this where a ray hits nothing (Blender's panorama Depth pass does the same).
 constexpr float kDepthBackground = 1e10f;

@@ -17,7 +17,6 @@ void check_settings(const PovraySettings& settings);
 std::filesystem::path resolve_povray(const std::string& povray);
 PovrayInvocation invocation_for(const PovraySettings& settings, const std::filesystem::path& exe,
                                 const std::filesystem::path& wrapper, int threads);
-void write_text_atomically(const std::filesystem::path& path, const std::string& text);
 
 // A temporary folder inside `parent`, named by host and process so several machines sharing one
 // capture folder never clash; removed with everything in it on destruction.

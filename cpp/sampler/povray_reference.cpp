@@ -6,6 +6,7 @@
 #include "relight/environment.h"
 #include "sampler/povray_internal.h"
 #include "sampler/povray_sdl.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 
 namespace plenillum {

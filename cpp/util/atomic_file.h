@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <string>
 
 namespace plenillum {
 
@@ -16,6 +17,9 @@ namespace plenillum {
 // (OpenImageIO) work. Stale temporaries of `target` from dead processes are removed first.
 void write_atomically(const std::filesystem::path& target,
                       const std::function<void(const std::filesystem::path& tmp)>& write);
+
+// write_atomically for a text file: `text` as it is.
+void write_text_atomically(const std::filesystem::path& target, const std::string& text);
 
 // The temporary this process writes `target` through.
 std::filesystem::path temporary_path_for(const std::filesystem::path& target);
