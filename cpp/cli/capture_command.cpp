@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli/commands.h"
+#include "cli/farm_command.h"
 #include "cli/progress_line.h"
 #include "relight/lights.h"
 #include "sampler/povray_driver.h"
@@ -150,6 +151,20 @@ void run_light_field(const CaptureArgs& a, PovrayCaptureOptions o) {
               r.rendered, r.already_present, r.skipped_black, r.povray_runs, r.seconds);
 }
 
+void run_farm(const CLI::App& cmd, const FarmArgs& farm, const CaptureArgs& a) {
+  if (!a.reference.empty()) throw Error("--reference: not with --farm (it renders one image)");
+  if (a.camera == "two_plane") throw Error("--farm: two_plane light fields are not split yet");
+  FarmCapture c;
+  c.renderer = "povray";
+  parse_pair(a.grid, c.grid.n_theta, c.grid.n_phi);
+  c.grid.layout = parse_grid_layout(a.layout, "--layout");
+  parse_pair(a.size, c.width, c.height);
+  c.output = a.output;
+  c.jobs = a.jobs;
+  c.depth = a.depth;
+  run_farm_capture(cmd, farm, c);
+}
+
 void run_capture(const CaptureArgs& a) {
   PovrayCaptureOptions o;
   o.povray = settings_from(a);
@@ -248,9 +263,12 @@ void add_capture_command(CLI::App& app) {
   cmd->add_option("--reference", a->reference,
                   "Render one image under this lights file instead of the grid")
       ->check(CLI::ExistingFile);
-  cmd->callback([a] {
+  auto farm = std::make_shared<FarmArgs>();
+  add_farm_options(*cmd, *farm);
+  cmd->callback([a, farm, cmd] {
     if (!std::filesystem::exists(a->scene)) throw Error(a->scene + ": scene file not found");
     if (!a->frames.empty()) parse_frame_range(a->frames, "--frames");
+    if (!farm->scheduler.empty()) return run_farm(*cmd, *farm, *a);
     a->reference.empty() ? run_capture(*a) : run_reference(*a);
   });
 }

@@ -13,5 +13,6 @@ void add_info_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
 void add_view_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_farm_command(CLI::App& app);
 
 }  // namespace plenillum::cli

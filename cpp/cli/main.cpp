@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   plenillum::cli::add_compare_command(app);
   plenillum::cli::add_view_command(app);
   plenillum::cli::add_bench_command(app);
+  plenillum::cli::add_farm_command(app);
   plenillum::cli::install_interrupt_handler();
   try {
     app.parse(argc, argv);
