@@ -62,3 +62,9 @@ clean:
 .PHONY: blender-addon
 blender-addon: build
 	@scripts/install-blender-addon.sh $(abspath $(BUILD))/python
+
+# The add-on as a zip for Blender's Preferences > Add-ons > Install, with the compiled core
+# bundled (docs/install.md).
+.PHONY: blender-addon-zip
+blender-addon-zip: build
+	@$(PYTHON) scripts/make-blender-addon-zip.py $(BUILD)/python $(BUILD)/plenillum_blender.zip

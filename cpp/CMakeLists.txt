@@ -4,7 +4,7 @@ file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS
 list(FILTER CORE_SOURCES EXCLUDE REGEX "/cli/")
 
 add_library(plenillum_core STATIC ${CORE_SOURCES})
-target_include_directories(plenillum_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(plenillum_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_compile_options(plenillum_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
 # Its batch loops take square roots and select on float comparisons: g++ vectorises those only
 # without errno and trapping maths (the file reads neither).

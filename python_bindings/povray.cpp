@@ -128,7 +128,9 @@ void declare_povray(py::module_& m) {
       },
       py::arg("templates_dir") = "",
       "The folder holding plenillum.inc (and scenes/ with the bundled scenes): templates_dir if "
-      "given, else $PLENILLUM_POVRAY_TEMPLATES, else the source tree's povray_templates/.");
+      "given, else $PLENILLUM_POVRAY_TEMPLATES, else the installed one (<prefix>/share/plenillum/"
+      "povray_templates, or plenillum/data/povray_templates of a pip install), else the source "
+      "tree's povray_templates/.");
   m.def(
       "povray_version", [](const std::string& povray) { return povray_version(povray); },
       py::arg("povray") = "povray",

@@ -3,7 +3,8 @@
 `make blender-addon` links this add-on into Blender's user add-on folder and writes
 `_core_path.txt` beside this file with the absolute path of the build's `build/python`. When the
 add-on runs straight from a source checkout, `../../build/python` is tried as well, and the
-`PLENILLUM_PYTHON_PATH` environment variable overrides both.
+`PLENILLUM_PYTHON_PATH` environment variable overrides both. The zip `make blender-addon-zip`
+builds carries the compiled package itself in `bundled/`.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from pathlib import Path
 from typing import List
 
 CORE_PATH_FILE = "_core_path.txt"
+BUNDLED_DIR = "bundled"  # holds plenillum/ in the installable zip
 
 
 def candidate_paths(addon_dir: Path, environ=os.environ) -> List[Path]:
@@ -27,6 +29,7 @@ def candidate_paths(addon_dir: Path, environ=os.environ) -> List[Path]:
         text = recorded.read_text(encoding="utf-8").strip()
         if text:
             out.append(Path(text))
+    out.append(addon_dir / BUNDLED_DIR)
     out.append(addon_dir.resolve().parent.parent / "build" / "python")
     return out
 
