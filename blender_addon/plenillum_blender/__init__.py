@@ -19,15 +19,15 @@ bl_info = {
 if "bpy" in locals():  # F8 / script reload: reload the submodules too
     import importlib
     for _m in (core_path, scene_state, light_mapping, bake_plan, properties,  # noqa: F821
-               bake_session, preview, bake, ui):  # noqa: F821
+               bake_session, preview, bake, farm, ui):  # noqa: F821
         importlib.reload(_m)
 else:
     from . import core_path, scene_state, light_mapping, bake_plan, properties, ui
-    from .operators import bake_session, preview, bake
+    from .operators import bake_session, preview, bake, farm
 
 import bpy  # noqa: E402,F401
 
-modules = (properties, preview, bake, ui)
+modules = (properties, preview, bake, farm, ui)
 
 
 def register():

@@ -36,6 +36,7 @@ class PLENILLUM_PT_bake(bpy.types.Panel):
         col.prop(p, "quality")
         layout.prop(p, "output_dir")
         layout.operator("plenillum.bake", icon='RENDER_ANIMATION')
+        layout.operator("plenillum.farm_submit", icon='NETWORK_DRIVE')
 
 
 class PLENILLUM_PT_preview(bpy.types.Panel):

@@ -196,6 +196,7 @@ void run_capture(const CaptureArgs& a) {
 void add_capture_command(CLI::App& app) {
   CLI::App* capture = app.add_subcommand("capture", "Render a scene once per light direction");
   capture->require_subcommand(1);
+  add_capture_blender_command(*capture);
   auto a = std::make_shared<CaptureArgs>();
   CLI::App* cmd = capture->add_subcommand(
       "povray", "Render a geometry-only POV-Ray scene under each light of a sphere grid");

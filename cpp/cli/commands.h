@@ -7,6 +7,7 @@
 namespace plenillum::cli {
 
 void add_capture_command(CLI::App& app);
+void add_capture_blender_command(CLI::App& capture);  // capture blender (a farm bake)
 void add_encode_command(CLI::App& app);
 void add_relight_command(CLI::App& app);
 void add_info_command(CLI::App& app);

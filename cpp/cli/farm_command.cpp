@@ -23,12 +23,16 @@ const std::set<std::string> kFarmOnly = {"--farm",       "--shares",     "--part
                                          "--sbatch-arg", "--encode",     "--encode-arg",
                                          "--frames",     "--help"};
 
-fs::path this_executable() {
+}  // namespace
+
+fs::path plenillum_executable() {
   std::error_code ec;
   fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (ec) throw Error("/proc/self/exe: cannot find the plenillum executable: " + ec.message());
   return exe;
 }
+
+namespace {
 
 // The command line of one share, rebuilt from what the user gave on this one (except the
 // farm's own options and those in `also_skip`), so a share renders exactly what a one-machine
@@ -77,7 +81,7 @@ void print_submit_report(const fs::path& dir, const FarmSubmitReport& r) {
 
 }  // namespace
 
-void add_farm_options(CLI::App& cmd, FarmArgs& a) {
+void add_farm_options(CLI::App& cmd, FarmArgs& a, bool encode_options) {
   cmd.add_option("--farm", a.scheduler,
                  "Render on a cluster instead of here: submit one scheduler task per share of "
                  "the light grid (docs/farm.md)")
@@ -88,6 +92,7 @@ void add_farm_options(CLI::App& cmd, FarmArgs& a) {
   cmd.add_option("--sbatch-arg", a.sbatch_args,
                  "--farm: an extra sbatch option, e.g. --sbatch-arg=--time=2:00:00 (repeatable)")
       ->allow_extra_args(false);
+  if (!encode_options) return;
   cmd.add_option("--encode", a.encode,
                  "--farm: encode the finished capture into this .pif in a job that runs after "
                  "every share");
@@ -96,9 +101,7 @@ void add_farm_options(CLI::App& cmd, FarmArgs& a) {
       ->allow_extra_args(false);
 }
 
-void run_farm_capture(const CLI::App& cmd, const FarmArgs& a, const FarmCapture& c) {
-  if (cmd.count("--frames")) throw Error("--frames: not with --farm (the farm splits the whole grid)");
-  const fs::path exe = this_executable(), dir = fs::absolute(c.output);
+FarmJob farm_job_for(const FarmArgs& a, const FarmCapture& c) {
   FarmJob job;
   job.renderer = c.renderer;
   job.grid = c.grid;
@@ -106,6 +109,22 @@ void run_farm_capture(const CLI::App& cmd, const FarmArgs& a, const FarmCapture&
   job.height = c.height;
   int frames = c.grid.n_theta * c.grid.n_phi;
   job.shares = split_into_shares(frames, a.shares > 0 ? a.shares : (frames + 9) / 10);
+  job.workdir = fs::current_path();
+  job.cpus_per_share = c.jobs;
+  if (!a.partition.empty()) job.sbatch_args.push_back("--partition=" + a.partition);
+  job.sbatch_args.insert(job.sbatch_args.end(), a.sbatch_args.begin(), a.sbatch_args.end());
+  return job;
+}
+
+void submit_and_report(const std::string& output, FarmJob job) {
+  const fs::path dir = fs::absolute(output);
+  print_submit_report(dir, submit_farm_capture(dir, std::move(job)));
+}
+
+void run_farm_capture(const CLI::App& cmd, const FarmArgs& a, const FarmCapture& c) {
+  if (cmd.count("--frames")) throw Error("--frames: not with --farm (the farm splits the whole grid)");
+  const fs::path exe = plenillum_executable(), dir = fs::absolute(c.output);
+  FarmJob job = farm_job_for(a, c);
   job.share_command = {exe.string(), "capture", c.renderer};
   std::vector<std::string> opts = replay_options(cmd, {"--depth"});
   job.share_command.insert(job.share_command.end(), opts.begin(), opts.end());
@@ -122,11 +141,7 @@ void run_farm_capture(const CLI::App& cmd, const FarmArgs& a, const FarmCapture&
     encode.insert(encode.end(), a.encode_args.begin(), a.encode_args.end());
     job.finish_commands.push_back(encode);
   }
-  job.workdir = fs::current_path();
-  job.cpus_per_share = c.jobs;
-  if (!a.partition.empty()) job.sbatch_args.push_back("--partition=" + a.partition);
-  job.sbatch_args.insert(job.sbatch_args.end(), a.sbatch_args.begin(), a.sbatch_args.end());
-  print_submit_report(dir, submit_farm_capture(dir, std::move(job)));
+  submit_and_report(c.output, std::move(job));
 }
 
 void add_farm_command(CLI::App& app) {

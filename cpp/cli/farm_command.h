@@ -28,9 +28,16 @@ struct FarmCapture {
   bool depth = false;  // the depth pass, rendered once after the shares
 };
 
-void add_farm_options(CLI::App& cmd, FarmArgs& args);
-// Splits the grid, writes the scripts and the record, submits, and prints what it did.
+// --farm, --shares, --partition, --sbatch-arg; with encode_options also --encode, --encode-arg.
+void add_farm_options(CLI::App& cmd, FarmArgs& args, bool encode_options = true);
+// The plan common to every renderer: the split, the folder, CPUs per share, sbatch options.
+FarmJob farm_job_for(const FarmArgs& args, const FarmCapture& capture);
+// Writes the scripts and the record, submits, and prints what it did.
+void submit_and_report(const std::string& capture_dir, FarmJob job);
+// `capture povray ... --farm`: each share replays this command line with --frames A-B.
 void run_farm_capture(const CLI::App& cmd, const FarmArgs& args, const FarmCapture& capture);
+// This running plenillum, for the commands the shares run.
+std::filesystem::path plenillum_executable();
 
 void print_status(const std::filesystem::path& dir, const FarmStatus& status);
 void print_status_json(const FarmStatus& status);

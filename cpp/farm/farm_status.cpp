@@ -20,11 +20,19 @@ namespace {
 
 using Queue = std::map<std::string, SlurmQueueEntry>;
 
+// The file by which a renderer's sampler records that a probe found a direction black:
+// frame_0007.exr.skipped (POV-Ray driver), frame_0007.skip.json (the Blender add-on).
+fs::path skip_marker(const fs::path& dir, const std::string& renderer, const FrameEntry& f) {
+  if (renderer == "blender") return dir / (fs::path(f.file).stem().string() + ".skip.json");
+  return dir / (f.file + kSkipMarkerSuffix);
+}
+
 // A frame counts as done when its file is there with the capture's size (frames are renamed
 // into place only when complete, so decoding every pixel of a large capture is not needed),
 // or when a probe found its direction black.
-bool frame_done(const fs::path& dir, const FrameEntry& f, int width, int height) {
-  if (fs::exists(dir / (f.file + kSkipMarkerSuffix))) return true;
+bool frame_done(const fs::path& dir, const std::string& renderer, const FrameEntry& f, int width,
+                int height) {
+  if (fs::exists(skip_marker(dir, renderer, f))) return true;
   std::error_code ec;
   if (!fs::is_regular_file(dir / f.file, ec)) return false;
   try {
@@ -181,7 +189,7 @@ FarmStatus farm_status(const fs::path& capture_dir) {
     s.index = int(i);
     s.frames = st.job.shares[i];
     for (int f = s.frames.first; f <= s.frames.last; ++f) {
-      if (frame_done(dir, frames[size_t(f)], st.job.width, st.job.height)) {
+      if (frame_done(dir, st.job.renderer, frames[size_t(f)], st.job.width, st.job.height)) {
         ++s.done_frames;
       } else {
         s.missing_frames.push_back(f);

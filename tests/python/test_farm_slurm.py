@@ -5,14 +5,17 @@ The bundled cube at 32x16 under a 4x8 grid is split into 3 shares with a depende
 Share 1 is held inside its first POV-Ray start (a wrapper that sleeps while a flag file exists)
 and killed with scancel: `farm status` must name it failed with its log, the encode must be
 withdrawn by Slurm, and submitting the same command again must render only share 1. The merged
-capture's .pif must be byte-identical to the one-machine capture's.
+capture's .pif must be byte-identical to the one-machine capture's. The Blender bake of a saved
+.blend, submitted with the add-on's button, must give the maps of a bake on this machine.
 """
 
 import json
 import os
+import shutil
 import subprocess
 import time
 
+import numpy as np
 import pytest
 
 from slurm_cluster import SlurmCluster, missing_programs
@@ -136,3 +139,44 @@ def test_farm_errors_name_the_problem(tmp_path, cluster):
     r = run(*CAPTURE, "-o", tmp_path / "p", "--farm", "slurm", "--partition", "nosuch",
             env=cluster.env, check=False)
     assert r.returncode == 1 and "sbatch" in r.stderr and "nosuch" in r.stderr.lower()
+
+
+BLENDER_SCRIPT = os.path.join(ROOT, "tests", "blender", "check_farm.py")
+
+
+@pytest.mark.skipif(shutil.which("blender") is None, reason="Blender not installed")
+def test_blender_bake_submitted_from_the_addon_button(tmp_path, cluster):
+    """The add-on's Submit to Slurm button on a saved .blend: 2 shares of `blender -b` renders
+    and the ENCODE stage on the cluster give the maps of a bake on this machine."""
+    scripts = tmp_path / "scripts" / "addons"
+    scripts.mkdir(parents=True)
+    (scripts / "plenillum_blender").symlink_to(os.path.join(ROOT, "blender_addon",
+                                                            "plenillum_blender"))
+    env = dict(cluster.env, BLENDER_USER_SCRIPTS=str(tmp_path / "scripts"),
+               BLENDER_USER_CONFIG=str(tmp_path / "config"),
+               PLENILLUM_PYTHON_PATH=os.path.join(ROOT, "build", "python"))
+
+    def blender(*args):
+        r = subprocess.run(["blender", "-b", "--factory-startup", "--python-exit-code", "1",
+                            "--python", BLENDER_SCRIPT, "--", *map(str, args)], env=env,
+                           capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
+        return r.stdout
+
+    blender(tmp_path / "one", tmp_path / "one.blend", "one")
+    out = blender(tmp_path / "farm", tmp_path / "farm.blend", "farm", CLI)
+    assert "submitted array job" in out and "(shares 0,1)" in out, out
+    capture = tmp_path / "farm" / "capture"
+    st = wait_for("the Blender shares and the encode",
+                  lambda s: s["finish"]["state"] in ("done", "failed", "cancelled"), capture,
+                  cluster, timeout=300)
+    assert st["complete"] and st["finish"]["state"] == "done", json.dumps(st, indent=1)
+
+    import plenillum
+    one = plenillum.load_pif(str(tmp_path / "one" / "scene.pif"))
+    farm = plenillum.load_pif(str(tmp_path / "farm" / "scene.pif"))
+    for d in ([0.3, -0.4, 0.87], [-0.9, 0.1, 0.4], [0.0, 0.0, 1.0]):
+        lights = [{"type": "directional", "direction": d}]
+        a, b = plenillum.relight(one, lights), plenillum.relight(farm, lights)
+        assert float(np.abs(a).max()) > 0
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-6 * float(np.abs(a).max()))
