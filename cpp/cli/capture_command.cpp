@@ -89,17 +89,6 @@ PovraySettings settings_from(const CaptureArgs& a) {
   return s;
 }
 
-std::string index_list(const std::vector<int>& v) {
-  std::ostringstream out;
-  for (size_t i = 0; i < v.size(); ++i) {
-    size_t j = i;
-    while (j + 1 < v.size() && v[j + 1] == v[j] + 1) ++j;
-    out << (i ? ", " : "") << v[i];
-    if (j > i) out << "-" << v[j];
-    i = j;
-  }
-  return out.str();
-}
 
 void run_reference(const CaptureArgs& a) {
   PovrayReferenceOptions o;
@@ -192,6 +181,18 @@ void run_capture(const CaptureArgs& a) {
 }
 
 }  // namespace
+
+std::string index_list(const std::vector<int>& v) {
+  std::ostringstream out;
+  for (size_t i = 0; i < v.size(); ++i) {
+    size_t j = i;
+    while (j + 1 < v.size() && v[j + 1] == v[j] + 1) ++j;
+    out << (i ? ", " : "") << v[i];
+    if (j > i) out << "-" << v[j];
+    i = j;
+  }
+  return out.str();
+}
 
 void add_capture_command(CLI::App& app) {
   CLI::App* capture = app.add_subcommand("capture", "Render a scene once per light direction");

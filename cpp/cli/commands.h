@@ -3,6 +3,8 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
 
 namespace plenillum::cli {
 
@@ -15,5 +17,8 @@ void add_compare_command(CLI::App& app);
 void add_view_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_farm_command(CLI::App& app);
+
+// "0-3, 7, 9-12": sorted indices as ranges, for reports.
+std::string index_list(const std::vector<int>& indices);
 
 }  // namespace plenillum::cli

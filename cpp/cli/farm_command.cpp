@@ -3,6 +3,8 @@
 // cpp/farm/ and reports.
 #include "cli/farm_command.h"
 
+#include "cli/commands.h"
+
 #include <unistd.h>
 
 #include <cstdio>
@@ -59,11 +61,7 @@ std::vector<std::string> replay_options(const CLI::App& cmd, const std::set<std:
 }
 
 void print_submit_report(const fs::path& dir, const FarmSubmitReport& r) {
-  auto list = [](const std::vector<int>& v) {
-    std::string s;
-    for (size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + std::to_string(v[i]);
-    return s.empty() ? std::string("none") : s;
-  };
+  auto list = [](const std::vector<int>& v) { return v.empty() ? "none" : index_list(v); };
   const FarmSubmission& s = r.submission;
   if (!s.array_job.empty()) {
     std::printf("%s: submitted array job %s (shares %s); logs in %s\n", dir.c_str(),

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "cli/commands.h"
 #include "cli/farm_command.h"
 
 namespace plenillum::cli {
@@ -9,17 +10,6 @@ namespace plenillum::cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string ranges(const std::vector<int>& v) {
-  std::string out;
-  for (size_t i = 0; i < v.size(); ++i) {
-    size_t j = i;
-    while (j + 1 < v.size() && v[j + 1] == v[j] + 1) ++j;
-    out += (i ? "," : "") + std::to_string(v[i]) + (j > i ? "-" + std::to_string(v[j]) : "");
-    i = j;
-  }
-  return out;
-}
 
 std::string indented(const std::string& text) {
   std::string out = "    ";
@@ -46,7 +36,7 @@ void print_status(const fs::path& dir, const FarmStatus& st) {
     if (s.run_seconds >= 0) std::printf(", ran %.1f s", s.run_seconds);
     std::printf("\n");
     if (s.state == ShareState::failed) {
-      std::printf("  missing frames %s; log %s:\n%s\n", ranges(s.missing_frames).c_str(),
+      std::printf("  missing frames %s; log %s:\n%s\n", index_list(s.missing_frames).c_str(),
                   s.log.c_str(), indented(s.log_tail).c_str());
     }
   }

@@ -92,7 +92,7 @@ def test_split_capture_with_a_killed_share_equals_one_machine(tmp_path, cluster)
     command = [*CAPTURE, "--povray", wrapper, "-o", farm, "--farm", "slurm", "--shares", "3",
                "--encode", pif, "--encode-arg=--lmax=3"]
     first = run(*command, env=cluster.env).stdout
-    assert "shares 0,1,2" in first, first
+    assert "(shares 0-2)" in first, first
 
     st = wait_for("shares 0 and 2 done, share 1 held",
                   lambda s: started.exists() and [x["state"] for x in s["shares"]] ==
@@ -114,7 +114,7 @@ def test_split_capture_with_a_killed_share_equals_one_machine(tmp_path, cluster)
 
     hold.unlink()
     again = run(*command, env=cluster.env).stdout
-    assert "(shares 1)" in again and "shares done: 0,2" in again, again
+    assert "(shares 1)" in again and "shares done: 0, 2" in again, again
     st = wait_for("the resubmitted share and the encode",
                   lambda s: s["finish"]["state"] in ("done", "failed"), farm, cluster)
     assert st["complete"] and st["finish"]["state"] == "done", st
@@ -165,7 +165,7 @@ def test_blender_bake_submitted_from_the_addon_button(tmp_path, cluster):
 
     blender(tmp_path / "one", tmp_path / "one.blend", "one")
     out = blender(tmp_path / "farm", tmp_path / "farm.blend", "farm", CLI)
-    assert "submitted array job" in out and "(shares 0,1)" in out, out
+    assert "submitted array job" in out and "(shares 0-1)" in out, out
     capture = tmp_path / "farm" / "capture"
     st = wait_for("the Blender shares and the encode",
                   lambda s: s["finish"]["state"] in ("done", "failed", "cancelled"), capture,
