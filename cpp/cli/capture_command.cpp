@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli/commands.h"
+#include "cli/farm_command.h"
 #include "cli/progress_line.h"
 #include "relight/lights.h"
 #include "sampler/povray_driver.h"
@@ -88,17 +89,6 @@ PovraySettings settings_from(const CaptureArgs& a) {
   return s;
 }
 
-std::string index_list(const std::vector<int>& v) {
-  std::ostringstream out;
-  for (size_t i = 0; i < v.size(); ++i) {
-    size_t j = i;
-    while (j + 1 < v.size() && v[j + 1] == v[j] + 1) ++j;
-    out << (i ? ", " : "") << v[i];
-    if (j > i) out << "-" << v[j];
-    i = j;
-  }
-  return out.str();
-}
 
 void run_reference(const CaptureArgs& a) {
   PovrayReferenceOptions o;
@@ -152,6 +142,20 @@ void run_light_field(const CaptureArgs& a, PovrayCaptureOptions o) {
       r.already_present, r.skipped_black, r.unshadowed_rendered, r.povray_runs, r.seconds);
 }
 
+void run_farm(const CLI::App& cmd, const FarmArgs& farm, const CaptureArgs& a) {
+  if (!a.reference.empty()) throw Error("--reference: not with --farm (it renders one image)");
+  if (a.camera == "two_plane") throw Error("--farm: two_plane light fields are not split yet");
+  FarmCapture c;
+  c.renderer = "povray";
+  parse_pair(a.grid, c.grid.n_theta, c.grid.n_phi);
+  c.grid.layout = parse_grid_layout(a.layout, "--layout");
+  parse_pair(a.size, c.width, c.height);
+  c.output = a.output;
+  c.jobs = a.jobs;
+  c.depth = a.depth;
+  run_farm_capture(cmd, farm, c);
+}
+
 void run_capture(const CaptureArgs& a) {
   PovrayCaptureOptions o;
   o.povray = settings_from(a);
@@ -192,9 +196,22 @@ void run_capture(const CaptureArgs& a) {
 
 }  // namespace
 
+std::string index_list(const std::vector<int>& v) {
+  std::ostringstream out;
+  for (size_t i = 0; i < v.size(); ++i) {
+    size_t j = i;
+    while (j + 1 < v.size() && v[j + 1] == v[j] + 1) ++j;
+    out << (i ? ", " : "") << v[i];
+    if (j > i) out << "-" << v[j];
+    i = j;
+  }
+  return out.str();
+}
+
 void add_capture_command(CLI::App& app) {
   CLI::App* capture = app.add_subcommand("capture", "Render a scene once per light direction");
   capture->require_subcommand(1);
+  add_capture_blender_command(*capture);
   auto a = std::make_shared<CaptureArgs>();
   CLI::App* cmd = capture->add_subcommand(
       "povray", "Render a geometry-only POV-Ray scene under each light of a sphere grid");
@@ -265,9 +282,12 @@ void add_capture_command(CLI::App& app) {
   cmd->add_option("--reference", a->reference,
                   "Render one image under this lights file instead of the grid")
       ->check(CLI::ExistingFile);
-  cmd->callback([a] {
+  auto farm = std::make_shared<FarmArgs>();
+  add_farm_options(*cmd, *farm);
+  cmd->callback([a, farm, cmd] {
     if (!std::filesystem::exists(a->scene)) throw Error(a->scene + ": scene file not found");
     if (!a->frames.empty()) parse_frame_range(a->frames, "--frames");
+    if (!farm->scheduler.empty()) return run_farm(*cmd, *farm, *a);
     a->reference.empty() ? run_capture(*a) : run_reference(*a);
   });
 }

@@ -13,6 +13,7 @@
 #include "sampler/child_process.h"
 #include "sampler/povray_internal.h"
 #include "util/atomic_file.h"
+#include "util/data_dir.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -100,8 +101,7 @@ TempDir::~TempDir() {
 fs::path povray_templates_dir(const PovraySettings& settings) {
   fs::path dir = settings.templates_dir;
   if (dir.empty()) {
-    const char* env = std::getenv("PLENILLUM_POVRAY_TEMPLATES");
-    dir = env && *env ? fs::path(env) : fs::path(PLENILLUM_SOURCE_DIR) / "povray_templates";
+    dir = find_data_dir("povray_templates", "PLENILLUM_POVRAY_TEMPLATES", "plenillum.inc");
   }
   if (!fs::is_regular_file(dir / "plenillum.inc")) {
     throw Error((dir / "plenillum.inc").string() +

@@ -7,6 +7,7 @@
 #include "sampler/povray_internal.h"
 #include "util/atomic_file.h"
 #include "sampler/povray_sdl.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/progress.h"
 
