@@ -4,6 +4,7 @@
 
 #include <memory>
 
+#include "camera/camera_model.h"
 #include "capture/capture_stack.h"
 #include "capture/manifest.h"
 #include "common.h"
@@ -71,6 +72,23 @@ the file named frame_0000.exr, ... relative to the capture folder.)doc");
       },
       py::arg("manifest"), py::arg("dir"),
       "Validates a manifest dict and writes <dir>/manifest.json atomically.");
+  using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
+  m.def(
+      "depth_from_view_z",
+      [](const py::object& manifest, const FloatArray& view_z) {
+        Manifest man = manifest_arg(manifest);
+        if (view_z.ndim() != 2 || view_z.shape(0) != man.height || view_z.shape(1) != man.width)
+          throw Error("depth_from_view_z: expected a (" + std::to_string(man.height) + ", " +
+                      std::to_string(man.width) + ") array, the manifest's image size");
+        std::vector<float> d = ray_distance_from_view_z(
+            man.camera, man.width, man.height, std::span<const float>(view_z.data(), view_z.size()));
+        return adopt_vector(std::move(d), {man.height, man.width});
+      },
+      py::arg("manifest"), py::arg("view_z"), R"doc(
+Distance along each pixel's ray (what a capture's depth holds) from a depth measured along the
+camera's forward axis (a perspective camera's Z pass, as Cycles renders it), for the manifest's
+camera, world frame and image size: (H, W) float32. Pixels that hit nothing (>= 1e9) pass as
+they are.)doc");
 }
 
 void declare_capture_stack(py::module_& m) {

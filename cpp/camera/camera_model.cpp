@@ -54,8 +54,8 @@ void validate_camera_model(const CameraModel& camera, const std::string& source)
 CameraBasis camera_basis(const CameraModel& camera) {
   CameraBasis b;
   b.forward = normalize(camera.look_at - camera.eye);
-  b.right = normalize(cross(camera.up, b.forward));
-  b.up = cross(b.forward, b.right);
+  b.right = normalize(view_right(camera.right_handed, b.forward, camera.up));
+  b.up = camera.right_handed ? cross(b.right, b.forward) : cross(b.forward, b.right);
   return b;
 }
 
@@ -113,6 +113,23 @@ std::optional<PixelPosition> pixel_position(const CameraModel& camera, int width
   double y0 = dot(d, b.up) / z * dir_length;
   if (std::abs(x0) > 0.5 || std::abs(y0) > 0.5) return std::nullopt;  // outside the frame
   return PixelPosition{(x0 + 0.5) * width, (0.5 - y0) * height};
+}
+
+std::vector<float> ray_distance_from_view_z(const CameraModel& camera, int width, int height,
+                                            std::span<const float> view_z) {
+  if (view_z.size() != size_t(width) * height)
+    throw Error("depth: " + std::to_string(view_z.size()) + " values for a " +
+                std::to_string(width) + "x" + std::to_string(height) + " image");
+  const Vec3 forward = camera_basis(camera).forward;
+  std::vector<float> out(view_z.begin(), view_z.end());
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      float& d = out[size_t(y) * width + x];
+      if (!std::isfinite(d) || d >= 1e9f) continue;
+      double c = dot(ray_direction(camera, width, height, x + 0.5, y + 0.5), forward);
+      if (c > 1e-12) d = float(d / c);
+    }
+  return out;
 }
 
 }  // namespace plenillum

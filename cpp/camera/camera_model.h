@@ -5,16 +5,20 @@
 #pragma once
 
 #include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "capture/manifest.h"
 #include "sphere/vec3.h"
 
 namespace plenillum {
 
-// The camera's orthonormal frame: forward towards look_at, right = normalize(up × forward),
-// up = forward × right (POV-Ray's look_at construction; in POV-Ray's left-handed frame with
-// forward +z and up +y, right is +x).
+// The camera's orthonormal frame: forward towards look_at, right by the renderer's handedness
+// (view_right in sphere/world_frame.h) and up completing it. Left-handed (POV-Ray's look_at
+// construction): right = normalize(up × forward), up = forward × right, so forward +z, up +y
+// gives right +x. Right-handed (Blender): right = normalize(forward × up), up = right × forward,
+// so forward +x, up +z gives right −y, as a Blender camera sees it.
 struct CameraBasis {
   Vec3 right, up, forward;
 };
@@ -50,5 +54,12 @@ struct PixelPosition {
 // camera does not see it (outside a perspective camera's frame, beyond a cylinder's height).
 std::optional<PixelPosition> pixel_position(const CameraModel& camera, int width, int height,
                                             Vec3 direction);
+
+// A capture's depth is the distance along each pixel's ray, for every camera model. A
+// perspective renderer's Z pass (Cycles' for a perspective camera) measures along the camera's
+// forward axis instead: this turns such a width × height view-Z image into ray distances,
+// z / (ray · forward). Values at or beyond 1e9 (nothing hit) and non-finite ones pass unchanged.
+std::vector<float> ray_distance_from_view_z(const CameraModel& camera, int width, int height,
+                                            std::span<const float> view_z);
 
 }  // namespace plenillum

@@ -265,6 +265,7 @@ Manifest manifest_from_json(const json& j, const std::string& source) {
   m.world_frame =
       world_frame_by_name(top.string("world_frame", false), source + ": field \"world_frame\"");
   m.camera = camera_fields(top.object("camera"));
+  m.camera.right_handed = m.world_frame.right_handed;
 
   Fields image = top.object("image");
   std::string side = "must be an integer in 1.." + std::to_string(kMaxImageSide);

@@ -23,6 +23,9 @@ struct CameraModel {
   Vec3 up{0, 1, 0};                // renderer coordinates
   double fov_deg = 60;             // perspective: horizontal field of view
   double vertical_fov_deg = 90;    // cylindrical: vertical extent of the cylinder
+  // The renderer's handedness (WorldFrame::right_handed), not a JSON field: whoever reads a
+  // camera with its world frame sets it, so rays come out the renderer's way round.
+  bool right_handed = false;
 };
 
 struct FrameEntry {

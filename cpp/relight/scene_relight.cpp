@@ -18,7 +18,11 @@ bool any_positional(std::span<const Light> lights) {
 CameraModel camera_from_meta(const json& meta, const std::string& source) {
   if (!meta.contains("camera") || !meta["camera"].is_object())
     throw Error(source + ": no camera in its meta (positional lights need the capture camera)");
-  return camera_from_json(meta["camera"], source);
+  CameraModel camera = camera_from_json(meta["camera"], source);
+  // Maps made in Python may carry no frame: their camera is POV-Ray's (the core's) way round.
+  if (meta.contains("world_frame"))
+    camera.right_handed = world_frame_of_meta(meta, source).right_handed;
+  return camera;
 }
 
 WorldFrame world_frame_of_meta(const nlohmann::json& meta, const std::string& source) {

@@ -7,7 +7,10 @@ namespace plenillum {
 
 WorldFrame povray_frame() { return {"povray", {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}}}; }
 
-WorldFrame blender_frame() { return {"blender", {Vec3{1, 0, 0}, Vec3{0, 0, 1}, Vec3{0, -1, 0}}}; }
+WorldFrame blender_frame() {
+  return {"blender", {Vec3{1, 0, 0}, Vec3{0, 0, 1}, Vec3{0, -1, 0}}, true, Vec3{1, 0, 0},
+          Vec3{0, 0, 1}};
+}
 
 WorldFrame world_frame_by_name(const std::string& name, const std::string& field) {
   if (name == "povray") return povray_frame();

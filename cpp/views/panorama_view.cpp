@@ -56,6 +56,7 @@ CameraModel view_camera(const CameraModel& panorama, const ViewSpec& view) {
   c.look_at = panorama.eye + forward;
   c.up = b.up;
   c.fov_deg = view.fov_deg;
+  c.right_handed = panorama.right_handed;
   return c;
 }
 

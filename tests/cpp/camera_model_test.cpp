@@ -130,6 +130,60 @@ TEST(CameraModel, EquirectCentreLooksAtTargetAndRightIsPovrayRight) {
   EXPECT_NEAR(top.y, 1, 1e-12);
 }
 
+TEST(CameraModel, RightHandedRendererHasRightAtForwardCrossUp) {
+  // A Blender camera looking along +X with +Z up sees −Y on its right (as Blender renders it).
+  CameraModel cam;
+  cam.look_at = {1, 0, 0};
+  cam.up = {0, 0, 1};
+  cam.right_handed = true;
+  CameraBasis b = camera_basis(cam);
+  EXPECT_NEAR(b.right.y, -1, 1e-12);
+  EXPECT_NEAR(b.up.z, 1, 1e-12);
+  EXPECT_NEAR(ray_direction(cam, 64, 32, 32, 16).x, 1, 1e-12);  // the centre
+  EXPECT_NEAR(ray_direction(cam, 64, 32, 48, 16).y, -1, 1e-12);  // the right quarter
+  EXPECT_NEAR(ray_direction(cam, 64, 32, 32, 0).z, 1, 1e-12);    // the top edge
+  cam.model = "perspective";
+  cam.fov_deg = 60;
+  EXPECT_LT(ray_direction(cam, 40, 20, 39.5, 10).y, -0.4);  // the right edge looks towards −Y
+  // The same camera in POV-Ray's convention is its mirror image.
+  cam.right_handed = false;
+  EXPECT_GT(ray_direction(cam, 40, 20, 39.5, 10).y, 0.4);
+  // pixel_position inverts ray_direction either way round.
+  for (bool rh : {false, true})
+    for (std::string model : {"equirect", "cylindrical", "perspective"}) {
+      CameraModel c = oblique_camera(model);
+      c.right_handed = rh;
+      auto p = pixel_position(c, 32, 16, ray_direction(c, 32, 16, 27.3, 5.1));
+      ASSERT_TRUE(p) << model;
+      EXPECT_NEAR(p->px, 27.3, 1e-9) << model << rh;
+      EXPECT_NEAR(p->py, 5.1, 1e-9) << model << rh;
+    }
+}
+
+TEST(CameraModel, ViewZBecomesTheDistanceAlongEachRay) {
+  // A wall facing the camera at view-axis distance 2: every pixel's view Z is 2, and its ray
+  // distance must put the surface point back on the wall; the "nothing hit" value passes.
+  for (bool rh : {false, true}) {
+    CameraModel cam = oblique_camera("perspective");
+    cam.right_handed = rh;
+    const int w = 12, h = 8;
+    std::vector<float> z(w * h, 2.f);
+    z[5] = 1e10f;
+    std::vector<float> d = ray_distance_from_view_z(cam, w, h, z);
+    const Vec3 f = camera_basis(cam).forward;
+    for (int p = 0; p < w * h; ++p) {
+      if (p == 5) {
+        EXPECT_EQ(d[p], 1e10f);
+        continue;
+      }
+      Vec3 x = cam.eye + ray_direction(cam, w, h, p % w + 0.5, p / w + 0.5) * d[p];
+      EXPECT_NEAR(dot(x - cam.eye, f), 2, 1e-5) << p;
+      EXPECT_GT(d[p], 2.f - 1e-6f);
+    }
+  }
+  EXPECT_THROW(ray_distance_from_view_z(CameraModel{}, 4, 4, std::vector<float>(3)), Error);
+}
+
 TEST(CameraModel, RejectsDegenerateCameras) {
   CameraModel c;
   c.look_at = c.eye;

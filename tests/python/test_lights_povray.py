@@ -206,3 +206,33 @@ def test_positional_light_without_depth_says_why(tmp_path):
                   check=False)
     assert r.returncode != 0
     assert "needs depth" in r.stderr and "--depth" in r.stderr, r.stderr
+
+
+# --- 3. handedness: an asymmetric scene seen through a perspective camera ---------------------
+
+ASYMMETRIC = os.path.join(ROOT, "tests", "data", "povray", "asymmetric.pov")
+ASYM_VIEW = ("--camera", "perspective", "--fov", "55", "--size", "64x48", "--eye",
+             "0.6,4.6,-4.2", "--look-at", "0.1,0.35,0.3")
+
+
+def test_point_light_on_an_asymmetric_scene_lights_the_side_it_is_on(tmp_path):
+    """The handedness check of docs/conventions.md for POV-Ray (tests/blender/check_lights.py is
+    Blender's): a point light on the left of an asymmetric scene, relit through the perspective
+    camera's rays and depth, against POV-Ray's render pixel for pixel, no mirroring or shift
+    searched. The mirrored relit image must score far lower, so the comparison can tell."""
+    plenillum("capture", "povray", ASYMMETRIC, *ASYM_VIEW, "--grid", "6x12", "--depth", "-o",
+              tmp_path / "capture")
+    plenillum("encode", tmp_path / "capture", "-o", tmp_path / "scene.pif", "--lmax", "4")
+    lights = tmp_path / "point.json"
+    lights.write_text(json.dumps([{"type": "point", "position": [-1.9, 2.1, -0.9],
+                                   "intensity": 6, "color": [1, 0.85, 0.7]}]))
+    plenillum("relight", tmp_path / "scene.pif", "--lights", lights, "-o", tmp_path / "relit.exr")
+    plenillum("capture", "povray", ASYMMETRIC, *ASYM_VIEW, "--reference", lights, "-o",
+              tmp_path / "povray.exr")
+    relit, reference = read_exr(tmp_path / "relit.exr"), read_exr(tmp_path / "povray.exr")
+    psnr, _ = compare(reference, relit)
+    mirrored, _ = compare(reference, relit[:, ::-1])
+    print(f"asymmetric point: PSNR {psnr:.2f} dB, mirrored {mirrored:.2f} dB")
+    # Measured 38.4 dB, and 17.3 dB mirrored.
+    assert psnr > 30.0
+    assert mirrored < psnr - 8
