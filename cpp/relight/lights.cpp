@@ -131,20 +131,58 @@ std::array<double, 9> euler_rotation(Vec3 deg) {
   return mul(rz, mul(ry, rx));
 }
 
-// "rotation": degrees about the vertical (y) axis, or [x, y, z] degrees; returned in the core
-// frame as M = C·R·C⁻¹ (C: renderer → core).
+// A 3×3 rotation matrix given as three rows (renderer coordinates), row-major.
+std::array<double, 9> matrix_field(const json& v, const std::string& field) {
+  std::array<double, 9> r{};
+  for (int i = 0; i < 3; ++i) {
+    if (!v[i].is_array() || v[i].size() != 3)
+      throw Error(field + " must be 3 degrees about x, y, z or 3 rows of 3 numbers");
+    for (int k = 0; k < 3; ++k)
+      r[i * 3 + k] = finite_number(v[i][k], field + "[" + std::to_string(i) + "][" +
+                                               std::to_string(k) + "]");
+  }
+  for (int a = 0; a < 3; ++a)  // orthonormal rows, determinant +1: a rotation, nothing else
+    for (int b = 0; b < 3; ++b) {
+      double d = r[a * 3] * r[b * 3] + r[a * 3 + 1] * r[b * 3 + 1] + r[a * 3 + 2] * r[b * 3 + 2];
+      if (std::abs(d - (a == b ? 1 : 0)) > 1e-6) throw Error(field + " must be a rotation matrix");
+    }
+  if (dot(cross(Vec3{r[0], r[1], r[2]}, Vec3{r[3], r[4], r[5]}), Vec3{r[6], r[7], r[8]}) < 0)
+    throw Error(field + " must be a rotation matrix (it is a reflection)");
+  return r;
+}
+
+// An environment image's pixel directions as the lights' renderer lays its own panoramas out:
+// environment_direction gives them for POV-Ray's (centre +z, right +x, up +y); the matrix
+// takes those to the renderer's panorama_forward, its view right and its panorama_up, so a
+// Blender world texture lights a Blender capture the way Blender shows it.
+std::array<double, 9> environment_layout(const WorldFrame& frame) {
+  Vec3 f = frame.panorama_forward, u = frame.panorama_up;
+  Vec3 r = view_right(frame.right_handed, f, u);
+  return {r.x, u.x, f.x, r.y, u.y, f.y, r.z, u.z, f.z};
+}
+
+// "rotation": degrees about the renderer's up (POV-Ray y, Blender z), [x, y, z] degrees
+// (about x, then y, then z), or a 3×3 matrix (rows), all in the lights' renderer frame; returned
+// in the core frame with the renderer's image layout, M = C·R·E (C: renderer → core, E:
+// environment_layout).
 std::array<double, 9> rotation_field(const json& j, const WorldFrame& frame,
                                      const std::string& where) {
-  if (!j.contains("rotation")) return {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  Vec3 deg = j["rotation"].is_number()
-                 ? Vec3{0, finite_number(j["rotation"], where + ": field \"rotation\""), 0}
-                 : vec3_field(j, "rotation", where);
-  std::array<double, 9> r = euler_rotation(deg), m{};
+  const std::string field = where + ": field \"rotation\"";
+  std::array<double, 9> r{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  if (j.contains("rotation")) {
+    const json& v = j["rotation"];
+    if (v.is_number()) {
+      r = euler_rotation(frame.panorama_up * finite_number(v, field));
+    } else if (v.is_array() && v.size() == 3 && v[0].is_array()) {
+      r = matrix_field(v, field);
+    } else {
+      r = euler_rotation(vec3_field(j, "rotation", where));
+    }
+  }
+  r = mul(r, environment_layout(frame));
+  std::array<double, 9> m{};
   for (int col = 0; col < 3; ++col) {
-    Vec3 e{col == 0 ? 1. : 0., col == 1 ? 1. : 0., col == 2 ? 1. : 0.};
-    Vec3 v = frame.from_core(e);
-    Vec3 rv{r[0] * v.x + r[1] * v.y + r[2] * v.z, r[3] * v.x + r[4] * v.y + r[5] * v.z,
-            r[6] * v.x + r[7] * v.y + r[8] * v.z};
+    Vec3 rv{r[col], r[3 + col], r[6 + col]};
     Vec3 c = frame.to_core(rv);
     m[0 * 3 + col] = c.x;
     m[1 * 3 + col] = c.y;
@@ -163,12 +201,26 @@ void parse_area(const json& j, const WorldFrame& frame, Light& light, const std:
     light.edge_u = frame.to_core(u);
     light.edge_v = frame.to_core(v);
     light.axis = normalize(cross(light.edge_u, light.edge_v));
+  } else if (shape == "ellipse") {  // axis1, axis2: its full diameters, like a rectangle's edges
+    light.shape = AreaShape::ellipse;
+    Vec3 u = vec3_field(j, "axis1", where), v = vec3_field(j, "axis2", where);
+    if (length(cross(u, v)) < 1e-12)
+      throw Error(where + ": fields \"axis1\" and \"axis2\" must span an ellipse");
+    light.edge_u = frame.to_core(u);
+    light.edge_v = frame.to_core(v);
+    light.axis = normalize(cross(light.edge_u, light.edge_v));
   } else if (shape == "disk") {
     light.shape = AreaShape::disk;
     light.radius = number_field(j, "radius", 0.5, 1e-9, 1e30, where);
     light.axis = normalize(frame.to_core(unit_vec3(j, "normal", where)));
   } else {
-    throw Error(where + ": field \"shape\" must be \"rectangle\" or \"disk\", got '" + shape + "'");
+    throw Error(where + ": field \"shape\" must be \"rectangle\", \"ellipse\" or \"disk\", got '" +
+                shape + "'");
+  }
+  if (j.contains("one_sided")) {
+    if (!j["one_sided"].is_boolean())
+      throw Error(where + ": field \"one_sided\" must be true or false");
+    light.one_sided = j["one_sided"].get<bool>();
   }
   light.samples = int(number_field(j, "samples", 16, 1, 65536, where));
 }

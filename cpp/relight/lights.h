@@ -26,7 +26,7 @@ std::string to_string(LightType type);
 // light of intensity 1 at distance 1 lights like a unit directional light; none: not at all
 // (POV-Ray's plain light_source); povray_fade: POV-Ray's 2 / (1 + (d / fade_distance)^fade_power).
 enum class Falloff { inverse_square, none, povray_fade };
-enum class AreaShape { rectangle, disk };
+enum class AreaShape { rectangle, disk, ellipse };
 
 struct Light {
   LightType type = LightType::directional;
@@ -49,12 +49,16 @@ struct Light {
   std::string image;
   double fov_deg = 40;
   Vec3 up{0, 1, 0};  // core frame (projector: the slide's up, made orthogonal to the axis)
-  // area: a rectangle spanned by edge vectors u and v (full lengths, core frame) or a disk of
-  // `radius` facing `axis`; `samples` stratified point lights share the intensity.
+  // area: a rectangle spanned by edge vectors u and v (full lengths, core frame), the ellipse
+  // inscribed in it, or a disk of `radius` facing `axis`; `samples` stratified point lights share the intensity.
   AreaShape shape = AreaShape::rectangle;
   Vec3 edge_u{1, 0, 0}, edge_v{0, 0, 1};
   double radius = 0.5;
   int samples = 16;
+  // area: false, each sample lights all round like POV-Ray's area lights; true, it emits only
+  // from the side `axis` faces, with intensity ∝ cos of the angle to `axis` (a Lambertian
+  // emitter, as Cycles' area lights are).
+  bool one_sided = false;
   // environment: rotation applied to the image's directions (renderer frame, POV-Ray's
   // rotate <x, y, z> convention: about x, then y, then z, degrees), kept as a core-frame matrix.
   std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major

@@ -111,7 +111,10 @@ std::vector<Vec3> area_light_samples(const Light& l) {
       } else {
         double x, y;
         concentric_disk(s, t, x, y);
-        out.push_back(l.position + a * (x * l.radius) + b * (y * l.radius));
+        if (l.shape == AreaShape::ellipse)  // the unit disk stretched onto the semi-axes
+          out.push_back(l.position + a * (0.5 * x) + b * (0.5 * y));
+        else
+          out.push_back(l.position + a * (x * l.radius) + b * (y * l.radius));
       }
     }
   return out;
@@ -153,7 +156,16 @@ std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Im
       }
       case LightType::area: {
         auto samples = area_light_samples(l);
-        for (Vec3 p : samples) out.push_back(point_emitter(l, p, 1.0 / double(samples.size())));
+        for (Vec3 p : samples) {
+          Emitter e = point_emitter(l, p, 1.0 / double(samples.size()));
+          if (l.one_sided) {  // cos to the normal, nothing behind: a spot of 90° with tightness 1
+            e.cone = true;
+            set3(e.axis, l.axis);
+            e.cos_outer = e.cos_inner = 0.f;
+            e.tightness = 1.f;
+          }
+          out.push_back(e);
+        }
         break;
       }
       default: break;

@@ -101,7 +101,10 @@ std::string povray_positional_light(const Light& l, const SlideFile& slide) {
       }
       s += "  area_light " + povray_vector(u) + ", " + povray_vector(v) +
            ", 17, 17 adaptive 4\n  area_illumination on\n";
-      if (l.shape == AreaShape::disk) s += "  circular\n";
+      if (l.shape != AreaShape::rectangle) s += "  circular\n";  // disk, ellipse
+      if (l.one_sided)
+        throw Error("area light: POV-Ray's area lights shine all round; a one_sided light has "
+                    "no POV-Ray reference");
       break;
     }
     case LightType::projector: {

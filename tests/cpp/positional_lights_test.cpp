@@ -198,6 +198,79 @@ TEST(PositionalLights, AreaLightIsTheMeanOfItsStratifiedSamples) {
   }
 }
 
+TEST(PositionalLights, OneSidedAreaLightIsLambertianAndDarkBehind) {
+  Sphere s;
+  // A 1 × 0.5 rectangle at the centre facing +y (axis1 × axis2 = x × −z = +y), then flipped.
+  auto up = lights_of(R"([{"type": "area", "position": [0, 0, 0], "axis1": [1, 0, 0],
+                           "axis2": [0, 0, -0.5], "samples": 9, "intensity": 2,
+                           "one_sided": true}])");
+  auto down = lights_of(R"([{"type": "area", "position": [0, 0, 0], "axis1": [1, 0, 0],
+                             "axis2": [0, 0, 0.5], "samples": 9, "intensity": 2,
+                             "one_sided": true}])");
+  ASSERT_NEAR(up[0].axis.y, 1, 1e-12);
+  Image a = relight_scene(s.maps, up, &s.points, "test");
+  Image b = relight_scene(s.maps, down, &s.points, "test");
+  auto samples = area_light_samples(up[0]);
+  for (int p = 0; p < W * H; ++p) {
+    double expected_up = 0, expected_down = 0;
+    for (Vec3 q : samples) {
+      Vec3 to = q - s.surface(p);
+      double c = -normalize(to).y;  // cos at the light: towards the surface point, off +y
+      double e = 2.0 / 9 * s.response(p, to) / dot(to, to);
+      expected_up += c > 0 ? e * c : 0;
+      expected_down += c < 0 ? -e * c : 0;
+    }
+    EXPECT_NEAR(a.pixels[p * 3], expected_up, 1e-4 * (1 + expected_up)) << p;
+    EXPECT_NEAR(b.pixels[p * 3], expected_down, 1e-4 * (1 + expected_down)) << p;
+  }
+  auto ellipse = lights_of(R"([{"type": "area", "shape": "ellipse", "position": [0, 2, 0],
+                                "axis1": [1, 0, 0], "axis2": [0, 0, 0.5], "samples": 25}])");
+  for (Vec3 q : area_light_samples(ellipse[0])) {  // inside the ellipse of semi-axes ½ and ¼
+    EXPECT_LE(std::pow(q.x / 0.5, 2) + std::pow(q.z / 0.25, 2), 1 + 1e-9);
+    EXPECT_NEAR(q.y, 2, 1e-12);
+  }
+}
+
+TEST(EnvironmentLight, BlenderFrameImagesAreBlenderWorldTextures) {
+  // One bright pixel at a Blender world texture's centre lights from Blender +X, one at its
+  // right quarter from −Y, one at its top from +Z; a scalar rotation turns about Blender's Z.
+  fs::path dir = fs::temp_directory_path() / "plenillum_env_blender_test";
+  fs::create_directories(dir);
+  struct Case {
+    int x, y;
+    Vec3 blender;
+  };
+  for (Case c : {Case{32, 16, {1, 0, 0}}, Case{48, 16, {0, -1, 0}}, Case{32, 0, {0, 0, 1}}}) {
+    Image img(64, 32, 3);
+    img.at(c.x, c.y, 0) = 1;
+    write_image(dir / "dot.exr", img);
+    auto l = parse_lights(json::parse(R"([{"type": "environment", "image": "dot.exr"}])"),
+                          blender_frame(), "test", dir);
+    auto d = environment_as_directional(l[0]);
+    ASSERT_EQ(d.size(), 1u);
+    Vec3 want = blender_frame().to_core(c.blender);
+    EXPECT_GT(dot(d[0].direction, want), 0.99) << c.x << "," << c.y;
+  }
+  Image img(64, 32, 3);
+  img.at(32, 16, 0) = 1;  // towards +X; turned 90° about Z: towards +Y
+  write_image(dir / "dot.exr", img);
+  auto l = parse_lights(
+      json::parse(R"([{"type": "environment", "image": "dot.exr", "rotation": 90}])"),
+      blender_frame(), "test", dir);
+  EXPECT_GT(dot(environment_as_directional(l[0])[0].direction,
+                blender_frame().to_core({0, 1, 0})), 0.99);
+  auto m = parse_lights(json::parse(R"([{"type": "environment", "image": "dot.exr",
+                                         "rotation": [[0, -1, 0], [1, 0, 0], [0, 0, 1]]}])"),
+                        blender_frame(), "test", dir);
+  EXPECT_GT(dot(environment_as_directional(m[0])[0].direction,
+                blender_frame().to_core({0, 1, 0})), 0.99);
+  EXPECT_THROW(parse_lights(json::parse(R"([{"type": "environment", "image": "dot.exr",
+                                             "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, -1]]}])"),
+                            blender_frame(), "test", dir),
+               Error);  // a reflection is no rotation
+  fs::remove_all(dir);
+}
+
 TEST(EnvironmentLight, ConstantAndRotatedHemisphereAgainstClosedForms) {
   Sphere s;
   fs::path dir = fs::temp_directory_path() / "plenillum_env_test";
