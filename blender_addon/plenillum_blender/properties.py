@@ -13,6 +13,14 @@ def _toggle_world(self, context):
         print(f"plenillum: cannot show the preview as the world: {e}")
 
 
+def _toggle_camera(self, context):
+    from .operators import preview  # late: operators import this module
+    try:
+        preview.set_preview_in_camera(context.scene, self.preview_in_camera)
+    except Exception as e:
+        print(f"plenillum: cannot show the preview in the camera view: {e}")
+
+
 class PlenillumSettings(bpy.types.PropertyGroup):
     # Light grid
     theta_steps: IntProperty(name="θ Steps", default=6, min=1, max=512,
@@ -53,19 +61,31 @@ class PlenillumSettings(bpy.types.PropertyGroup):
                              ('LSQ', "Least Squares", "")])
     codec: EnumProperty(name="Codec", default='RAW',
                         items=[('RAW', "Uncompressed", "Float coefficient maps"),
-                               ('DCT', "DCT", "8×8 DCT of the coefficient maps (when the core "
-                                "supports it)"),
-                               ('VQ', "VQ", "Vector quantisation (when the core supports it)")])
-    quality: IntProperty(name="Quality", default=90, min=1, max=100, subtype='PERCENTAGE')
+                               ('DCT', "DCT", "8×8 DCT of the coefficient maps, quantised to the "
+                                "Quality below"),
+                               ('VQ', "VQ", "Vector quantisation of the coefficient maps")])
+    quality: FloatProperty(name="Quality (dB)", default=50.0, min=10.0, max=120.0, precision=1,
+                           description="DCT only: the coding noise's PSNR against the capture's "
+                           "peak, as the core's encode --quality means it (default 50 dB)")
     output_dir: StringProperty(name="Output", default="//plenillum/", subtype='DIR_PATH',
                                description="Folder for the capture (capture/) and scene.pif")
     # Preview
     live_preview: BoolProperty(name="Live", default=True,
                                description="Relight again whenever a light changes")
-    preview_world_layer: BoolProperty(name="Add World Light", default=True,
-                                      description="Add the baked world layer to the relit image")
+    preview_world: EnumProperty(
+        name="World", default='LIVE',
+        items=[('LIVE', "Relight Live", "Relight from the World (its colour, or its Environment "
+                "Texture with its Mapping) as an environment light, following its changes"),
+               ('BAKED', "Baked Layer", "Add the world's light as it was at bake time (rendered "
+                "once by the bake's World Light Layer)"),
+               ('NONE', "None", "The scene's lights only")],
+        description="How the World lights the preview")
     preview_as_world: BoolProperty(name="Show as World", default=False, update=_toggle_world,
                                    description="Use the relit panorama as the World background")
+    preview_in_camera: BoolProperty(name="Show in Camera View", default=False,
+                                    update=_toggle_camera,
+                                    description="Show the relit image as the active camera's "
+                                    "background image (a bake from the active camera)")
     saved_world: PointerProperty(type=bpy.types.World,
                                  description="The world replaced by the preview world")
     last_preview_ms: FloatProperty(name="Last Update", default=0, subtype='TIME_ABSOLUTE')

@@ -33,7 +33,8 @@ class PLENILLUM_PT_bake(bpy.types.Panel):
         col.prop(p, "lmax")
         col.prop(p, "fit")
         col.prop(p, "codec")
-        col.prop(p, "quality")
+        if p.codec == 'DCT':
+            col.prop(p, "quality")
         layout.prop(p, "output_dir")
         layout.operator("plenillum.bake", icon='RENDER_ANIMATION')
 
@@ -50,8 +51,10 @@ class PLENILLUM_PT_preview(bpy.types.Panel):
         layout = self.layout
         layout.use_property_split = True
         layout.prop(p, "live_preview")
-        layout.prop(p, "preview_world_layer")
+        layout.prop(p, "preview_world")
         layout.prop(p, "preview_as_world")
+        if p.panorama_source == 'CAMERA':
+            layout.prop(p, "preview_in_camera")
         layout.operator("plenillum.preview", icon='LIGHT_SUN')
         if p.last_preview_ms:
             layout.label(text=f"last update {p.last_preview_ms:.1f} ms")

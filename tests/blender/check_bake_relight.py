@@ -39,7 +39,7 @@ def run():
 
     common.set_sun(scene, OFF_GRID, energy=3.0, colour=(1.0, 0.9, 0.75))
     for with_world in (False, True):
-        scene.plenillum.preview_world_layer = with_world
+        scene.plenillum.preview_world = 'BAKED' if with_world else 'NONE'
         assert bpy.ops.plenillum.preview() == {'FINISHED'}
         relit = common.preview_pixels()
         ref_path = out / f"reference_world{int(with_world)}.exr"
@@ -58,7 +58,7 @@ def run():
         results["psnr_nearest_grid_frame"] = common.psnr(near, np.load(out / "reference_sun.npy"))
     # Control: the same comparison with the Sun's azimuth turned by 30° must score far lower,
     # so the floor tells a right relighting from a plausible wrong one.
-    scene.plenillum.preview_world_layer = False
+    scene.plenillum.preview_world = 'NONE'
     az = math.radians(230)
     common.set_sun(scene, (math.cos(math.radians(37)) * math.cos(az),
                            math.cos(math.radians(37)) * math.sin(az), math.sin(math.radians(37))),

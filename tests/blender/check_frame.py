@@ -28,7 +28,7 @@ def run():
     scene = common.build_demo(out / "frame", centre=common.make_demo_scene.FRAME_TEST_CENTRE,
                               depth=False, bake_world=False)
     assert bpy.ops.plenillum.bake() == {'FINISHED'}
-    scene.plenillum.preview_world_layer = False
+    scene.plenillum.preview_world = 'NONE'
     results = {}
     for name, d in SUNS.items():
         common.set_sun(scene, d, energy=3.0)

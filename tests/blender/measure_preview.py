@@ -1,8 +1,11 @@
 """Measures (not a test): bake time of the demo and the live preview's update time at 1024×512.
 
-Usage: blender -b --factory-startup --python measure_preview.py -- OUT_DIR [WIDTH HEIGHT SAMPLES]
+Usage: blender -b --factory-startup --python measure_preview.py -- OUT_DIR [WIDTH HEIGHT SAMPLES
+       [all]]
 Prints the bake time, then the time of each preview update driven by moving the Sun (through
-the depsgraph handler, as when an artist drags it), split into relight and image upload.
+the depsgraph handler, as when an artist drags it), split into relight and image upload. With
+`all`, the bake is from the active camera with depth and the scene holds one light of each type
+(Sun, Point, Spot, square Area, disk Area) and a coloured World, all relit at every update.
 """
 import math
 import statistics
@@ -20,9 +23,16 @@ def run():
     a = common.args()
     out = Path(a[0])
     w, h, samples = (int(x) for x in (a[1:4] if len(a) >= 4 else (1024, 512, 4)))
+    every_type = "all" in a[4:]
     common.enable_addon()
     from plenillum_blender.operators import preview
-    scene = common.build_demo(out, resolution_x=w, resolution_y=h, samples=samples)
+    extra = dict(panorama_source='CAMERA', depth=True, bake_world=False) if every_type else {}
+    scene = common.build_demo(out, resolution_x=w, resolution_y=h, samples=samples, **extra)
+    if every_type:
+        import light_scene
+        for name in ("point", "spot", "area_square", "area_disk"):
+            light_scene.add_light(scene, name)
+        light_scene.world_colour(scene)
     t0 = time.perf_counter()
     assert bpy.ops.plenillum.bake() == {'FINISHED'}
     bake = time.perf_counter() - t0
@@ -36,6 +46,9 @@ def run():
         t = time.perf_counter()
         preview.relight_scene(scene)
         relight_ms.append((time.perf_counter() - t) * 1000)
+    lights = len(preview.relight_scene(scene)[1])
+    print(f"MEASURE {lights} plenillum lights from {len(preview.scene_light_records(scene))} "
+          "Blender lights and the World")
     print(f"MEASURE preview update {w}x{h}: median {statistics.median(total_ms):.1f} ms "
           f"(relight alone {statistics.median(relight_ms):.1f} ms, the rest is the image upload)")
 

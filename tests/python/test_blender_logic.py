@@ -90,21 +90,104 @@ def test_sun_euler_points_the_sun_from_the_direction(d):
 
 def test_sun_maps_to_a_directional_light_in_blender_coordinates():
     m = _euler_xyz_matrix(math.radians(30), 0, math.radians(90))
-    d = lm.light_dict("SUN", m, (1, 0.5, 0.25), 2.5)
+    [d] = lm.light_dicts({"type": "SUN", "matrix_world": m, "color": (1, 0.5, 0.25),
+                          "energy": 2.5, "angle": 0.0})
     assert d["type"] == "directional" and d["intensity"] == 2.5 and d["color"] == [1, 0.5, 0.25]
     np.testing.assert_allclose(d["direction"], m[:, 2])
 
 
-def test_hidden_dark_and_unsupported_lights_are_left_out_and_named():
-    eye = np.eye(3)
+def test_soft_sun_spreads_its_strength_over_a_disc_of_its_angle():
+    m = _euler_xyz_matrix(math.radians(40), 0, math.radians(-20))
+    angle = math.radians(10)
+    suns = lm.light_dicts({"type": "SUN", "matrix_world": m, "color": (1, 1, 1), "energy": 3.0,
+                           "angle": angle})
+    assert len(suns) == lm.SUN_SAMPLES
+    assert math.isclose(sum(s["intensity"] for s in suns), 3.0)
+    dirs = np.array([s["direction"] for s in suns])
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    off = np.degrees(np.arccos(np.clip(dirs @ m[:, 2], -1, 1)))
+    assert off.max() <= 5.0 + 1e-9  # all inside the disc of angular radius angle / 2
+    np.testing.assert_allclose(dirs.mean(axis=0) / np.linalg.norm(dirs.mean(axis=0)), m[:, 2],
+                               atol=1e-9)  # centred on the Sun's direction
+
+
+def test_point_light_is_cycles_radiant_intensity():
+    m = np.eye(4)
+    m[:3, 3] = (1, 2, 3)
+    [d] = lm.light_dicts({"type": "POINT", "matrix_world": m, "color": (1, 1, 1), "energy": 100})
+    # 100 W: Cycles' intensity 100 / (4 pi) W/sr, which at 2 m puts 100 / (16 pi) W/m^2 on a
+    # surface facing it: the irradiance of a Sun of that strength.
+    assert d["type"] == "point" and d["position"] == [1, 2, 3]
+    assert math.isclose(d["intensity"] / 2 ** 2, 100 / (16 * math.pi))
+    assert d.get("falloff", "inverse_square") == "inverse_square"
+
+
+@pytest.mark.parametrize("size_deg,blend", [(45, 0.15), (90, 0.5), (120, 1.0), (30, 0.0)])
+def test_spot_edge_matches_cycles_smoothstep_in_cos(size_deg, blend):
+    """The core's edge (cubic in cos between cos(cone) and cos(cone (1 - b))) equals Cycles'
+    spot_attenuation's smoothstep at every angle; Cycles' extra cos is the core's tightness 1."""
+    m = np.eye(4)
+    [d] = lm.light_dicts({"type": "SPOT", "matrix_world": m, "color": (1, 1, 1), "energy": 10,
+                          "spot_size": math.radians(size_deg), "spot_blend": blend})
+    assert d["tightness"] == 1.0 and d["cone_angle"] == pytest.approx(size_deg / 2)
+    np.testing.assert_allclose(d["axis"], [0, 0, -1])
+    cos_out = math.cos(math.radians(size_deg / 2))
+    smooth = (1 - cos_out) * blend
+    cos_in_core = math.cos(math.radians(d["cone_angle"] * (1 - d["blend"])))
+    for a in np.linspace(0, size_deg / 2 + 5, 200):
+        c = math.cos(math.radians(a))
+        t = c - cos_out  # Cycles (kernel spot_light_attenuation)
+        cyc = 0.0 if t <= 0 else (1.0 if smooth == 0 or t >= smooth else
+                                  (lambda x: x * x * (3 - 2 * x))(t / smooth))
+        if c < cos_out:  # the core (POV-Ray's cubic_spline)
+            core = 0.0
+        elif c >= cos_in_core:
+            core = 1.0
+        else:
+            u = (c - cos_out) / (cos_in_core - cos_out)
+            core = (3 - 2 * u) * u * u
+        assert core == pytest.approx(cyc, abs=1e-9), a
+
+
+@pytest.mark.parametrize("shape,want", [("SQUARE", ("rectangle", 2, 2)),
+                                        ("RECTANGLE", ("rectangle", 2, 0.5)),
+                                        ("DISK", ("ellipse", 2, 2)),
+                                        ("ELLIPSE", ("ellipse", 2, 0.5))])
+def test_area_light_faces_local_minus_z_with_a_quarter_of_its_power(shape, want):
+    m = _euler_xyz_matrix(math.radians(30), math.radians(10), 0)
+    m4 = np.eye(4)
+    m4[:3, :3] = m
+    [d] = lm.light_dicts({"type": "AREA", "matrix_world": m4, "color": (1, 1, 1), "energy": 40,
+                          "shape": shape, "size": 2, "size_y": 0.5})
+    kind, sx, sy = want
+    assert d["shape"] == kind and d["one_sided"] is True and d["intensity"] == 10
+    a1, a2 = np.array(d["axis1"]), np.array(d["axis2"])
+    assert np.linalg.norm(a1) == pytest.approx(sx) and np.linalg.norm(a2) == pytest.approx(sy)
+    n = np.cross(a1, a2)
+    np.testing.assert_allclose(n / np.linalg.norm(n), -m[:, 2], atol=1e-12)  # it shines along -Z
+
+
+def test_hidden_and_dark_lights_are_left_out_and_unknown_kinds_named():
+    eye = np.eye(4)
     recs = [{"name": "key", "type": "SUN", "matrix_world": eye, "color": (1, 1, 1), "energy": 1},
             {"name": "off", "type": "SUN", "matrix_world": eye, "color": (1, 1, 1), "energy": 0},
-            {"name": "hidden", "type": "SUN", "matrix_world": eye, "color": (1, 1, 1),
+            {"name": "hidden", "type": "POINT", "matrix_world": eye, "color": (1, 1, 1),
              "energy": 1, "visible": False},
             {"name": "bulb", "type": "POINT", "matrix_world": eye, "color": (1, 1, 1),
-             "energy": 100}]
+             "energy": 100},
+            {"name": "odd", "type": "HEMI", "matrix_world": eye, "color": (1, 1, 1),
+             "energy": 1}]
     lights, ignored = lm.lights_for_relight(recs)
-    assert len(lights) == 1 and ignored == ["bulb"]
+    assert [d["type"] for d in lights] == ["directional", "point"] and ignored == ["odd"]
+
+
+def test_world_rotation_is_the_inverse_of_the_texture_lookup():
+    r = _euler_xyz_matrix(0.3, -0.2, 1.1)
+    light = lm.world_light({"image": "sky.exr", "strength": 2.0, "rotation": r.tolist()})
+    assert light["type"] == "environment" and light["intensity"] == 2.0
+    np.testing.assert_allclose(np.array(light["rotation"]) @ r, np.eye(3), atol=1e-12)
+    assert lm.world_light({"image": "sky.exr", "strength": 0.0}) is None
+    assert lm.world_light(None) is None
 
 
 def test_zero_direction_is_an_error():

@@ -1,8 +1,10 @@
 """bpy.ops.plenillum.bake(): render the light grid of the open scene with Cycles and encode it.
 
-With a window the operator is modal: a timer renders one step (one light direction) at a time,
-the progress bar and the status line follow, and Esc cancels. Without a window (`blender -b`)
-it runs the same steps synchronously. Either way the scene is restored at the end.
+With a window the operator is modal: a timer renders one step (one light direction) at a time
+and hands the UI back between steps, the encode runs in a thread beside the UI, the progress bar
+and the status line follow both, and Esc cancels either. Without a window (`blender -b`) it runs
+the same steps synchronously. Either way the scene is restored at the end. The settings are
+read once, when the bake starts.
 """
 
 import time
@@ -31,9 +33,16 @@ class PLENILLUM_OT_bake(bpy.types.Operator):
     _timer = None
     _session = None
 
-    def _begin(self, context):
+    @classmethod
+    def poll(cls, context):
+        if preview.is_baking():
+            cls.poll_message_set("a bake is already running")
+            return False
+        return getattr(context.scene, "plenillum", None) is not None
+
+    def _begin(self, context, threaded=False):
         session = BakeSession(context.scene, self.frames, self.stage,
-                              report=lambda msg: self.report({'INFO'}, msg))
+                              report=lambda msg: self.report({'INFO'}, msg), threaded=threaded)
         preview.set_baking(True)
         try:
             session.start()
@@ -77,7 +86,7 @@ class PLENILLUM_OT_bake(bpy.types.Operator):
         if bpy.app.background or context.window is None:
             return self.execute(context)
         try:
-            self._session = self._begin(context)
+            self._session = self._begin(context, threaded=True)
         except Exception as e:
             self.report({'ERROR'}, f"plenillum bake: {e}")
             return {'CANCELLED'}
@@ -90,6 +99,7 @@ class PLENILLUM_OT_bake(bpy.types.Operator):
     def modal(self, context, event):
         session = self._session
         if event.type == 'ESC':
+            session.cancel()  # a running encode stops at its next progress report
             return self._end_modal(context, 'CANCELLED', "plenillum bake cancelled")
         if event.type != 'TIMER':
             return {'PASS_THROUGH'}
@@ -98,7 +108,7 @@ class PLENILLUM_OT_bake(bpy.types.Operator):
         except Exception as e:
             return self._end_modal(context, 'CANCELLED',
                                    f"plenillum bake failed at {session.describe_next()}: {e}")
-        context.window_manager.progress_update(session.done)
+        context.window_manager.progress_update(session.progress)
         if context.workspace:
             context.workspace.status_text_set(
                 f"plenillum: {session.done}/{session.total} · next {session.describe_next()} · Esc "

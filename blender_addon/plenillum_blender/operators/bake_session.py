@@ -12,8 +12,10 @@ from __future__ import annotations
 import json
 import math
 import os
+import threading
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import bpy
 import numpy as np
@@ -24,10 +26,29 @@ from ..light_mapping import sun_euler_for_direction
 from ..scene_state import StateRecord
 
 TEMP_TAG = "plenillum_temp"  # custom property on every datablock a bake creates
+RUNNING = object()  # a job's answer when it goes on in a thread
 
 
 class BakeCancelled(Exception):
     pass
+
+
+PREVIEW_WORLD = "plenillum preview"  # the world preview.py shows the relit panorama in
+
+
+def user_world(scene):
+    """The scene's own world, even while the relit preview stands in for it."""
+    w = scene.world
+    if w is not None and w.name == PREVIEW_WORLD:
+        return scene.plenillum.saved_world
+    return w
+
+
+def settings_snapshot(props):
+    """The bake settings as plain values, read once when a bake starts: editing the panel during
+    a bake changes the next bake, never this one halfway."""
+    names = [k for k in props.bl_rna.properties.keys() if k != "rna_type"]
+    return SimpleNamespace(**{k: getattr(props, k) for k in names})
 
 
 def _tag(idblock):
@@ -38,9 +59,10 @@ def _tag(idblock):
 class BakeSession:
     """Create with the user's scene, call start(), step() until it returns False, then close()."""
 
-    def __init__(self, scene, frames: str = "", stage: str = 'ALL', report=print):
+    def __init__(self, scene, frames: str = "", stage: str = 'ALL', report=print,
+                 threaded: bool = False):
         self.scene = scene
-        self.props = scene.plenillum
+        self.props = settings_snapshot(scene.plenillum)
         self.frames_text = frames
         self.stage = stage
         self.report = report
@@ -50,6 +72,11 @@ class BakeSession:
         self.timings = {}
         self.cancelled = False
         self.scratch = set()  # files this session is writing; close() removes what is left
+        self.threaded = threaded  # run the encode in a thread (the modal operator does)
+        self.worker = None
+        self.worker_error = None
+        self.job_fraction = 0.0
+        self.job_start = 0.0
 
     # ----- setup -----------------------------------------------------------------------------
     def start(self):
@@ -197,20 +224,47 @@ class BakeSession:
         if self.done >= len(self.jobs):
             return "done"
         kind, i = self.jobs[self.done]
-        return f"light direction {i + 1}/{self.grid.size}" if kind == 'direction' else kind
+        if kind == 'direction':
+            return f"light direction {i + 1}/{self.grid.size}"
+        if self.worker is not None:
+            return f"{kind} {100 * self.job_fraction:.0f} %"
+        return kind
 
     def step(self) -> bool:
-        """Runs one job; False when there is nothing left to do."""
+        """Runs one job, or checks on the one running in a thread; False when all are done."""
         if self.cancelled:
+            self._join_worker()
             raise BakeCancelled()
         if self.done >= len(self.jobs):
             return False
         kind, arg = self.jobs[self.done]
-        t0 = time.perf_counter()
-        getattr(self, "_job_" + kind)(arg) if arg is not None else getattr(self, "_job_" + kind)()
-        self.timings[kind] = self.timings.get(kind, 0.0) + time.perf_counter() - t0
+        if self.worker is not None:
+            if self.worker.is_alive():
+                return True
+            self._join_worker()
+            if self.worker_error is not None:
+                raise self.worker_error
+        else:
+            t0 = time.perf_counter()
+            job = getattr(self, "_job_" + kind)
+            if (job(arg) if arg is not None else job()) is RUNNING:
+                self.job_start = t0
+                return True
+            self.job_start = t0
+        self.timings[kind] = self.timings.get(kind, 0.0) + time.perf_counter() - self.job_start
         self.done += 1
+        self.job_fraction = 0.0
         return self.done < len(self.jobs)
+
+    def _join_worker(self):
+        if self.worker is not None:
+            self.worker.join()
+            self.worker = None
+
+    @property
+    def progress(self) -> float:
+        """Jobs done, with the running job's share (the encode reports its own progress)."""
+        return self.done + min(1.0, self.job_fraction)
 
     def cancel(self):
         self.cancelled = True
@@ -273,20 +327,28 @@ class BakeSession:
         tree.links.new(rl.outputs["Depth"], comp.inputs["Image"])
         tmp.render.use_compositing = True
         tmp.render.image_settings.color_mode = 'BW'
+        # Cycles' Z pass is the distance along the ray for a panorama but along the view axis
+        # for a perspective camera; a capture's depth is the distance along the ray for every
+        # camera, so a perspective Z pass is converted (by the core, which owns the rays).
+        perspective = self.camera_meta["model"] == "perspective"
+        rendered = self.capture_dir / f".depth_view_z.{os.getpid()}.exr" if perspective else out
         try:
-            self._render(out, plan.FRAME_OFFSET, False, self.black_world, samples=1)
+            self.scratch.add(rendered)
+            self._render(rendered, plan.FRAME_OFFSET, False, self.black_world, samples=1)
         finally:
             tmp.render.image_settings.color_mode = 'RGB'
             tmp.render.use_compositing = False
             tmp.use_nodes = False
             self.view_layer.use_pass_z = False
+        if perspective:
+            view_z = np.asarray(self.core.read_image(str(rendered)))[..., 0]
+            depth = self.core.depth_from_view_z(self._manifest(), view_z)
+            self.core.write_image(str(out), depth)  # atomic
+            rendered.unlink()
+        self.scratch.discard(rendered)
 
     def _user_world(self):
-        """The scene's own world, even while the relit preview stands in for it."""
-        w = self.scene.world
-        if w is not None and w.name == "plenillum preview" and self.props.saved_world:
-            return self.props.saved_world
-        return w
+        return user_world(self.scene)
 
     def _job_world(self):
         out = self.capture_dir / plan.WORLD_FILE
@@ -294,6 +356,11 @@ class BakeSession:
             self._render(out, plan.FRAME_OFFSET, False, self._user_world())
 
     def _job_manifest(self):
+        self.manifest = self._manifest()
+        self.core.write_manifest(self.manifest, str(self.capture_dir))  # validates, atomic
+
+    def _manifest(self):
+        """The capture's manifest as the files in the capture folder say it now."""
         frames = plan.frame_status(self.capture_dir, self.entries)
         depth = plan.DEPTH_FILE if (self.capture_dir / plan.DEPTH_FILE).is_file() else None
         world = plan.WORLD_FILE if (self.capture_dir / plan.WORLD_FILE).is_file() else None
@@ -308,16 +375,16 @@ class BakeSession:
             "panorama_source": p.panorama_source, "probe": p.probe,
             "world_layer": world,
             "world_name": self._user_world().name if (world and self._user_world()) else None,
-            "depth_pass": ("Cycles Z pass: distance along the camera ray (panorama) or along the "
-                           "view axis (perspective); 1e10 where no surface") if depth else None,
+            "depth_pass": ("Cycles Z pass, as the distance along each pixel's ray (a perspective "
+                           "camera's view-axis Z converted); 1e10 where no surface")
+            if depth else None,
             "codec": p.codec.lower(), "quality": p.quality,
             "blend_file": bpy.data.filepath,
         }
-        self.manifest = plan.manifest_dict(
+        return plan.manifest_dict(
             blender_version=bpy.app.version_string, camera=camera, width=self.width,
             height=self.height, n_theta=p.theta_steps, n_phi=p.phi_steps, layout=self.layout,
             frames=frames, depth_file=depth, sampler=sampler)
-        self.core.write_manifest(self.manifest, str(self.capture_dir))  # validates, atomic
 
     def _job_encode(self):
         missing = plan.missing_frames(self.capture_dir, self.entries)
@@ -325,22 +392,37 @@ class BakeSession:
             raise RuntimeError(f"cannot encode: {len(missing)} light directions are not rendered "
                                f"yet (first: {missing[0]}); render them (frames option) first")
         self.pif_path = self.out_dir / plan.PIF_NAME
-        fit = plan.fit_for(self.props.fit, self.props.hemisphere)
-        progress = lambda *a: not self.cancelled  # noqa: E731  (False stops the encoder)
-        args = dict(lmax=self.props.lmax, fit=fit, progress=progress)
-        codec = {} if self.props.codec == 'RAW' else dict(codec=self.props.codec.lower(),
-                                                           quality=self.props.quality)
-        try:
-            self.core.encode_capture(str(self.capture_dir), str(self.pif_path), **args, **codec)
-        except TypeError:
-            if not codec:
-                raise
-            self.report(f"plenillum: this core has no {self.props.codec} codec option yet; "
-                        "the .pif is stored uncompressed")
-            self.core.encode_capture(str(self.capture_dir), str(self.pif_path), **args)
+        p = self.props
+        args = dict(lmax=p.lmax, fit=plan.fit_for(p.fit, p.hemisphere), progress=self._progress,
+                    codec=p.codec.lower())
+        if p.codec == 'DCT':
+            args["quality"] = p.quality
+        call = lambda: self.core.encode_capture(  # noqa: E731
+            str(self.capture_dir), str(self.pif_path), **args)
+        if not self.threaded:
+            call()
+            return None
+        # With a window the encode runs beside the UI (the core releases the GIL), so the
+        # progress bar moves and Esc stops it through the progress callback.
+        def work():
+            try:
+                call()
+            except BaseException as e:  # handed to step(), which raises it in the UI thread
+                self.worker_error = e
+        self.worker_error = None
+        self.worker = threading.Thread(target=work, name="plenillum encode", daemon=True)
+        self.worker.start()
+        return RUNNING
+
+    def _progress(self, done, total, what=""):
+        """The encoder's progress callback (any thread): False stops it with Cancelled."""
+        self.job_fraction = done / total if total else 0.0
+        return not self.cancelled
 
     # ----- teardown --------------------------------------------------------------------------
     def close(self) -> list:
+        self.cancelled = True  # a running encode stops at its next progress call
+        self._join_worker()
         for f in self.scratch:  # only this session's: other shares may be writing beside it
             f.unlink(missing_ok=True)
         self.scratch.clear()

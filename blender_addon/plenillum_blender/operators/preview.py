@@ -1,10 +1,11 @@
-"""bpy.ops.plenillum.preview(): relight the baked .pif from the scene's own lights.
+"""bpy.ops.plenillum.preview(): relight the baked .pif from the scene's own lights and World.
 
-The relit image goes to the linear float image "plenillum preview" (shown in an Image Editor)
-and, on request, becomes the World background through a separate "plenillum preview" world.
-A depsgraph handler relights again whenever a light changes, so dragging a Sun around updates
-the image live. All relighting is plenillum.relight; this module only gathers lights and moves
-pixels.
+The relit image goes to the linear float image "plenillum preview" (shown in an Image Editor),
+on request becomes the World background through a separate "plenillum preview" world, and for a
+bake from the active camera the camera's background image. A depsgraph handler (persistent, so
+it outlives File > Open) relights again whenever a light or the World changes, so dragging a
+light around updates the image live. All relighting is plenillum.relight; this module only
+gathers lights (light_mapping turns them into plenillum's units) and moves pixels.
 """
 
 from __future__ import annotations
@@ -15,22 +16,27 @@ from pathlib import Path
 
 import bpy
 import numpy as np
+from bpy.app.handlers import persistent
 
 from .. import bake_plan as plan
 from ..core_path import import_plenillum
-from ..light_mapping import lights_for_relight
-from .bake_session import TEMP_TAG
+from ..light_mapping import lights_for_relight, world_light
+from .bake_session import PREVIEW_WORLD, TEMP_TAG, user_world
 
 IMAGE_NAME = "plenillum preview"
-WORLD_NAME = "plenillum preview"
+WORLD_NAME = PREVIEW_WORLD
 
 _cache = {"pif": None, "key": None, "maps": None, "world_key": None, "world": None,
-          "rgba": None}
+          "rgba": None, "world_colour": None}
 _state = {"baking": False, "busy": False}
 
 
 def set_baking(on: bool):
     _state["baking"] = on
+
+
+def is_baking() -> bool:
+    return _state["baking"]
 
 
 def pif_path(scene) -> Path:
@@ -67,26 +73,98 @@ def _world_layer(core, path: Path):
     return _cache["world"]
 
 
+def _light_record(obj) -> dict:
+    light = obj.data
+    rec = {"name": obj.name, "type": light.type, "matrix_world": obj.matrix_world,
+           "color": tuple(light.color), "energy": light.energy,
+           "visible": not obj.hide_render and obj.visible_get()}
+    if light.type == 'SUN':
+        rec["angle"] = light.angle
+    if light.type in ('POINT', 'SPOT'):
+        rec["shadow_soft_size"] = light.shadow_soft_size
+    if light.type == 'SPOT':
+        rec["spot_size"], rec["spot_blend"] = light.spot_size, light.spot_blend
+    if light.type == 'AREA':
+        rec["shape"], rec["size"], rec["size_y"] = light.shape, light.size, light.size_y
+    return rec
+
+
 def scene_light_records(scene):
     """The scene's own lights (not the bake's temporary ones) as plain records."""
-    out = []
-    for obj in scene.objects:
-        if obj.type != 'LIGHT' or obj.get(TEMP_TAG):
-            continue
-        out.append({"name": obj.name, "type": obj.data.type, "matrix_world": obj.matrix_world,
-                    "color": tuple(obj.data.color), "energy": obj.data.energy,
-                    "visible": not obj.hide_render})
-    return out
+    return [_light_record(obj) for obj in scene.objects
+            if obj.type == 'LIGHT' and not obj.get(TEMP_TAG)]
+
+
+def _world_record(scene, path: Path):
+    """{color, strength, image, rotation} of the World for light_mapping.world_light, or a string
+    saying why this World cannot be relit live. A plain colour is written once as a small
+    constant image beside the .pif (the core's environment light reads an image file)."""
+    w = user_world(scene)
+    if w is None:
+        return None
+    if not w.use_nodes:
+        return _constant_world(tuple(w.color), 1.0, path)
+    out = next((n for n in w.node_tree.nodes
+                if n.bl_idname == "ShaderNodeOutputWorld" and n.is_active_output), None)
+    link = out.inputs["Surface"].links[0] if out and out.inputs["Surface"].is_linked else None
+    bg = link.from_node if link else None
+    if bg is None or bg.bl_idname != "ShaderNodeBackground" or bg.inputs["Strength"].is_linked:
+        return f"World '{w.name}': only a Background node (colour or Environment Texture) relights"
+    strength = bg.inputs["Strength"].default_value
+    colour = bg.inputs["Color"]
+    if not colour.is_linked:
+        return _constant_world(tuple(colour.default_value)[:3], strength, path)
+    env = colour.links[0].from_node
+    if env.bl_idname != "ShaderNodeTexEnvironment" or env.image is None:
+        return f"World '{w.name}': its colour comes from a {env.bl_label} node, not an image"
+    if env.image.packed_file is not None or env.image.source != 'FILE':
+        return f"World '{w.name}': image '{env.image.name}' is packed or generated, not a file"
+    return {"image": bpy.path.abspath(env.image.filepath, library=env.image.library),
+            "strength": strength, "rotation": _mapping_rotation(env)}
+
+
+def _mapping_rotation(env):
+    """The Environment Texture's lookup rotation (3×3 rows) from a Mapping node on its Vector,
+    or None. Point and Vector mappings rotate the lookup by R, Texture ones by R⁻¹."""
+    if not env.inputs["Vector"].is_linked:
+        return None
+    mapping = env.inputs["Vector"].links[0].from_node
+    if mapping.bl_idname != "ShaderNodeMapping":
+        return None
+    r = mapping.inputs["Rotation"].default_value.to_matrix()
+    if mapping.vector_type == 'TEXTURE':
+        r = r.transposed()
+    return [list(row) for row in r]
+
+
+def _constant_world(rgb, strength, path: Path):
+    """A 128×64 image of one colour: enough rows for the core's solid-angle sum to keep the
+    higher SH bands of a constant near zero (below 5e-4 of the l = 0 term up to l_max 8; 64×32
+    leaves 1.7e-3)."""
+    f = path.parent / "preview_world.exr"
+    key = (str(f), tuple(round(float(c), 7) for c in rgb))
+    if _cache["world_colour"] != key or not f.is_file():
+        core = import_plenillum()
+        core.write_image(str(f), np.broadcast_to(np.asarray(rgb, np.float32), (64, 128, 3)).copy())
+        _cache["world_colour"] = key
+    return {"image": str(f), "strength": strength}
 
 
 def relight_scene(scene):
-    """(relit (H, W, 3) float32 top row first, lights used, names of lights not supported)."""
+    """(relit (H, W, 3) float32 top row first, lights used, names of lights not relit)."""
     core = import_plenillum()
     path = pif_path(scene)
     maps = _load_maps(core, path)
     lights, ignored = lights_for_relight(scene_light_records(scene))
+    mode = scene.plenillum.preview_world
+    if mode == 'LIVE':
+        rec = _world_record(scene, path)
+        if isinstance(rec, str):
+            ignored.append(rec)
+        elif world_light(rec) is not None:
+            lights.append(world_light(rec))
     rgb = np.asarray(core.relight(maps, lights), dtype=np.float32)
-    if scene.plenillum.preview_world_layer:
+    if mode == 'BAKED':
         world = _world_layer(core, path)
         if world is not None:
             rgb = rgb + world
@@ -132,6 +210,29 @@ def update_preview(scene):
     return img, lights, ignored, ms
 
 
+def _camera_backgrounds(cam_data):
+    return [bg for bg in cam_data.background_images
+            if bg.image is not None and bg.image.name == IMAGE_NAME]
+
+
+def set_preview_in_camera(scene, on: bool):
+    """Shows the relit image as the active camera's background image (in front of the scene, so
+    the camera view shows exactly the relit image), or removes it again."""
+    cam = scene.camera
+    if cam is None or cam.type != 'CAMERA':
+        if on:
+            raise RuntimeError("the scene has no active camera")
+        return
+    for bg in _camera_backgrounds(cam.data):
+        cam.data.background_images.remove(bg)
+    if not on:
+        return
+    img = bpy.data.images.get(IMAGE_NAME) or write_image(relight_scene(scene)[0])
+    bg = cam.data.background_images.new()
+    bg.image, bg.alpha, bg.display_depth, bg.frame_method = img, 1.0, 'FRONT', 'FIT'
+    cam.data.show_background_images = True
+
+
 def _preview_world(img):
     world = bpy.data.worlds.get(WORLD_NAME)
     if world is None:
@@ -163,17 +264,21 @@ def set_preview_as_world(scene, on: bool):
 
 
 def _light_changed(depsgraph) -> bool:
+    """A light, a light object or a World (its nodes included) changed."""
     for u in depsgraph.updates:
         idb = u.id
-        if isinstance(idb, bpy.types.Light):
+        if isinstance(idb, (bpy.types.Light, bpy.types.World)):
             return True
         if isinstance(idb, bpy.types.Object) and idb.type == 'LIGHT' and not idb.get(TEMP_TAG):
             return True
+        if isinstance(idb, bpy.types.NodeTree) and idb.bl_idname == "ShaderNodeTree":
+            return True  # a world's nodes (a material's too: cheap to relight once more)
     return False
 
 
+@persistent
 def on_depsgraph_update(scene, depsgraph):
-    """Relights live when a light moves or changes (registered by register())."""
+    """Relights live when a light or the World changes. Persistent, so File > Open keeps it."""
     props = getattr(scene, "plenillum", None)
     if props is None or not props.live_preview or _state["baking"] or _state["busy"]:
         return
@@ -188,11 +293,27 @@ def on_depsgraph_update(scene, depsgraph):
         _state["busy"] = False
 
 
+@persistent
+def on_load_post(*_args):
+    """A newly opened file has its own bake: forget the cached maps and images."""
+    _cache.update(pif=None, key=None, maps=None, world_key=None, world=None, rgba=None,
+                  world_colour=None)
+    _state["busy"] = False
+
+
 class PLENILLUM_OT_preview(bpy.types.Operator):
-    """Relight the baked scene from the scene's Sun lights into the "plenillum preview" image"""
+    """Relight the baked scene from the scene's lights and World into the "plenillum preview"
+    image"""
     bl_idname = "plenillum.preview"
     bl_label = "Preview Relighting"
     bl_options = {'REGISTER'}
+
+    @classmethod
+    def poll(cls, context):
+        if _state["baking"]:
+            cls.poll_message_set("a bake is running")
+            return False
+        return getattr(context.scene, "plenillum", None) is not None
 
     def execute(self, context):
         try:
@@ -201,8 +322,7 @@ class PLENILLUM_OT_preview(bpy.types.Operator):
             self.report({'ERROR'}, f"plenillum preview: {e}")
             return {'CANCELLED'}
         if ignored:
-            self.report({'WARNING'}, "not relit yet (only Sun lights map to plenillum today): " +
-                        ", ".join(ignored))
+            self.report({'WARNING'}, "not relit: " + ", ".join(ignored))
         self.report({'INFO'}, f"plenillum: relit {len(lights)} lights in {ms:.1f} ms")
         if context.screen is not None:  # show it in an open Image Editor, if any
             for area in context.screen.areas:
@@ -211,14 +331,20 @@ class PLENILLUM_OT_preview(bpy.types.Operator):
         return {'FINISHED'}
 
 
+_HANDLERS = ((bpy.app.handlers.depsgraph_update_post, on_depsgraph_update),
+             (bpy.app.handlers.load_post, on_load_post))
+
+
 def register():
     bpy.utils.register_class(PLENILLUM_OT_preview)
-    if on_depsgraph_update not in bpy.app.handlers.depsgraph_update_post:
-        bpy.app.handlers.depsgraph_update_post.append(on_depsgraph_update)
+    for handlers, fn in _HANDLERS:
+        if fn not in handlers:
+            handlers.append(fn)
 
 
 def unregister():
-    while on_depsgraph_update in bpy.app.handlers.depsgraph_update_post:
-        bpy.app.handlers.depsgraph_update_post.remove(on_depsgraph_update)
+    for handlers, fn in reversed(_HANDLERS):
+        while fn in handlers:
+            handlers.remove(fn)
     bpy.utils.unregister_class(PLENILLUM_OT_preview)
-    _cache.update(pif=None, key=None, maps=None, world_key=None, world=None)
+    on_load_post()
