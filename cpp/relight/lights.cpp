@@ -193,19 +193,11 @@ std::array<double, 9> rotation_field(const json& j, const WorldFrame& frame,
 
 void parse_area(const json& j, const WorldFrame& frame, Light& light, const std::string& where) {
   std::string shape = j.value("shape", std::string("rectangle"));
-  if (shape == "rectangle") {
-    light.shape = AreaShape::rectangle;
+  if (shape == "rectangle" || shape == "ellipse") {  // axis1, axis2: edges, or the diameters
+    light.shape = shape == "rectangle" ? AreaShape::rectangle : AreaShape::ellipse;
     Vec3 u = vec3_field(j, "axis1", where), v = vec3_field(j, "axis2", where);
     if (length(cross(u, v)) < 1e-12)
-      throw Error(where + ": fields \"axis1\" and \"axis2\" must span a rectangle");
-    light.edge_u = frame.to_core(u);
-    light.edge_v = frame.to_core(v);
-    light.axis = normalize(cross(light.edge_u, light.edge_v));
-  } else if (shape == "ellipse") {  // axis1, axis2: its full diameters, like a rectangle's edges
-    light.shape = AreaShape::ellipse;
-    Vec3 u = vec3_field(j, "axis1", where), v = vec3_field(j, "axis2", where);
-    if (length(cross(u, v)) < 1e-12)
-      throw Error(where + ": fields \"axis1\" and \"axis2\" must span an ellipse");
+      throw Error(where + ": fields \"axis1\" and \"axis2\" must span a " + shape);
     light.edge_u = frame.to_core(u);
     light.edge_v = frame.to_core(v);
     light.axis = normalize(cross(light.edge_u, light.edge_v));
@@ -259,6 +251,7 @@ Light parse_light(const json& j, const WorldFrame& frame, const std::string& whe
     light.up = j.contains("up") ? frame.to_core(unit_vec3(j, "up", where)) : Vec3{0, 1, 0};
     if (length(cross(light.up, light.axis)) < 1e-9)
       throw Error(where + ": field \"up\" must not be parallel to the projector's axis");
+    light.right_handed = frame.right_handed;
   }
   if (light.type == LightType::area) parse_area(j, frame, light, where);
   if (light.type == LightType::environment) {

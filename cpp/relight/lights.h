@@ -49,6 +49,9 @@ struct Light {
   std::string image;
   double fov_deg = 40;
   Vec3 up{0, 1, 0};  // core frame (projector: the slide's up, made orthogonal to the axis)
+  // projector: the handedness of the lights' renderer (WorldFrame::right_handed), which decides
+  // which side of the beam the slide's right edge falls on, as in that renderer's own images.
+  bool right_handed = false;
   // area: a rectangle spanned by edge vectors u and v (full lengths, core frame), the ellipse
   // inscribed in it, or a disk of `radius` facing `axis`; `samples` stratified point lights share the intensity.
   AreaShape shape = AreaShape::rectangle;

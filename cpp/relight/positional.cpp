@@ -144,8 +144,8 @@ std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Im
         slides.push_back(read_image_channels(l.image, 3));
         Emitter e = point_emitter(l, l.position, 1);
         e.slide = &slides.back();
-        Vec3 right = normalize(cross(l.up, l.axis));  // camera_basis: right = up × forward
-        Vec3 up = cross(l.axis, right);
+        Vec3 right = normalize(view_right(l.right_handed, l.axis, l.up));  // as camera_basis
+        Vec3 up = l.right_handed ? cross(right, l.axis) : cross(l.axis, right);
         set3(e.axis, l.axis);
         set3(e.right, right);
         set3(e.up, up);

@@ -82,7 +82,48 @@ def run():
     except RuntimeError as e:
         results["bad_output_error"] = str(e)
     results["after_bad_output"] = diff(before, common.scene_snapshot(scene))
+    results.update(threaded_encode(scene, out / "full", BakeSession, BakeCancelled))
     common.write_results(results_path, results)
+
+
+def threaded_encode(scene, folder, BakeSession, BakeCancelled):
+    """The modal operator's encode: in a thread, finished by polling step(), and cancelled
+    through the encoder's progress callback (Esc), leaving no .pif. The settings are the ones
+    the session started with, whatever the panel says later."""
+    import time
+    scene.plenillum.output_dir = str(folder)
+    pif = folder / "scene.pif"
+    pif.unlink()
+    res = {}
+    session = BakeSession(scene, stage='ENCODE', threaded=True)
+    session.start()
+    lmax = scene.plenillum.lmax
+    scene.plenillum.lmax = lmax + 1  # edited during the bake: this bake keeps its own
+    res["settings_read_once"] = session.props.lmax == lmax
+    polls = 0
+    while session.step():
+        polls += 1
+        time.sleep(0.005)
+    session.close()
+    scene.plenillum.lmax = lmax
+    res["threaded_encode_wrote_pif"] = pif.is_file()
+    res["threaded_encode_polls"] = polls
+    pif.unlink()
+    session = BakeSession(scene, stage='ENCODE', threaded=True)
+    session.start()
+    while session.worker is None:
+        session.step()  # the manifest, then the encode starts in its thread
+    session.cancel()
+    try:
+        while session.step():
+            time.sleep(0.005)
+        res["encode_cancel_raised"] = False
+    except BakeCancelled:
+        res["encode_cancel_raised"] = True
+    session.close()
+    res["encode_cancel_left_pif"] = pif.is_file()
+    res["encode_cancel_left_files"] = sorted(p.name for p in folder.glob(".*"))
+    return res
 
 
 common.main_guard(run)

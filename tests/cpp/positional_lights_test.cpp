@@ -210,16 +210,18 @@ TEST(PositionalLights, OneSidedAreaLightIsLambertianAndDarkBehind) {
   ASSERT_NEAR(up[0].axis.y, 1, 1e-12);
   Image a = relight_scene(s.maps, up, &s.points, "test");
   Image b = relight_scene(s.maps, down, &s.points, "test");
-  auto samples = area_light_samples(up[0]);
-  for (int p = 0; p < W * H; ++p) {
-    double expected_up = 0, expected_down = 0;
-    for (Vec3 q : samples) {
+  // cos at the light between its normal and the way to the surface point, zero behind.
+  auto expected = [&](const Light& l, int p) {
+    double sum = 0;
+    for (Vec3 q : area_light_samples(l)) {
       Vec3 to = q - s.surface(p);
-      double c = -normalize(to).y;  // cos at the light: towards the surface point, off +y
-      double e = 2.0 / 9 * s.response(p, to) / dot(to, to);
-      expected_up += c > 0 ? e * c : 0;
-      expected_down += c < 0 ? -e * c : 0;
+      double c = -dot(normalize(to), l.axis);
+      if (c > 0) sum += 2.0 / 9 * s.response(p, to) / dot(to, to) * c;
     }
+    return sum;
+  };
+  for (int p = 0; p < W * H; ++p) {
+    double expected_up = expected(up[0], p), expected_down = expected(down[0], p);
     EXPECT_NEAR(a.pixels[p * 3], expected_up, 1e-4 * (1 + expected_up)) << p;
     EXPECT_NEAR(b.pixels[p * 3], expected_down, 1e-4 * (1 + expected_down)) << p;
   }

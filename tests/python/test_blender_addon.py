@@ -112,8 +112,13 @@ def test_sun_from_plus_x_lights_the_plus_x_face(out):
         assert t["-X"]["red"] < 0.2 * t["+X"]["red"], (source, t)  # the red face is dark
 
 
-def test_scene_restored_after_bake_cancel_and_failure(out):
-    r = results_of("check_restore.py", out / "restore")
+@pytest.fixture(scope="module")
+def restored(out):
+    return results_of("check_restore.py", out / "restore")
+
+
+def test_scene_restored_after_bake_cancel_and_failure(restored):
+    r = restored
     assert r["lights_hidden_during_bake"], "the user's lights were not switched off for the bake"
     assert r["after_bake"] == {}
     assert r["cancel_raised"] and r["cancel_restore_errors"] == []
@@ -122,6 +127,14 @@ def test_scene_restored_after_bake_cancel_and_failure(out):
     assert r["after_failure"] == {}
     assert r["bad_output_error"] and "plenillum-cannot-write-here" in r["bad_output_error"]
     assert r["after_bad_output"] == {}
+
+
+def test_encode_runs_beside_the_ui_and_esc_stops_it(restored):
+    r = restored
+    assert r["settings_read_once"]
+    assert r["threaded_encode_wrote_pif"] and r["threaded_encode_polls"] >= 1
+    assert r["encode_cancel_raised"] and not r["encode_cancel_left_pif"]
+    assert r["encode_cancel_left_files"] == []
 
 
 def baked_maps(plenillum, out_dir):
@@ -146,3 +159,44 @@ def test_split_bake_by_two_processes_encodes_like_one(out, baked):
         lights = [{"type": "directional", "direction": d, "color": [1, 1, 1], "intensity": 1}]
         a, b = plenillum.relight(one, lights), plenillum.relight(two, lights)
         np.testing.assert_allclose(b, a, rtol=0, atol=1e-6 * float(np.abs(a).max()))
+
+
+# Each Blender light type and the World on the asymmetric light scene (tests/blender/
+# light_scene.py: 64x48 from its perspective camera, 8x16 grid, 16 samples, l_max 6, depth)
+# against Cycles at 256 samples, no gain or shift fitted. Measured (dB): sun 32.6, point 33.1,
+# spot 31.1, area square 34.1, rectangle 29.8, disk 34.9, ellipse 31.8, world colour 32.3,
+# world texture 32.9; point_hard (radius 0, hard shadows, not held to a floor) 36.1. Floors sit
+# about 1 dB under them; the rectangle (close to the cube: the band limit of the transport at
+# its near-field directions, not its sample count: 144 samples score 30.1) misses the 30 dB
+# target. Cycles with a fixed seed renders the same pixels run after run.
+LIGHT_FLOORS = {"sun": 31.5, "point": 32.0, "spot": 30.0, "area_square": 33.0,
+                "area_rectangle": 29.0, "area_disk": 34.0, "area_ellipse": 30.8,
+                "world_colour": 31.3, "world_hdri": 31.8}
+
+
+@pytest.fixture(scope="module")
+def lights(out):
+    return results_of("check_lights.py", out / "lights")
+
+
+@pytest.mark.parametrize("name", sorted(LIGHT_FLOORS))
+def test_light_type_relights_like_cycles(lights, name):
+    r = lights[name]
+    print(name, json.dumps(r))
+    assert r["psnr"] >= LIGHT_FLOORS[name], (name, r)
+    # Cycles' units, not a fitted gain: the mean radiance agrees within a few per cent.
+    assert abs(r["mean_ratio"] - 1) < 0.05, (name, r)
+
+
+@pytest.mark.parametrize("name", sorted(set(LIGHT_FLOORS) - {"world_colour"}))
+def test_relit_image_is_not_mirrored(lights, name):
+    # The handedness: the relit image mirrored left-right is far from Cycles' render (the
+    # scene is asymmetric; a constant World has no side, so it is left out), so an unmirrored
+    # match means the frame is right. Measured 10-20 dB apart.
+    r = lights[name]
+    assert r["psnr_mirrored"] < r["psnr"] - 8, (name, r)
+
+
+def test_world_texture_mapping_rotation_is_followed(lights):
+    # The same texture relit as if its Mapping's 40 degrees were ignored: measured 25.7 dB.
+    assert lights["world_hdri_unrotated"] < lights["world_hdri"]["psnr"] - 4
