@@ -17,6 +17,7 @@
 #include "encode/write_options.h"
 #include "image/image.h"
 #include "relight/lights.h"
+#include "relight/positional.h"
 #include "sphere/world_frame.h"
 #include "util/progress.h"
 
@@ -68,6 +69,10 @@ struct MapsWithMeta {
   nlohmann::json meta = nlohmann::json::object();
   std::vector<float> depth;
   std::string source = "CoefficientMaps";
+  // The surface points (eye + ray × depth) positional lights need, computed by the first relight
+  // that needs them and kept: a live preview relights the same maps many times a second. Reset
+  // whenever meta or depth is assigned.
+  std::shared_ptr<const SurfacePoints> points;
 };
 
 // save_pif/encode_capture's codec keywords map onto the core's CodecChoice

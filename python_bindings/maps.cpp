@@ -88,7 +88,10 @@ is the capture's when it has one.)doc")
       .def_property_readonly("channels", [](const MapsWithMeta& m) { return m.maps.channels; })
       .def_property(
           "meta", [](const MapsWithMeta& m) { return json_to_python(m.meta); },
-          [](MapsWithMeta& m, const py::object& meta) { m.meta = python_to_json(meta); },
+          [](MapsWithMeta& m, const py::object& meta) {
+            m.meta = python_to_json(meta);
+            m.points.reset();
+          },
           "The .pif meta as a dict (a copy; assign a dict to replace it).")
       .def_property(
           "depth",
@@ -99,6 +102,7 @@ is the capture's when it has one.)doc")
           },
           [](MapsWithMeta& m, const py::object& depth) {
             m.depth = depth_from_numpy(depth, m.maps.width, m.maps.height);
+            m.points.reset();
           },
           "float32 (H, W) copy of the distance along each pixel's ray to its surface (the .pif's "
           "depth section), or None; point, spot, projector and area lights need it. Assign an "

@@ -156,19 +156,21 @@ void require_depth(const MapsWithMeta& maps, std::span<const Light> lights) {
 
 // The CLI's relight of a whole .pif: relight_scene with the surface points from the maps' meta
 // (camera, world frame) and depth, computed only when a light is positional.
-py::array_t<float> relight_maps(const MapsWithMeta& maps, const py::object& lights,
+py::array_t<float> relight_maps(MapsWithMeta& maps, const py::object& lights,
                                 const py::object& frame) {
   std::vector<Light> ls = relight_lights(maps, lights, frame);
   require_depth(maps, ls);
+  std::shared_ptr<const SurfacePoints> points = maps.points;  // read and written under the GIL
   Image out;
   {
     py::gil_scoped_release nogil;
-    SurfacePoints points;
-    if (any_positional(ls))
-      points = surface_points_from_meta(maps.meta, maps.maps.width, maps.maps.height, maps.depth,
-                                        maps.source);
-    out = relight_scene(maps.maps, ls, &points, maps.source);
+    if (any_positional(ls) && !points)
+      points = std::make_shared<const SurfacePoints>(surface_points_from_meta(
+          maps.meta, maps.maps.width, maps.maps.height, maps.depth, maps.source));
+    SurfacePoints none;
+    out = relight_scene(maps.maps, ls, points ? points.get() : &none, maps.source);
   }
+  if (points) maps.points = points;
   return image_to_numpy(std::move(out));
 }
 
