@@ -17,6 +17,7 @@
 #include "encode/write_options.h"
 #include "image/image.h"
 #include "relight/lights.h"
+#include "relight/positional.h"
 #include "shadow/shadow_layer.h"
 #include "sphere/world_frame.h"
 #include "util/progress.h"
@@ -72,6 +73,10 @@ struct MapsWithMeta {
   std::vector<float> depth;
   ShadowLayer shadows;
   std::string source = "CoefficientMaps";
+  // The surface points (eye + ray × depth) positional lights need, computed by the first relight
+  // that needs them and kept: a live preview relights the same maps many times a second. Reset
+  // whenever meta or depth is assigned.
+  std::shared_ptr<const SurfacePoints> points;
 };
 
 // save_pif/encode_capture's codec keywords map onto the core's CodecChoice
