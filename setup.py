@@ -23,7 +23,7 @@ from setuptools.command.build_py import build_py
 ROOT = Path(__file__).resolve().parent
 # The folders the core finds by name beside its module (cmake/plenillum_install.cmake ships the
 # same list to <prefix>/share/plenillum).
-DATA_DIRS = ["povray_templates"]
+DATA_DIRS = ["povray_templates", "web"]
 
 
 def project_version():
@@ -43,8 +43,8 @@ class CMakeCore(build_ext):
                             f"-DPython_EXECUTABLE={os.path.realpath(sys.executable)}"],
                            check=True, env=env)
         jobs = os.environ.get("PLENILLUM_BUILD_JOBS", str(os.cpu_count() or 2))
-        subprocess.run(["cmake", "--build", str(build), "--target", "_core", "-j", jobs],
-                       check=True, env=env)
+        subprocess.run(["cmake", "--build", str(build), "--target", "_core", "plenillum_oiio",
+                        "-j", jobs], check=True, env=env)
         suffix = sysconfig.get_config_var("EXT_SUFFIX")
         built = build / "python" / "plenillum" / f"_core{suffix}"
         if not built.exists():
@@ -53,6 +53,8 @@ class CMakeCore(build_ext):
         target = Path(self.get_ext_fullpath(ext.name))
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(built, target)
+        # Non-EXR images go through the OpenImageIO module, loaded from beside the extension.
+        shutil.copy2(build / "lib" / "libplenillum_oiio.so", target.parent)
 
 
 class WithDataDirs(build_py):

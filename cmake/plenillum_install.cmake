@@ -9,9 +9,12 @@ set(PLENILLUM_PYTHON_INSTALL_DIR
     "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages"
     CACHE STRING "Where under the prefix the plenillum Python package goes")
 # The data folders binaries look up by name (find_data_dir); a new one is one more entry.
-set(PLENILLUM_DATA_DIRS povray_templates)
+set(PLENILLUM_DATA_DIRS povray_templates web)
 
 install(TARGETS plenillum RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The OpenImageIO module every non-EXR image goes through, loaded on demand from beside the
+# installed code (image/oiio_loader.h looks in <prefix>/lib/plenillum).
+install(TARGETS plenillum_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/plenillum)
 
 # The headers a program needs to load a capture, encode it, read a .pif and relight it (with
 # everything they include); the rest of cpp/ is internal.

@@ -32,7 +32,11 @@ def core_files(build_python):
     modules = sorted(package.glob("_core*.so"))
     if not modules:
         sys.exit(f"plenillum: {package}/_core*.so is not built; run make build")
-    for path in sorted(package.glob("*.py")) + modules:
+    # Non-EXR images (PNG slides, HDR skies) go through the OpenImageIO module, which the core
+    # loads from beside itself.
+    oiio = build_python.parent / "lib" / "libplenillum_oiio.so"
+    extra = [oiio] if oiio.exists() else []
+    for path in sorted(package.glob("*.py")) + modules + extra:
         yield path, Path("plenillum_blender") / "bundled" / "plenillum" / path.name
 
 

@@ -12,6 +12,7 @@
 #include "image/image_io.h"
 #include "relight/scene_relight.h"
 #include "util/atomic_file.h"
+#include "util/data_dir.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -132,8 +133,7 @@ json write_data(const PifContents& pif, int lmax, const fs::path& dir, const Pro
 }  // namespace
 
 fs::path web_assets_dir() {
-  const char* env = std::getenv("PLENILLUM_WEB_ASSETS");
-  fs::path dir = env && *env ? fs::path(env) : fs::path(PLENILLUM_SOURCE_DIR) / "web";
+  const fs::path dir = find_data_dir("web", "PLENILLUM_WEB_ASSETS", "index.html");
   if (!fs::is_regular_file(dir / "index.html"))
     throw Error((dir / "index.html").string() +
                 ": the web viewer's page was not found (set PLENILLUM_WEB_ASSETS to the folder "

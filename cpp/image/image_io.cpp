@@ -156,10 +156,10 @@ void write_png_bytes(const fs::path& path, int width, int height, int channels,
   if (width <= 0 || height <= 0 || channels <= 0 ||
       bytes.size() != size_t(width) * height * channels)
     throw Error(path.string() + ": cannot write an empty or inconsistent image");
-  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT8);
-  spec.attribute("png:compressionLevel", compression);
+  // libpng's simplified API picks its own zlib level; `compression` is kept for callers.
+  (void)compression;
   write_atomically(path, [&](const fs::path& tmp) {
-    write_with_oiio(path, tmp, spec, OIIO::TypeDesc::UINT8, bytes.data());
+    write_png_srgb8(tmp, path, width, height, channels, bytes.data());
   });
 }
 

@@ -39,7 +39,7 @@ void write_image(const std::filesystem::path& path, const Image& image,
                  ExrPixelType exr_type = ExrPixelType::single);
 
 // 8-bit data written as it is (no transfer curve: the bytes are not radiance), as PNG, atomically.
-// `compression` is zlib's level 0..9.
+// `compression` (zlib's level 0..9) is not used: libpng's simplified API picks its own.
 void write_png_bytes(const std::filesystem::path& path, int width, int height, int channels,
                      const std::vector<uint8_t>& bytes, int compression = 9);
 

@@ -182,7 +182,6 @@ void parse_area(const JsonFields& f, const WorldFrame& frame, Light& light) {
     f.fail("shape", "must be \"rectangle\", \"ellipse\" or \"disk\", got '" + shape + "'");
   }
   if (f.has("one_sided")) light.one_sided = f.boolean("one_sided");
-  }
   light.samples = int(f.number_or("samples", 16, 1, 65536));
 }
 
