@@ -147,6 +147,11 @@ WebExportReport export_web(const fs::path& pif_path, const fs::path& out_dir,
   check_replaceable(out_dir);
   const fs::path assets = options.assets_dir.empty() ? web_assets_dir() : options.assets_dir;
   PifContents pif = read_pif(pif_path);
+  // Its maps hold the unshadowed response where the layer traces shadows: shown without the
+  // hull they would have no shadows at all.
+  if (!pif.visibility_hull.empty())
+    throw Error(source + " has a shadow layer (docs/shadows.md), which the web viewer does not "
+                "trace yet: export a .pif encoded with --no-shadows (plain SH)");
   const int lmax = options.lmax < 0 ? pif.maps.lmax : options.lmax;
   if (lmax > pif.maps.lmax)
     throw Error(source + ": --lmax " + std::to_string(lmax) + " is above the file's l_max " +

@@ -114,7 +114,7 @@ def test_depth_pass_matches_the_analytic_distances(tmp_path):
     assert "depth pass" not in r.stdout
     plenillum("encode", out, "-o", tmp_path / "s.pif", "--lmax", "1")
     info = json.loads(plenillum("info", tmp_path / "s.pif", "--json").stdout)
-    assert info["codec_params"]["sections"] == ["depth"]
+    assert info["codec_params"]["sections"][0] == "depth_log16"
 
 
 # --- 2. every light type against POV-Ray ------------------------------------------------------

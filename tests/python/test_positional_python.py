@@ -121,7 +121,10 @@ def test_depth_is_checked_and_settable(synthetic):
 def test_save_and_load_pif_keep_the_depth(synthetic, tmp_path):
     plenillum.save_pif(str(tmp_path / "s.pif"), synthetic)
     loaded = plenillum.load_pif(str(tmp_path / "s.pif"))
-    np.testing.assert_array_equal(loaded.depth, synthetic.depth)
+    # The depth_log16 section keeps depth to a relative 1e-4 here (docs/format.md); with the
+    # stored depth the relight is the same bit for bit.
+    np.testing.assert_allclose(loaded.depth, synthetic.depth, rtol=1e-4)
+    synthetic.depth = loaded.depth
     light = [{"type": "spot", "position": [0.4, 0.9, -0.6], "point_at": [0, 0, 2],
               "cone_angle": 60}]
     np.testing.assert_array_equal(plenillum.relight(loaded, light),
@@ -149,7 +152,7 @@ def cube_pif(tmp_path_factory):
     d = tmp_path_factory.mktemp("cube")
     run_cli("capture", "povray", CUBE, "--grid", "4x8", "--size", "32x16", "--eye", "1.7,0.5,-1.5",
             "--look-at", "0,0.5,0", "--depth", "-o", d / "capture")
-    run_cli("encode", d / "capture", "--lmax", "3", "-o", d / "cube.pif")
+    run_cli("encode", d / "capture", "--lmax", "3", "--no-shadows", "-o", d / "cube.pif")  # plain SH, as encode() makes
     sky = np.full((8, 16, 3), 0.2, np.float32)
     sky[1, 10] = [30, 25, 20]
     write_exr(d / "sky.exr", sky)
@@ -196,6 +199,7 @@ def test_encoded_capture_carries_its_depth(cube_pif):
     capture = plenillum.load_capture(str(cube_pif / "capture"))
     maps = plenillum.encode(capture, lmax=3)
     pif = plenillum.load_pif(str(cube_pif / "cube.pif"))
-    np.testing.assert_array_equal(maps.depth, pif.depth)
+    np.testing.assert_allclose(maps.depth, pif.depth, rtol=1e-4)  # depth_log16
+    maps.depth = pif.depth
     np.testing.assert_array_equal(plenillum.relight(maps, LIGHTS["point"]),
                                   plenillum.relight(pif, LIGHTS["point"]))

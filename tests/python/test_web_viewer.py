@@ -44,7 +44,8 @@ def export(tmp_path_factory):
     base = tmp_path_factory.mktemp("web")
     run("capture", "povray", ATTIC, "--grid", "6x12", "--camera", "equirect", "--size", "64x32",
         "--eye", "0,1.3,-1.5", "--look-at", "0,1.3,1", "--depth", "-o", base / "capture")
-    run("encode", base / "capture", "--lmax", LMAX, "-o", base / "attic.pif")
+    # The page shows plain SH; a shadow layer is refused (docs/web.md).
+    run("encode", base / "capture", "--lmax", LMAX, "--no-shadows", "-o", base / "attic.pif")
     run("export", "web", base / "attic.pif", "-o", base / "site")
     # An environment image beside the page, for the page and the CLI alike (8-bit sRGB PNG).
     env = np.zeros((16, 32, 3), np.uint8)
