@@ -47,7 +47,8 @@ TEST(JsonFields, UnknownKeysAreRejectedWithTheNearestKnownOne) {
   EXPECT_CONTAINS(e, "did you mean \"intensity\"?");
   f.allow({"intesity"});
   EXPECT_NO_THROW(f.reject_unknown());
-  JsonFields g(json::parse(R"({"zzz": 1})"), "m.json");
+  const json k = json::parse(R"({"zzz": 1})");  // JsonFields keeps a reference: not a temporary
+  JsonFields g(k, "m.json");
   g.has("type");
   e = error_of([&] { g.reject_unknown(); });
   EXPECT_CONTAINS(e, "field \"zzz\"");
