@@ -78,6 +78,22 @@ void for_each_voxel_near_ray(const VoxelGrid& g, Vec3 o, Vec3 d, double t0, doub
   }
 }
 
+// For each pixel whose mask is set, the voxels near the grid light's ray from its surface
+// point towards `direction` (from two voxels off the surface out of the grid), in parallel.
+template <class Visit>
+void for_each_frame_ray(const VoxelGrid& g, Vec3 direction, std::span<const float> points,
+                        std::span<const uint8_t> mask, double radius2, Visit&& visit) {
+  const long pixels = long(mask.size());
+  const double offset = 2.0 * g.cell, far = g.diagonal() + g.cell;
+#pragma omp parallel for schedule(dynamic, 256)
+  for (long i = 0; i < pixels; ++i) {
+    if (!mask[i]) continue;
+    const float* p = points.data() + 3 * i;
+    if (!finite_point(p)) continue;
+    for_each_voxel_near_ray(g, Vec3{p[0], p[1], p[2]}, direction, offset, far, radius2, visit);
+  }
+}
+
 }  // namespace
 
 VoxelGrid hull_grid_around(std::span<const float> points, int resolution, double min_cell) {
@@ -140,36 +156,16 @@ void HullCarver::carve_eye_rays(Vec3 eye, std::span<const float> points,
 
 void HullCarver::carve_lit_rays(Vec3 direction, std::span<const float> points,
                                 std::span<const uint8_t> lit) {
-  const long pixels = long(lit.size());
-  const double offset = 2.0 * grid_.cell, far = grid_.diagonal() + grid_.cell;
-#pragma omp parallel for schedule(dynamic, 256)
-  for (long i = 0; i < pixels; ++i) {
-    if (!lit[i]) continue;
-    const float* p = points.data() + 3 * i;
-    if (!finite_point(p)) continue;
-    for_each_voxel_near_ray(grid_, Vec3{p[0], p[1], p[2]}, direction, offset, far, radius2_,
-                            [&](size_t v) {
-                              std::atomic_ref<uint32_t>(light_votes_[v])
-                                  .fetch_add(1, std::memory_order_relaxed);
-                            });
-  }
+  for_each_frame_ray(grid_, direction, points, lit, radius2_, [&](size_t v) {
+    std::atomic_ref<uint32_t>(light_votes_[v]).fetch_add(1, std::memory_order_relaxed);
+  });
 }
 
 void HullCarver::mark_shadowed_rays(Vec3 direction, std::span<const float> points,
                                     std::span<const uint8_t> shadowed) {
-  const long pixels = long(shadowed.size());
-  const double offset = 2.0 * grid_.cell, far = grid_.diagonal() + grid_.cell;
-#pragma omp parallel for schedule(dynamic, 256)
-  for (long i = 0; i < pixels; ++i) {
-    if (!shadowed[i]) continue;
-    const float* p = points.data() + 3 * i;
-    if (!finite_point(p)) continue;
-    for_each_voxel_near_ray(grid_, Vec3{p[0], p[1], p[2]}, direction, offset, far, radius2_,
-                            [&](size_t v) {
-                              std::atomic_ref<uint8_t>(maybe_solid_[v]).store(
-                                  1, std::memory_order_relaxed);
-                            });
-  }
+  for_each_frame_ray(grid_, direction, points, shadowed, radius2_, [&](size_t v) {
+    std::atomic_ref<uint8_t>(maybe_solid_[v]).store(1, std::memory_order_relaxed);
+  });
 }
 
 VisibilityHull HullCarver::finish(int min_votes) const {
