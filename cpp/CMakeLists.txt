@@ -10,9 +10,13 @@ target_compile_options(plenillum_core PRIVATE -Wall -Wextra -Wno-unused-paramete
 # without errno and trapping maths (the file reads neither).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/relight/positional_batch.cpp
   PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
-target_compile_definitions(plenillum_core PUBLIC
-  PLENILLUM_VERSION="${PROJECT_VERSION}"
-  PLENILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(plenillum_core PUBLIC PLENILLUM_VERSION="${PROJECT_VERSION}")
+# Only the two files that look for the source tree learn where it is: every other object is the
+# same in every checkout (ccache hits in a fresh clone), and the installed package exports no
+# build path.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/util/data_dir.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_command.cpp PROPERTIES
+  COMPILE_DEFINITIONS "PLENILLUM_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 target_link_libraries(plenillum_core PUBLIC
   Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
   PRIVATE OpenEXR::OpenEXR PNG::PNG zstd::libzstd_shared ZLIB::ZLIB ${CMAKE_DL_LIBS})

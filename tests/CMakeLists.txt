@@ -3,9 +3,10 @@ file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/*_test.
 add_executable(plenillum_tests ${TEST_SOURCES})
 target_link_libraries(plenillum_tests PRIVATE plenillum_core GTest::gtest GTest::gtest_main
                       OpenImageIO::OpenImageIO)
-target_compile_definitions(plenillum_tests PRIVATE
-  PLENILLUM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
-  PLENILLUM_BINARY_DIR="${CMAKE_BINARY_DIR}")
+# Paths of this checkout only where a test reads them (other objects stay ccache hits in a clone).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cpp/camera_model_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/cpp/povray_driver_test.cpp PROPERTIES COMPILE_DEFINITIONS
+  "PLENILLUM_TEST_DATA=\"${CMAKE_CURRENT_SOURCE_DIR}/data\";PLENILLUM_BINARY_DIR=\"${CMAKE_BINARY_DIR}\";PLENILLUM_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 include(GoogleTest)
 gtest_discover_tests(plenillum_tests DISCOVERY_TIMEOUT 60)
 

@@ -11,8 +11,9 @@ file(GLOB FUZZ_CORE_SOURCES CONFIGURE_DEPENDS
   ${CORE}/sphere/*.cpp ${CORE}/capture/manifest.cpp)
 add_library(plenillum_fuzz_core STATIC ${FUZZ_CORE_SOURCES})
 target_include_directories(plenillum_fuzz_core PUBLIC ${CORE})
-target_compile_definitions(plenillum_fuzz_core PUBLIC
-  PLENILLUM_VERSION="${PROJECT_VERSION}" PLENILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(plenillum_fuzz_core PUBLIC PLENILLUM_VERSION="${PROJECT_VERSION}")
+set_source_files_properties(${CORE}/util/data_dir.cpp PROPERTIES
+  COMPILE_DEFINITIONS "PLENILLUM_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 target_link_libraries(plenillum_fuzz_core PUBLIC
   Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
   PRIVATE zstd::libzstd_shared ZLIB::ZLIB)
