@@ -21,11 +21,13 @@ build: deps
 test-cpp: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
+# One pytest worker per core (python3-pytest-xdist); a file's tests stay on one worker, so a
+# module's fixtures (a capture, a Slurm cluster, a browser) are made once.
 test-python: build
-	PYTHONPATH=$(BUILD)/python $(PYTHON) -m pytest -q tests/python
+	PYTHONPATH=$(BUILD)/python $(PYTHON) -m pytest -q -n $(JOBS) --dist loadfile tests/python
 
 # The C++ tests again under AddressSanitizer + UndefinedBehaviorSanitizer, in their own build dir
-# (only plenillum_tests is built there). ASAN_SKIP names tests (a ctest -E regex) that exercise
+# (only the test binaries are built there). ASAN_SKIP names tests (a ctest -E regex) that exercise
 # no code the others do not, but whose numerical loops take minutes when instrumented: they run
 # in the normal build only.
 ASAN_BUILD := build-asan
@@ -33,7 +35,7 @@ ASAN_SKIP  ?= ShBasis.OrthonormalToLmax64OnEveryExactGrid|Projection.HighOrderQu
 test-sanitize: deps
 	@cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPLENILLUM_SANITIZE=ON \
 	  -DPython_EXECUTABLE=$(PYTHON) >/dev/null
-	@cmake --build $(ASAN_BUILD) -j $(JOBS) --target plenillum_tests
+	@cmake --build $(ASAN_BUILD) -j $(JOBS) --target plenillum_tests plenillum_oiio_tests
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -E '$(ASAN_SKIP)'
 

@@ -1,7 +1,16 @@
-# C++ tests: one GoogleTest binary (plenillum_tests) with a file per concern, run by CTest.
+# C++ tests: GoogleTest binaries with a file per concern, run by CTest (a process per test).
+# The few tests that check our image I/O against OpenImageIO, an independent implementation,
+# are a binary of their own: linking OpenImageIO loads a few hundred shared libraries (~0.45 s,
+# ~0.9 s under ASan) before main, which every other test process should not pay.
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/*_test.cpp)
+set(OIIO_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cpp/capture_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/cpp/image_io_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/cpp/stream_encode_test.cpp)
+list(REMOVE_ITEM TEST_SOURCES ${OIIO_TEST_SOURCES})
 add_executable(plenillum_tests ${TEST_SOURCES})
-target_link_libraries(plenillum_tests PRIVATE plenillum_core GTest::gtest GTest::gtest_main
+target_link_libraries(plenillum_tests PRIVATE plenillum_core GTest::gtest GTest::gtest_main)
+add_executable(plenillum_oiio_tests ${OIIO_TEST_SOURCES})
+target_link_libraries(plenillum_oiio_tests PRIVATE plenillum_core GTest::gtest GTest::gtest_main
                       OpenImageIO::OpenImageIO)
 # Paths of this checkout only where a test reads them (other objects stay ccache hits in a clone).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cpp/camera_model_test.cpp
@@ -9,6 +18,7 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cpp/camera_model_test.cp
   "PLENILLUM_TEST_DATA=\"${CMAKE_CURRENT_SOURCE_DIR}/data\";PLENILLUM_BINARY_DIR=\"${CMAKE_BINARY_DIR}\";PLENILLUM_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 include(GoogleTest)
 gtest_discover_tests(plenillum_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(plenillum_oiio_tests DISCOVERY_TIMEOUT 60)
 
 if(PLENILLUM_FUZZ)
   add_subdirectory(fuzz)
