@@ -113,7 +113,19 @@ fs::path povray_templates_dir(const PovraySettings& settings) {
 
 std::string povray_version(const std::string& povray) {
   fs::path exe = povray_detail::resolve_povray(povray);
-  std::string out = run_and_capture(exe, {"--version"}, "povray --version");
+  // Even `--version` starts POV-Ray's threads, and gives up when they are slow to start on a
+  // loaded machine (see povray_pool.cpp): asked again a few times before that is an error.
+  std::string out;
+  for (int attempt = 0;; ++attempt) {
+    try {
+      out = run_and_capture(exe, {"--version"}, "povray --version");
+      break;
+    } catch (const Error& e) {
+      bool startup = std::string(e.what()).find("waiting for worker thread startup") !=
+                     std::string::npos;
+      if (!startup || attempt == 3) throw;
+    }
+  }
   std::smatch m;
   static const std::regex version(R"(POV-Ray\s+([0-9][^\s]*))");
   if (!std::regex_search(out, m, version)) {

@@ -18,8 +18,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// POV-Ray 3.7 gives up ("Timed out waiting for worker thread startup") when its render threads
+// take more than a few seconds to start, which happens on a loaded machine. Such a run rendered
+// nothing wrong: its remaining frames are run again, a few times at most.
+constexpr int kStartupRetries = 3;
+constexpr const char* kStartupTimeout = "Timed out waiting for worker thread startup";
+
+struct Queued {
+  PovrayRun run;
+  int attempt = 0;
+};
+
 struct Running {
   PovrayRun run;
+  int attempt = 0;
   fs::path dir, log;
   int next = 0;  // the next frame to hand over
   std::unique_ptr<ChildProcess> child;
@@ -112,7 +124,8 @@ PovrayPool::PovrayPool(PovrayInvocation invocation, fs::path work_dir, int max_p
 void PovrayPool::run(const std::vector<PovrayRun>& runs,
                      const std::function<void(int, const fs::path&)>& on_frame,
                      const std::function<void()>& tick) {
-  std::deque<PovrayRun> pending(runs.begin(), runs.end());
+  std::deque<Queued> pending;
+  for (const PovrayRun& run : runs) pending.push_back({run});
   std::vector<Running> running;
   auto remove_dir = [](const fs::path& dir) {
     std::error_code ec;
@@ -122,7 +135,8 @@ void PovrayPool::run(const std::vector<PovrayRun>& runs,
     while (!pending.empty() || !running.empty()) {
       while (!pending.empty() && int(running.size()) < max_processes_) {
         Running r;
-        r.run = pending.front();
+        r.run = pending.front().run;
+        r.attempt = pending.front().attempt;
         pending.pop_front();
         r.next = r.run.first;
         r.dir = work_dir_ / ("run" + std::to_string(processes_started_));
@@ -139,6 +153,15 @@ void PovrayPool::run(const std::vector<PovrayRun>& runs,
         collect(r, !alive && r.child->succeeded(), on_frame);
         if (alive) {
           ++k;
+          continue;
+        }
+        if (!r.child->succeeded() && r.attempt < kStartupRetries &&
+            tail_of_file(r.log, 12).find(kStartupTimeout) != std::string::npos) {
+          PovrayRun rest = r.run;
+          rest.first = r.next;  // the frames already handed over stay done
+          pending.push_front({rest, r.attempt + 1});
+          remove_dir(r.dir);
+          running.erase(running.begin() + long(k));
           continue;
         }
         if (!r.child->succeeded() || r.next <= r.run.last)

@@ -292,3 +292,37 @@ def test_usage_errors_name_the_flag(tmp_path, flag, value):
 def test_eye_is_required(tmp_path):
     r = plenillum("capture", "povray", CUBE, "-o", tmp_path / "cap", check=False)
     assert r.returncode != 0 and "--eye" in r.stderr
+
+
+def flaky_povray(tmp_path, failures):
+    """A `povray` that fails like POV-Ray 3.7 on a loaded machine (its threads slow to start)
+    the first `failures` times it is run, and is the real POV-Ray after that."""
+    counter = tmp_path / "calls"
+    script = tmp_path / "flaky-povray"
+    script.write_text(f"""#!/bin/sh
+n=$(cat {counter} 2>/dev/null || echo 0); echo $((n + 1)) > {counter}
+if [ "$n" -lt {failures} ]; then
+  echo "Timed out waiting for worker thread startup" >&2; exit 1
+fi
+exec {shutil.which("povray")} "$@"
+""")
+    script.chmod(0o755)
+    return script, counter
+
+
+def test_povray_threads_slow_to_start_are_run_again(tmp_path):
+    script, counter = flaky_povray(tmp_path, failures=2)  # `--version`, then the first run
+    out = tmp_path / "cap"
+    plenillum("capture", "povray", CUBE, "--grid", "2x4", "--size", "8x4", "--eye", "2,1,-2",
+              "--no-unshadowed", "--povray", script, "-o", out)
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert len(manifest["frames"]) == 8
+    assert all((out / f["file"]).exists() for f in manifest["frames"])
+    assert int(counter.read_text()) >= 3  # both failures were retried
+
+
+def test_povray_that_never_starts_its_threads_is_an_error(tmp_path):
+    script, _ = flaky_povray(tmp_path, failures=99)
+    r = plenillum("capture", "povray", CUBE, "--grid", "2x4", "--size", "8x4", "--eye", "2,1,-2",
+                  "--povray", script, "-o", tmp_path / "cap", check=False)
+    assert r.returncode != 0 and "Timed out waiting for worker thread startup" in r.stderr
