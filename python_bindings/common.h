@@ -72,6 +72,7 @@ struct MapsWithMeta {
   nlohmann::json meta = nlohmann::json::object();
   std::vector<float> depth;
   ShadowLayer shadows;
+  std::vector<float> static_layer;  // [y][x][rgb]; empty without one (relight/static_layer.h)
   std::string source = "CoefficientMaps";
   // The surface points (eye + ray × depth) positional lights need, computed by the first relight
   // that needs them and kept: a live preview relights the same maps many times a second. Reset

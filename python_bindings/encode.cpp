@@ -34,6 +34,7 @@ std::shared_ptr<MapsWithMeta> encode(const CaptureStack& capture, int lmax, cons
   }
   out->meta = pif_meta(capture.manifest, projector);
   out->depth = capture.depth;  // positional lights need it
+  out->static_layer = capture.static_layer;  // relight adds it back
   out->source = capture.dir.string();
   return out;
 }

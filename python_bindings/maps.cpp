@@ -107,6 +107,15 @@ is the capture's when it has one.)doc")
           "float32 (H, W) copy of the distance along each pixel's ray to its surface (the .pif's "
           "depth section), or None; point, spot, projector and area lights need it. Assign an "
           "array (or None) to replace it.")
+      .def_property_readonly(
+          "static_layer",
+          [](const MapsWithMeta& m) -> py::object {
+            if (m.static_layer.empty()) return py::none();
+            return adopt_vector(std::vector<float>(m.static_layer),
+                                {m.maps.height, m.maps.width, 3});
+          },
+          "float32 (H, W, 3) copy of the static layer (what the scene showed without the grid "
+          "light; the .pif's static_layer section), or None; relight() adds it back.")
       .def("__repr__", [](const MapsWithMeta& m) {
         return "<CoefficientMaps l_max " + std::to_string(m.maps.lmax) + ", " +
                std::to_string(m.maps.width) + "x" + std::to_string(m.maps.height) + ", " +

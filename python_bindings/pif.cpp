@@ -36,6 +36,7 @@ void declare_pif(py::module_& m) {
         PifWriteOptions options =
             pif_write_options(args, maps.maps.count(), peak.is_none() ? 1.0 : peak.cast<double>());
         options.depth = maps.depth;  // a depth section when the maps carry one
+        options.static_layer = maps.static_layer;  // and a static layer
         PifWriteReport report;
         {
           py::gil_scoped_release nogil;
@@ -68,6 +69,7 @@ them).)doc");
           out->maps = std::move(contents.maps);
           out->meta = std::move(contents.header.meta);
           out->depth = std::move(contents.depth);
+          out->static_layer = std::move(contents.static_layer);
           out->shadows = shadow_layer_from_sections(contents.visibility_hull,
                                                     contents.shadow_selector,
                                                     out->maps.pixels(), path);

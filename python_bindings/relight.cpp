@@ -14,6 +14,7 @@
 #include "relight/lights.h"
 #include "relight/relight.h"
 #include "relight/scene_relight.h"
+#include "relight/static_layer.h"
 #include "util/error.h"
 
 namespace plenillum::python {
@@ -156,7 +157,7 @@ void require_depth(const MapsWithMeta& maps, std::span<const Light> lights) {
 // The CLI's relight of a whole .pif: relight_scene with the surface points from the maps' meta
 // (camera, world frame) and depth, computed only when a light is positional.
 py::array_t<float> relight_maps(MapsWithMeta& maps, const py::object& lights,
-                                const py::object& frame) {
+                                const py::object& frame, bool static_layer) {
   std::vector<Light> ls = relight_lights(maps, lights, frame);
   require_depth(maps, ls);
   std::shared_ptr<const SurfacePoints> points = maps.points;  // read and written under the GIL
@@ -168,6 +169,7 @@ py::array_t<float> relight_maps(MapsWithMeta& maps, const py::object& lights,
           maps.meta, maps.maps.width, maps.maps.height, maps.depth, maps.source));
     SurfacePoints none;
     out = relight_scene(maps.maps, ls, points ? points.get() : &none, maps.source, &maps.shadows);
+    if (static_layer) add_static_layer(out, maps.static_layer, maps.maps.width);
   }
   if (points) maps.points = points;
   return image_to_numpy(std::move(out));
@@ -186,7 +188,7 @@ void declare_relighting(py::module_& m) {
       py::arg("lights"), py::arg("lmax"), py::arg("frame") = "core",
       "The per-channel SH weights (3, K) that the lights fold into: w_c[k] = sum_i L_i,c Y_k(L_i).");
   m.def("relight", &relight_maps, py::arg("maps"), py::arg("lights"),
-        py::arg("frame") = py::none(), R"doc(
+        py::arg("frame") = py::none(), py::arg("static_layer") = true, R"doc(
 Relights coefficient maps under any lights the CLI's `relight --lights` takes (the seed's eq. 5
 and, for positional lights, eq. 6): returns linear float32 (H, W, 3), the same numbers as
 `plenillum relight FILE.pif --lights L.json`.
@@ -200,11 +202,15 @@ the JSON form (docs/lights.md: "directional", "environment", "point", "spot", "p
 Point, spot, projector and area lights light each pixel from its surface point (eye + ray x
 depth), so they need maps.depth (load_pif of a .pif with a depth section, or encode of a Capture
 with depth) and the camera in maps.meta; without depth they raise PlenillumError saying so.
-Directional and environment lights never touch the depth.)doc");
+Directional and environment lights never touch the depth.
+
+static_layer: add the maps' static layer back (what the scene showed without the grid light:
+its own lights, sky, emitters; maps.static_layer, kept by the capture), as the CLI does unless
+`--no-static-layer`; False gives the new lights alone.)doc");
   m.def(
       "relight_samples",
       [](const CaptureStack& capture, const py::object& lights, const std::string& interp,
-         const py::object& frame) {
+         const py::object& frame, bool static_layer) {
         Interp how = parse_interp(interp, "interp");
         std::vector<Light> ls = lights_from_python(lights, [&] {
           return frame.is_none() ? capture.manifest.world_frame : world_frame_arg(frame, "frame");
@@ -213,11 +219,12 @@ Directional and environment lights never touch the depth.)doc");
         {
           py::gil_scoped_release nogil;
           out = relight_samples(capture, ls, how);
+          if (static_layer) add_static_layer(out, capture.static_layer, capture.width);
         }
         return image_to_numpy(std::move(out));
       },
       py::arg("capture"), py::arg("lights"), py::arg("interp") = "bilinear",
-      py::arg("frame") = py::none(),
+      py::arg("frame") = py::none(), py::arg("static_layer") = true,
       "Relights straight from a Capture's raw samples by 'nearest', 'bilinear' or 'bicubic' "
       "interpolation over the grid (the seed's Fig. 4): linear float32 (H, W, 3).");
   m.def(

@@ -24,6 +24,11 @@ struct CaptureStack {
   // The unshadowed pass, laid out as samples (skipped twins exactly zero); empty unless loaded
   // with LoadOptions::unshadowed from a capture that has one.
   std::vector<float> unshadowed;
+  // The static layer ([y][x][rgb], the manifest's static_file): what the scene shows without the
+  // grid light. load_capture has already taken it out of samples and unshadowed, so they hold
+  // the grid light's response alone; every relight adds it back (relight/static_layer.h).
+  // Empty when the capture has none.
+  std::vector<float> static_layer;
 
   size_t pixels() const { return size_t(width) * height; }
   size_t frame_floats() const { return pixels() * 3; }
@@ -41,7 +46,7 @@ struct LoadOptions {
   bool unshadowed = false;  // also load the unshadowed pass, when the manifest has one
 };
 
-// Loads and validates: the depth file if the manifest names one (its size, one channel at least,
+// Loads and validates: the static layer and the depth file if the manifest names one (its size, one channel at least,
 // no NaN or negative distance), every frame present, readable, of the manifest's size with ≥ 3
 // channels, finite; with options.unshadowed, every unshadowed frame the same way. Each failure is
 // an Error naming the file and the field or pixel.

@@ -94,6 +94,26 @@ std::vector<float> load_capture_depth(const fs::path& dir, const Manifest& manif
   return depth;
 }
 
+std::vector<float> load_capture_static(const fs::path& dir, const Manifest& manifest) {
+  if (!manifest.static_file) return {};
+  fs::path file = dir / *manifest.static_file;
+  std::error_code ec;
+  if (!fs::exists(file, ec))
+    throw Error(file.string() + ": the manifest's static_file is missing (capture again to "
+                "render the static layer, or remove static_file from the manifest)");
+  check_image_size(file, manifest, "frame");
+  std::vector<float> layer(size_t(manifest.width) * manifest.height * 3);
+  read_frame_rows(file, 0, manifest.height, manifest.width, false, layer.data());
+  return layer;
+}
+
+void subtract_static_rows(const std::vector<float>& layer, int y0, int y1, int width, float* dst) {
+  if (layer.empty()) return;
+  const float* s = layer.data() + size_t(y0) * width * 3;
+  const size_t n = size_t(y1 - y0) * width * 3;
+  for (size_t i = 0; i < n; ++i) dst[i] = std::max(0.f, dst[i] - s[i]);
+}
+
 CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
   CaptureStack stack;
   std::error_code ec;
@@ -105,6 +125,7 @@ CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
   const int n = stack.grid.size();
   stack.samples.assign(size_t(n) * stack.frame_floats(), 0.f);
   stack.depth = load_capture_depth(stack.dir, stack.manifest);
+  stack.static_layer = load_capture_static(stack.dir, stack.manifest);
   const bool twins = options.unshadowed && stack.manifest.has_unshadowed();
   if (twins) stack.unshadowed.assign(stack.samples.size(), 0.f);
 
@@ -145,6 +166,7 @@ CaptureStack load_capture(const fs::path& dir, const LoadOptions& options) {
         replaced += read_frame_rows(
             stack.dir / frame_pass_file(stack.manifest, image.index, image.pass).file, 0,
             stack.height, stack.width, options.allow_nonfinite, image.dst);
+        subtract_static_rows(stack.static_layer, 0, stack.height, stack.width, image.dst);
       } catch (...) {
         errors[k] = std::current_exception();
         long seen = first_failure.load();

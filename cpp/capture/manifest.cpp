@@ -221,8 +221,8 @@ json manifest_to_json(const Manifest& m) {
     }
     frames.push_back(std::move(f));
   }
-  return {{"format", kFormatName},
-          {"version", m.has_unshadowed() ? 2 : 1},
+  json j = {{"format", kFormatName},
+          {"version", m.static_file ? 3 : m.has_unshadowed() ? 2 : 1},
           {"renderer", {{"name", m.renderer}, {"version", m.renderer_version}}},
           {"world_frame", m.world_frame.name},
           {"camera", camera},
@@ -236,6 +236,8 @@ json manifest_to_json(const Manifest& m) {
           {"depth_file", m.depth_file ? json(*m.depth_file) : json(nullptr)},
           {"frames", frames},
           {"sampler", m.sampler}};
+  if (m.static_file) j["static_file"] = *m.static_file;
+  return j;
 }
 
 Manifest manifest_from_json(const json& j, const std::string& source) {
@@ -288,6 +290,7 @@ Manifest manifest_from_json(const json& j, const std::string& source) {
   unit.reject_unknown();
 
   if (top.has("depth_file")) m.depth_file = relative_file(top, "depth_file");
+  if (top.has("static_file")) m.static_file = relative_file(top, "static_file");
   if (top.has("sampler")) {
     if (!j.at("sampler").is_object()) top.fail("sampler", "must be a JSON object");
     m.sampler = j.at("sampler");

@@ -14,9 +14,10 @@
 
 namespace plenillum {
 
-// Version 2 adds frames[i].unshadowed; the writer writes the lowest version that holds the
-// manifest (1 without an unshadowed pass), so such captures stay readable by older builds.
-constexpr int kManifestVersion = 2;
+// Version 2 adds frames[i].unshadowed, version 3 static_file (the static layer); the writer
+// writes the lowest version that holds the manifest (1 without either), so such captures stay
+// readable by older builds.
+constexpr int kManifestVersion = 3;
 
 struct CameraModel {
   std::string model = "equirect";  // equirect | cylindrical | perspective | two_plane
@@ -66,6 +67,9 @@ struct Manifest {
   GridSpec grid;
   std::vector<FrameEntry> frames;  // one per grid direction, in grid order
   std::optional<std::string> depth_file;
+  // What the scene shows without the grid light (its own lights, sky, emitters), rendered once:
+  // subtracted from every frame when loaded and kept as the .pif's static layer (version 3).
+  std::optional<std::string> static_file;
   UnitLight unit_light;
   nlohmann::json sampler = nlohmann::json::object();  // sampler-specific settings, kept as given
 

@@ -13,11 +13,13 @@ namespace {
 struct ExportWebArgs {
   std::string input, output;
   int lmax = -1;
+  bool no_static_layer = false;
 };
 
 void run_export_web(const ExportWebArgs& a) {
   WebExportOptions options;
   options.lmax = a.lmax;
+  options.leave_out_static_layer = a.no_static_layer;
   WebExportReport r = export_web(a.input, a.output, options, progress_line("export web"));
   std::printf("%s: %dx%d, l_max %d, %d planes%s; data %.2f MB, %.2f MB in all\n",
               a.output.c_str(), r.width, r.height, r.lmax, r.planes,
@@ -40,6 +42,9 @@ void add_export_command(CLI::App& app) {
   web->add_option("-o,--output", args->output, "Output folder")->required();
   web->add_option("--lmax", args->lmax, "Export only bands up to this l_max (at most 9)")
       ->check(CLI::Range(0, 64));
+  web->add_flag("--no-static-layer", args->no_static_layer,
+                "Export a .pif that has a static layer without it (the page shows the new lights "
+                "alone; it cannot add the layer back yet)");
   web->callback([args] { run_export_web(*args); });
 }
 

@@ -19,6 +19,7 @@
 #include "relight/interpolate.h"
 #include "relight/relight.h"
 #include "relight/scene_relight.h"
+#include "relight/static_layer.h"
 #include "shadow/shadow_layer.h"
 #include "util/error.h"
 
@@ -31,6 +32,7 @@ namespace {
 struct RelightArgs {
   std::string input, output, interp, window, format = "exr";
   std::vector<std::string> lights;
+  bool no_static_layer = false;
 };
 
 PixelWindow parse_window(const std::string& text) {
@@ -66,10 +68,12 @@ Image crop_to_window(const Image& full, const std::string& window, const std::st
 // one. Only the header is read up front: it gives the frame the lights are in.
 class PifRelighter {
  public:
-  explicit PifRelighter(const std::string& input) : input_(input) {
+  PifRelighter(const std::string& input, bool static_layer) : input_(input) {
     PifReader reader(input);
     meta_ = reader.header().meta;
+    width_ = reader.header().width;
     shadowed_ = reader.has_shadow_layer();
+    if (static_layer) static_layer_ = reader.read_static_layer();
   }
 
   WorldFrame frame() const { return world_frame_of_meta(meta_, input_); }
@@ -79,7 +83,9 @@ class PifRelighter {
     if (any_positional(lights) || shadowed_) return relight_positional(lights, window, ms);
     if (!coded_) coded_.emplace(input_);
     auto t0 = std::chrono::steady_clock::now();
-    Image out = coded_->relight(lights, parse_window(window));
+    const PixelWindow w = parse_window(window);
+    Image out = coded_->relight(lights, w);
+    add_static_layer(out, static_layer_, width_, w.x0, w.y0);
     ms = ms_since(t0);
     std::fprintf(stderr, "%s: %s codec, %d tiles decoded, %.2f MB in memory (%.2f MB compressed)\n",
                  input_.c_str(), coded_->header().codec.c_str(), coded_->last_stats().tiles_touched,
@@ -100,6 +106,7 @@ class PifRelighter {
     }
     auto t0 = std::chrono::steady_clock::now();
     Image full = relight_scene(whole_->maps, lights, &points_, input_, &shadows_);
+    add_static_layer(full, static_layer_, width_);
     ms = ms_since(t0);
     return crop_to_window(full, window, input_);
   }
@@ -111,6 +118,8 @@ class PifRelighter {
   SurfacePoints points_;
   bool shadowed_ = false;
   ShadowLayer shadows_;
+  int width_ = 0;
+  std::vector<float> static_layer_;  // empty without one, or with --no-static-layer
 };
 
 // Where each lights file's image goes: -o itself for one lights file and an image name;
@@ -147,7 +156,7 @@ void report(const fs::path& output, const Image& out, double ms, const std::stri
 // Every lights file is read and checked before the first image is relit, so a bad one costs
 // nothing and leaves no partial set of outputs.
 void relight_pif_files(const RelightArgs& a, const std::vector<fs::path>& outputs) {
-  PifRelighter pif(a.input);
+  PifRelighter pif(a.input, !a.no_static_layer);
   std::vector<std::vector<Light>> sets;
   for (const std::string& file : a.lights) sets.push_back(read_lights_file(file, pif.frame()));
   for (size_t i = 0; i < sets.size(); ++i) {
@@ -171,6 +180,7 @@ void relight_capture_files(const RelightArgs& a, const std::vector<fs::path>& ou
   for (size_t i = 0; i < sets.size(); ++i) {
     auto t0 = std::chrono::steady_clock::now();
     Image out = relight_samples(capture, sets[i], interp);
+    if (!a.no_static_layer) add_static_layer(out, capture.static_layer, capture.width);
     double ms = ms_since(t0);
     write_image(outputs[i], out);
     report(outputs[i], out, ms, "raw samples, " + a.interp);
@@ -209,6 +219,9 @@ void add_relight_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--interp", args->interp, "nearest | bilinear | bicubic (capture folders)");
   cmd->add_option("--window", args->window, "X,Y,WIDTH,HEIGHT: relight only this crop (.pif)");
+  cmd->add_flag("--no-static-layer", args->no_static_layer,
+                "Leave out the static layer (what the scene shows without the grid light, kept "
+                "by the capture): the new lights alone");
   cmd->callback([args] { run_relight(*args); });
 }
 

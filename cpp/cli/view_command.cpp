@@ -25,6 +25,7 @@ struct ViewArgs {
   double fov = 0;
   std::string eye, look_at;  // light fields
   bool no_depth_correction = false;
+  bool no_static_layer = false;
   double focus = 0;
 };
 
@@ -49,6 +50,7 @@ void run_light_field_view(const ViewArgs& a) {
   v.fov_deg = a.fov;
   v.depth_correction = !a.no_depth_correction;
   v.focus_distance = a.focus;
+  v.static_layer = !a.no_static_layer;
   if (lf.kind != "pif")
     throw Error(a.input + ": this light field holds capture folders; encode it first "
                 "(plenillum encode " + a.input + " -o OUT_DIR)");
@@ -77,6 +79,7 @@ void run_view(ViewArgs a) {
     throw Error(a.input + ": --eye, --look-at, --focus and --no-depth-correction apply to "
                 "two-plane light fields, not to a panorama .pif");
   if (a.fov > 0) a.view.fov_deg = a.fov;
+  a.view.static_layer = !a.no_static_layer;
   if (a.size.empty()) a.size = "640x480";
   if (std::sscanf(a.size.c_str(), "%dx%d", &a.view.width, &a.view.height) != 2 ||
       a.view.width < 1 || a.view.height < 1 || a.view.width > 65536 || a.view.height > 65536)
@@ -124,6 +127,9 @@ void add_view_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--no-depth-correction", a->no_depth_correction,
                 "Light field: blend at the focal plane even where the views have depth");
+  cmd->add_flag("--no-static-layer", a->no_static_layer,
+                "Leave out the static layer (what the scene shows without the grid light): the "
+                "new lights alone");
   cmd->add_option("-o,--output", a->output, "Output image (.exr linear, .png sRGB)")->required();
   cmd->callback([a] { run_view(*a); });
 }

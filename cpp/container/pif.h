@@ -16,9 +16,11 @@
 namespace plenillum {
 
 // Version 2 added the constant-pixel mask (a tile-header flag, docs/format.md §2.4); version 3
-// the shadow layer's sections (docs/format.md, "Shadow layer"). This build writes 3 and reads
-// 1 to 3.
-constexpr uint32_t kPifVersion = 3;
+// the shadow layer's sections (docs/format.md, "Shadow layer"); version 4 the static layer's
+// section (docs/format.md, "Static layer"). This build reads 1 to 4 and writes the lowest version
+// that holds the file: 4 with a static layer, 3 otherwise.
+constexpr uint32_t kPifVersion = 4;
+constexpr uint32_t kPifVersionWithoutStatic = 3;
 constexpr uint32_t kPifOldestVersion = 1;
 // The default constant-pixel threshold: the k ≥ 1 energy fraction below which a pixel is stored
 // as its constant (docs/format.md §2.4 gives the measurement that set it).
@@ -65,6 +67,9 @@ struct PifWriteOptions {
   // Optional: the shadow layer (shadow/shadow_layer.h), as its two sections' bytes
   // ("visibility_hull", "shadow_selector"); both or neither.
   std::vector<uint8_t> visibility_hull, shadow_selector;
+  // Optional: the static layer ([y][x][rgb], width·height·3 values): what the scene shows
+  // without the grid light, added back by every relight (the "static_layer" section).
+  std::vector<float> static_layer;
 };
 
 // What write_pif did, for reports and the rate–distortion study.
@@ -103,6 +108,9 @@ class PifReader {
   bool has_shadow_layer() const { return hull_entry_ >= 0; }
   std::vector<uint8_t> read_hull_section();
   std::vector<uint8_t> read_selector_section();
+  // The "static_layer" section ([y][x][rgb]); empty when the file has none.
+  bool has_static_layer() const { return static_entry_ >= 0; }
+  std::vector<float> read_static_layer();
 
  private:
   std::filesystem::path path_;
@@ -116,6 +124,7 @@ class PifReader {
   int depth_entry_ = -1;  // index entry of the depth section, −1 without one
   bool depth_log16_ = false;  // the depth section's encoding (version 3) or raw float32
   int hull_entry_ = -1, selector_entry_ = -1;  // the shadow layer's sections, −1 without
+  int static_entry_ = -1;                      // the static layer's section, −1 without
   void read_sections();
 };
 
@@ -137,6 +146,7 @@ struct PifContents {
   std::vector<float> depth;  // empty when the file has no depth section
   // The shadow layer's sections as stored (shadow/shadow_layer.h decodes them); empty without.
   std::vector<uint8_t> visibility_hull, shadow_selector;
+  std::vector<float> static_layer;  // [y][x][rgb]; empty when the file has none
 };
 PifContents read_pif(const std::filesystem::path& path);
 

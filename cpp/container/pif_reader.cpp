@@ -7,6 +7,7 @@
 
 #include "container/depth_codec.h"
 #include "container/pif_format.h"
+#include "container/static_layer_codec.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -68,7 +69,7 @@ std::vector<std::string> section_names(const PifHeader& h, bool vq, const std::s
     for (const json& n : list) {
       if (!n.is_string() ||
           (n != "vq_codebooks" && n != "depth" && n != "depth_log16" && n != "visibility_hull" &&
-           n != "shadow_selector") ||
+           n != "shadow_selector" && n != "static_layer") ||
           std::count(names.begin(), names.end(), n.get<std::string>()))
         throw Error(file + ": codec_params.sections lists an unknown or repeated section " +
                     n.dump());
@@ -142,6 +143,12 @@ PifReader::PifReader(const fs::path& path) : path_(path) {
     }
     if (names[i] == "visibility_hull") hull_entry_ = header_.tile_count() + i;
     if (names[i] == "shadow_selector") selector_entry_ = header_.tile_count() + i;
+    if (names[i] == "static_layer") {
+      if (version_ < 4)
+        throw Error(file + ": codec_params.sections lists static_layer, which needs version 4 (the "
+                    "file is version " + std::to_string(version_) + ")");
+      static_entry_ = header_.tile_count() + i;
+    }
   }
   if ((hull_entry_ >= 0) != (selector_entry_ >= 0))
     throw Error(file + ": codec_params.sections has one of visibility_hull and shadow_selector "
@@ -264,6 +271,12 @@ std::vector<uint8_t> PifReader::read_selector_section() {
   return selector_entry_ < 0 ? std::vector<uint8_t>{} : read_payload(selector_entry_);
 }
 
+std::vector<float> PifReader::read_static_layer() {
+  if (static_entry_ < 0) return {};
+  return decode_static_layer(read_payload(static_entry_), size_t(header_.width) * header_.height,
+                             "the static layer section of " + path_.string());
+}
+
 std::vector<float> PifReader::read_depth() {
   if (depth_entry_ < 0) return {};
   std::vector<uint8_t> bytes = read_payload(depth_entry_);
@@ -281,7 +294,8 @@ std::vector<float> PifReader::read_depth() {
 PifContents read_pif(const fs::path& path) {
   PifReader reader(path);
   PifContents contents{reader.header(), reader.read_all(), reader.read_depth(),
-                       reader.read_hull_section(), reader.read_selector_section()};
+                       reader.read_hull_section(), reader.read_selector_section(),
+                       reader.read_static_layer()};
   return contents;
 }
 

@@ -8,6 +8,7 @@
 #include "container/depth_codec.h"
 #include "container/pif_format.h"
 #include "container/pif_stream.h"
+#include "container/static_layer_codec.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 
@@ -37,6 +38,10 @@ void check_writable(const fs::path& path, const PifStreamSpec& s) {
   if (!s.options.depth.empty() && s.options.depth.size() != size_t(s.width) * s.height)
     throw Error(where + "the depth holds " + std::to_string(s.options.depth.size()) +
                 " values for " + std::to_string(size_t(s.width) * s.height) + " pixels");
+  if (!s.options.static_layer.empty() &&
+      s.options.static_layer.size() != size_t(s.width) * s.height * 3)
+    throw Error(where + "the static layer holds " + std::to_string(s.options.static_layer.size()) +
+                " values for " + std::to_string(size_t(s.width) * s.height) + " RGB pixels");
 }
 
 void check_maps_size(const fs::path& path, const CoefficientMaps& maps) {
@@ -235,6 +240,8 @@ PifWriteReport write_pif_streamed(const fs::path& path, const PifStreamSpec& spe
     sections.push_back("visibility_hull");
     sections.push_back("shadow_selector");
   }
+  const bool has_static = !options.static_layer.empty();
+  if (has_static) sections.push_back("static_layer");
   if (!sections.empty()) h.codec_params["sections"] = sections;
   // The count is only known once every tile is coded: readers add it up from the tiles.
   if (options.constant_fraction > 0)
@@ -245,7 +252,7 @@ PifWriteReport write_pif_streamed(const fs::path& path, const PifStreamSpec& spe
   const int entries = tiles + int(sections.size());
 
   std::vector<uint8_t> head(pif::kMagic, pif::kMagic + 8);
-  pif::put_u32(head, kPifVersion);
+  pif::put_u32(head, has_static ? kPifVersion : kPifVersionWithoutStatic);
   pif::put_u32(head, uint32_t(text.size()));
   head.insert(head.end(), text.begin(), text.end());
   pif::put_u32(head, pif::crc32_of(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
@@ -272,6 +279,7 @@ PifWriteReport write_pif_streamed(const fs::path& path, const PifStreamSpec& spe
       sink.append(options.visibility_hull);
       sink.append(options.shadow_selector);
     }
+    if (has_static) sink.append(encode_static_layer(options.static_layer));
     std::vector<uint8_t> index(head.begin() + count_at, head.end());  // the count, then entries
     index.insert(index.end(), sink.index_.begin(), sink.index_.end());
     pif::put_u32(index, pif::crc32_of(index));

@@ -144,9 +144,11 @@ struct VqGather {
 class StripReader {
  public:
   StripReader(const fs::path& dir, const Manifest& manifest, const FloatProjector& projector,
-              const StreamPlan& plan, bool allow_nonfinite, StreamEncodeReport& report)
+              const StreamPlan& plan, bool allow_nonfinite, const std::vector<float>& static_layer,
+              StreamEncodeReport& report)
       : dir_(dir), manifest_(manifest), p_(projector), plan_(plan), allow_(allow_nonfinite),
-        report_(report), width_(manifest.width), interleaved_(threads()) {}
+        static_(static_layer), report_(report), width_(manifest.width),
+        interleaved_(threads()) {}
 
   // (Re)sizes the buffers for bands of `rows` rows.
   void use_bands_of(int rows) {
@@ -197,6 +199,7 @@ class StripReader {
         float* rgb = interleaved_[omp_get_thread_num()].data();
         const fs::path file = dir_ / manifest_.frames[p_.directions[j]].file;
         replaced += read_frame_rows(file, y0, y0 + h, width_, allow_, rgb);
+        subtract_static_rows(static_, y0, y0 + h, width_, rgb);
         float* dst = band_.data() + size_t(j) * 3 * plane;
         SamplePeak& peak = peaks[omp_get_thread_num()];
         for (size_t i = 0; i < plane; ++i)
@@ -231,6 +234,7 @@ class StripReader {
   const FloatProjector& p_;
   const StreamPlan& plan_;
   bool allow_;
+  const std::vector<float>& static_;  // taken out of every frame (capture/load_capture.h)
   StreamEncodeReport& report_;
   int width_;
   std::vector<float> band_;
@@ -277,6 +281,7 @@ StreamEncodeReport encode_with_shadow_layer(const fs::path& dir, const fs::path&
   report.project_seconds = since(t_start) - report.read_seconds;
   PifWriteOptions w = pif_write_options(o.codec, enc.maps.count(), peak);
   w.depth = f.depth;
+  w.static_layer = f.static_layer;
   w.visibility_hull = encode_hull(enc.layer.hull);
   w.shadow_selector = encode_selector(enc.layer.traced);
   nlohmann::json meta = pif_meta(m, report.projector);
@@ -397,12 +402,13 @@ StreamEncodeReport encode_capture_to_pif(const fs::path& dir, const fs::path& ou
   for (int i : p.directions) check_frame_file(root, manifest, grid, i);  // before any pixel
   PifStreamSpec spec{W, H, lmax, 3, pif_meta(manifest, report.projector), {}};
   spec.options.depth = load_capture_depth(root, manifest);
+  const std::vector<float> static_layer = load_capture_static(root, manifest);
   const StreamPlan plan = plan_stream(W, H, p.cols, lmax, o.codec, !spec.options.depth.empty(),
                                       o.memory_budget);
   report.plan = plan;
   spec.batch = writer_batch((W + o.codec.tile_size - 1) / o.codec.tile_size, o.memory_budget != 0);
 
-  StripReader reader(root, manifest, p, plan, o.allow_nonfinite, report);
+  StripReader reader(root, manifest, p, plan, o.allow_nonfinite, static_layer, report);
   const bool vq = o.codec.codec == "vq";
   const int count = sh_count(lmax);
   // Strip i's maps; the last strip may be shorter (the buffer is made anew only then).
@@ -445,6 +451,7 @@ StreamEncodeReport encode_capture_to_pif(const fs::path& dir, const fs::path& ou
   spec.options = [&] {
     PifWriteOptions w = pif_write_options(o.codec, count, reader.peak());
     w.depth = std::move(spec.options.depth);
+    w.static_layer = static_layer;
     if (gather) w.codec.codebooks = gather->train();
     return w;
   }();

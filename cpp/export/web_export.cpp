@@ -152,6 +152,10 @@ WebExportReport export_web(const fs::path& pif_path, const fs::path& out_dir,
   if (!pif.visibility_hull.empty())
     throw Error(source + " has a shadow layer (docs/shadows.md), which the web viewer does not "
                 "trace yet: export a .pif encoded with --no-shadows (plain SH)");
+  if (!pif.static_layer.empty() && !options.leave_out_static_layer)
+    throw Error(source + " has a static layer (what the scene shows without the grid light: its "
+                "own lights, sky, emitters), which the web viewer cannot add back yet: export "
+                "with --no-static-layer to show the new lights alone");
   const int lmax = options.lmax < 0 ? pif.maps.lmax : options.lmax;
   if (lmax > pif.maps.lmax)
     throw Error(source + ": --lmax " + std::to_string(lmax) + " is above the file's l_max " +

@@ -19,6 +19,9 @@ constexpr int kWebMaxLmax = 9;
 struct WebExportOptions {
   int lmax = -1;  // bands to export (−1: the file's own l_max, which must be ≤ kWebMaxLmax)
   std::filesystem::path assets_dir;  // the page's files; empty: web_assets_dir()
+  // The page cannot add a static layer back yet: a .pif with one is refused unless this says to
+  // export the new lights alone.
+  bool leave_out_static_layer = false;
 };
 
 struct WebExportReport {

@@ -9,6 +9,7 @@
 #include "camera/camera_model.h"
 #include "container/pif.h"
 #include "relight/scene_relight.h"
+#include "relight/static_layer.h"
 #include "shadow/shadow_layer.h"
 #include "util/error.h"
 
@@ -353,6 +354,7 @@ Image relight_light_field_view(const fs::path& index, std::span<const Light> lig
       points = surface_points_from_meta(pif.header.meta, pif.maps.width, pif.maps.height, pif.depth,
                                         file.string());
     relit[size_t(i)] = relight_scene(pif.maps, lights, &points, file.string(), &shadows);
+    if (view.static_layer) add_static_layer(relit[size_t(i)], pif.static_layer, pif.maps.width);
     r.relight_ms += ms(t_relight, Clock::now());
     depth[size_t(i)] = std::move(pif.depth);
   }

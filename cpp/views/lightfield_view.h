@@ -25,6 +25,7 @@ struct NovelView {
   int width = 0, height = 0;     // 0: the light field's view size
   bool depth_correction = true;  // used where the light field has depth
   double focus_distance = 0;     // the focal plane without depth; 0: the index's
+  bool static_layer = true;      // add each view's static layer back (relight/static_layer.h)
 };
 
 // The perspective camera of the novel view (the plane's up as the sky vector).

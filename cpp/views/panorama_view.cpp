@@ -9,6 +9,7 @@
 #include "container/pif.h"
 #include "relight/environment.h"
 #include "relight/scene_relight.h"
+#include "relight/static_layer.h"
 #include "shadow/shadow_layer.h"
 #include "util/error.h"
 
@@ -145,6 +146,7 @@ Image relight_view(const std::filesystem::path& file, std::span<const Light> lig
     const ShadowLayer layer = shadow_layer_from_sections(
         reader.read_hull_section(), reader.read_selector_section(), maps.pixels(), source);
     Image relit = relight_scene(maps, lights, &points, source, &layer);
+    if (view.static_layer) add_static_layer(relit, reader.read_static_layer(), h.width);
     for (uint8_t m : mask) r.pixels_relit += m;
     r.pixels_total = long(maps.pixels());
     if (report) *report = r;
@@ -171,6 +173,7 @@ Image relight_view(const std::filesystem::path& file, std::span<const Light> lig
     std::vector<Emitter> emitters = make_emitters(lights, slides);
     add_emitters(maps, emitters, points, relit, mask.data());
   }
+  if (view.static_layer) add_static_layer(relit, reader.read_static_layer(), h.width);
   for (uint8_t m : mask) r.pixels_relit += m;
   r.pixels_total = pixels;
   if (report) *report = r;

@@ -21,6 +21,7 @@ struct ViewSpec {
   double pitch_deg = 0;  // up from the panorama's horizon
   double fov_deg = 60;   // horizontal; pixels are square
   int width = 640, height = 480;
+  bool static_layer = true;  // add the .pif's static layer back (relight/static_layer.h)
 };
 
 // The perspective camera of the view, at the panorama's eye: forward

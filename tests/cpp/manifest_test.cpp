@@ -127,10 +127,10 @@ TEST(Manifest, ErrorsNameTheFileAndField) {
   EXPECT_ERROR(j, "field \"grid.n_theta\" is missing");
 
   j = good;
-  j["version"] = 3;
-  EXPECT_ERROR(j, "unsupported manifest version 3 (this build reads 1..2)");
+  j["version"] = 4;
+  EXPECT_ERROR(j, "unsupported manifest version 4 (this build reads 1..3)");
   j["version"] = 0;
-  EXPECT_ERROR(j, "unsupported manifest version 0 (this build reads 1..2)");
+  EXPECT_ERROR(j, "unsupported manifest version 0 (this build reads 1..3)");
   j = good;
   j["format"] = "something-else";
   EXPECT_ERROR(j, "field \"format\" must be \"plenillum-capture\"");

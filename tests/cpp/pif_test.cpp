@@ -289,10 +289,10 @@ TEST(Pif, UnknownVersionAndForeignFiles) {
   fs::path p = s.dir / "a.pif";
   write_pif(p, random_maps(4, 4, 0, 3, 6), kMeta, {4});
   std::vector<uint8_t> b = file_bytes(p);
-  set_u32(b, 8, 4);
+  set_u32(b, 8, 5);
   put_bytes(p, b);
   EXPECT_CONTAINS(read_error(p),
-                  p.string() + ": unsupported .pif version 4 (this build reads 1..3)");
+                  p.string() + ": unsupported .pif version 5 (this build reads 1..4)");
   // Version 2 (before the shadow layer and the compact depth) has the same layout: still read.
   set_u32(b, 8, 2);
   put_bytes(p, b);
