@@ -72,7 +72,7 @@ py::dict capture_povray_py(const std::string& scene, const std::string& output_d
                            double vertical_fov_deg, const py::object& frames, int jobs, bool probe,
                            const std::vector<std::string>& declares, const std::string& povray,
                            const py::object& progress, const py::object& log, bool depth,
-                           bool unshadowed) {
+                           bool unshadowed, bool static_layer) {
   PovrayCaptureOptions o;
   o.povray = settings(scene, camera, size, eye, look_at, up, fov_deg, vertical_fov_deg, declares,
                       povray);
@@ -83,6 +83,7 @@ py::dict capture_povray_py(const std::string& scene, const std::string& output_d
   o.probe = probe;
   o.depth = depth;  // the depth pass positional lights need (docs/povray.md)
   o.unshadowed = unshadowed;  // the shadowless twins the hard-shadow relight needs
+  o.static_layer = static_layer;  // what the scene shows without the grid light, kept apart
   o.progress = wrap_progress(progress);
   o.log = wrap_log(log);
   PovrayCaptureReport r;
@@ -104,6 +105,12 @@ py::dict capture_povray_py(const std::string& scene, const std::string& output_d
   twins["already_present"] = u.already_present, twins["already_skipped"] = u.already_skipped;
   twins["probed"] = u.probed, twins["skipped_black"] = u.skipped_black;
   d["unshadowed"] = twins;
+  py::dict dark;
+  dark["width"] = r.dark.width, dark["height"] = r.dark.height;
+  dark["lit_share"] = r.dark.lit_share(), dark["max_value"] = r.dark.max_value;
+  dark["static_layer"] = r.dark.static_layer;
+  dark["report"] = describe_dark_frame(r.dark);
+  d["dark"] = dark;
   return d;
 }
 
@@ -151,7 +158,7 @@ void declare_povray(py::module_& m) {
         py::arg("vertical_fov_deg") = 90.0, py::arg("frames") = py::none(), py::arg("jobs") = 2,
         py::arg("probe") = false, py::arg("declares") = std::vector<std::string>{},
         py::arg("povray") = "povray", py::arg("progress") = py::none(), py::arg("log") = py::none(),
-        py::arg("depth") = false, py::arg("unshadowed") = true,
+        py::arg("depth") = false, py::arg("unshadowed") = true, py::arg("static_layer") = true,
         R"doc(
 Renders a geometry-only POV-Ray scene once per light direction of the grid (a SphereGrid or
 (n_theta, n_phi[, layout])) into output_dir and writes its manifest; resumes (valid frames are kept). camera is
@@ -160,7 +167,11 @@ coordinates. frames "A-B" or (A, B) renders a subset. depth=True also renders th
 (depth.exr; point, spot, projector and area lights need it), like the CLI's --depth.
 unshadowed=True (the default) also renders every direction with a shadowless light
 (unshadowed_NNNN.exr, the manifest's frames[i].unshadowed); unshadowed=False is the CLI's
---no-unshadowed. Returns a report dict; its "unshadowed" dict counts the twins.)doc");
+--no-unshadowed. static_layer=True (the default) keeps what the scene shows without the grid
+light (its own lights, sky, emitters: the dark frame, static.exr) as the static layer that the
+encoder subtracts and every relight adds back; False is the CLI's --no-static-layer. Returns a
+report dict; its "unshadowed" dict counts the twins, its "dark" dict describes the dark frame
+("lit_share", "max_value", "static_layer", "report": the text the CLI prints).)doc");
   m.def("render_povray_reference", &render_reference_py, py::arg("scene"), py::arg("output"),
         py::arg("lights"), py::arg("camera") = "equirect",
         py::arg("size") = std::make_pair(512, 256), py::arg("eye") = std::vector<double>{0, 0, 0},

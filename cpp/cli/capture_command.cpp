@@ -24,7 +24,7 @@ struct CaptureArgs {
   std::string views, plane;  // two_plane: SxT views, the plane's extent W,H between outer eyes
   double focus = 0;          // two_plane: focal-plane distance; 0: |look_at - eye|
   int jobs = 2, frames_per_run = 0;
-  bool probe = false, depth = false, no_unshadowed = false;
+  bool probe = false, depth = false, no_unshadowed = false, check = false, no_static_layer = false;
   double depth_scale = kDefaultDepthScale;
   std::vector<std::string> declares;
 };
@@ -156,7 +156,7 @@ void run_farm(const CLI::App& cmd, const FarmArgs& farm, const CaptureArgs& a) {
   run_farm_capture(cmd, farm, c);
 }
 
-void run_capture(const CaptureArgs& a) {
+PovrayCaptureOptions capture_options(const CaptureArgs& a) {
   PovrayCaptureOptions o;
   o.povray = settings_from(a);
   parse_pair(a.grid, o.grid.n_theta, o.grid.n_phi);
@@ -170,7 +170,24 @@ void run_capture(const CaptureArgs& a) {
   o.unshadowed = !a.no_unshadowed;
   o.frames_per_run = a.frames_per_run;
   o.progress = progress_line("povray");
+  o.static_layer = !a.no_static_layer;
   o.log = [](const std::string& m) { std::fprintf(stderr, "note: %s\n", m.c_str()); };
+  return o;
+}
+
+// --check: the dark frame at probe size and one timed full-size frame; nothing is written.
+void run_check(const CaptureArgs& a) {
+  if (a.camera == "two_plane")
+    throw Error("--check: give the camera of one view (--camera perspective), not two_plane");
+  PovrayCaptureOptions o = capture_options(a);
+  o.output_dir.clear();
+  o.progress = nullptr;  // two renders: a progress line would only interleave with the report
+  PovrayCheckReport r = check_povray_scene(o);
+  std::printf("%s: %s", a.scene.c_str(), r.text.c_str());
+}
+
+void run_capture(const CaptureArgs& a) {
+  PovrayCaptureOptions o = capture_options(a);
   if (a.camera == "two_plane") return run_light_field(a, std::move(o));
   PovrayCaptureReport r = capture_povray(o);
   std::printf(
@@ -192,6 +209,12 @@ void run_capture(const CaptureArgs& a) {
     std::printf("unshadowed pass: off (--no-unshadowed)\n");
   }
   if (r.depth_rendered) std::printf("depth pass: %s/depth.exr\n", a.output.c_str());
+  if (r.dark.static_layer)
+    std::printf("static layer: %s/static.exr (%.1f %% of the pixels lit without the grid light)\n",
+                a.output.c_str(), 100 * r.dark.lit_share());
+  else
+    std::printf("static layer: none (%s)\n",
+                a.no_static_layer ? "--no-static-layer" : "nothing lit without the grid light");
 }
 
 }  // namespace
@@ -217,8 +240,8 @@ void add_capture_command(CLI::App& app) {
       "povray", "Render a geometry-only POV-Ray scene under each light of a sphere grid");
   cmd->add_option("scene", a->scene, "Geometry-only .pov scene (declares no light)")->required();
   cmd->add_option("-o,--output", a->output,
-                  "Capture folder (or, with --reference, the output image .exr/.png)")
-      ->required();
+                  "Capture folder (or, with --reference, the output image .exr/.png); not with "
+                  "--check");
   cmd->add_option("--grid", a->grid, "Light grid n_theta x n_phi")
       ->check(pair_check("N_THETAxN_PHI"))
       ->capture_default_str();
@@ -277,6 +300,13 @@ void add_capture_command(CLI::App& app) {
                 "light, unshadowed_NNNN.exr), which the hard-shadow relight needs");
   cmd->add_flag("--probe", a->probe,
                 "Render each direction small first; skip directions whose probe is black");
+  cmd->add_flag("--check", a->check,
+                "Only look at the scene: render it without the grid light (probe size) and one "
+                "frame at full size, report what lights it on its own (file:line) and the time "
+                "a frame takes");
+  cmd->add_flag("--no-static-layer", a->no_static_layer,
+                "Do not keep what the scene shows without the grid light as the static layer "
+                "(its frames then keep it, and relighting scales it with the new light)");
   cmd->add_option("--declare", a->declares, "NAME=VALUE passed to the scene (POV-Ray Declare=)");
   cmd->add_option("--povray", a->povray, "POV-Ray executable")->capture_default_str();
   cmd->add_option("--reference", a->reference,
@@ -287,6 +317,8 @@ void add_capture_command(CLI::App& app) {
   cmd->callback([a, farm, cmd] {
     if (!std::filesystem::exists(a->scene)) throw Error(a->scene + ": scene file not found");
     if (!a->frames.empty()) parse_frame_range(a->frames, "--frames");
+    if (a->check) return run_check(*a);
+    if (a->output.empty()) throw Error("-o: a capture needs its output folder (-o DIR)");
     if (!farm->scheduler.empty()) return run_farm(*cmd, *farm, *a);
     a->reference.empty() ? run_capture(*a) : run_reference(*a);
   });

@@ -29,6 +29,7 @@ const char* kGridInclude = "plenillum_grid.inc";
 const char* kCaptureScene = "plenillum_capture.pov";
 const char* kSkipSuffix = kSkipMarkerSuffix;
 const char* kDepthFile = "depth.exr";
+const char* kStaticFile = "static.exr";
 
 void note(const LogFn& log, const std::string& message) {
   if (log) log(message);
@@ -112,6 +113,34 @@ Manifest manifest_for(const PovrayCaptureOptions& o, const SphereGrid& grid,
       {"probe",
        {{"enabled", o.probe}, {"divisor", o.probe_divisor}, {"black_level", o.probe_black_level}}}};
   return m;
+}
+
+// The dark frame, before any grid frame: at full size as the static layer (kept from an earlier
+// run when valid), or at probe size for the report alone. The static layer is recorded only
+// when something is lit: a geometry-only scene's capture stays as it was.
+DarkFrameReport dark_frame(const PovrayCaptureOptions& o, const fs::path& dir, Manifest& manifest) {
+  const PovraySettings& s = o.povray;
+  if (!o.static_layer) {
+    TempDir work(dir);
+    const int pw = std::max(4, s.width / std::max(1, o.probe_divisor));
+    const int ph = std::max(2, s.height / std::max(1, o.probe_divisor));
+    return render_dark_frame(s, pw, ph, work.path() / "dark.exr", o.jobs, o.progress);
+  }
+  const fs::path file = dir / kStaticFile;
+  std::string why;
+  DarkFrameReport d;
+  if (fs::exists(file) && frame_is_valid(file, s.width, s.height, why)) {
+    d.width = s.width, d.height = s.height;
+    measure_dark_frame(read_image_channels(file, 3), d);
+    d.findings = scan_povray_scene(s.scene);
+  } else {
+    if (fs::exists(file)) note(o.log, std::string(kStaticFile) + " " + why + ": rendering it again");
+    // One thread, as every grid frame: pixels must not depend on thread timing.
+    d = render_dark_frame(s, s.width, s.height, file, 1, o.progress);
+  }
+  d.static_layer = d.max_value > 0;
+  if (d.static_layer) manifest.static_file = kStaticFile;
+  return d;
 }
 
 int automatic_frames_per_run(int frames, int jobs) {
@@ -261,6 +290,8 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
                                              "one light-grid frame per frame_number (+KFI/+KFF)"));
   remove_stale_temporaries(dir);
   apply_skip_markers(manifest, dir);
+  report.dark = dark_frame(o, dir, manifest);
+  note(o.log, describe_dark_frame(report.dark));
   const int n = grid.size();
   std::vector<int> todo =
       images_to_render(manifest, dir, range.first, range.last - range.first + 1, o, report);

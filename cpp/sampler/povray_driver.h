@@ -13,6 +13,7 @@
 
 #include "capture/manifest.h"
 #include "relight/lights.h"
+#include "sampler/povray_scene_scan.h"
 #include "sphere/grid.h"
 #include "util/progress.h"
 
@@ -59,6 +60,12 @@ struct PovrayCaptureOptions {
   // shadowless), in the same POV-Ray runs as the frames; recorded as frames[i].unshadowed.
   // The hard-shadow relight factors radiance with it (docs/povray.md, "Unshadowed pass").
   bool unshadowed = true;
+  // Render what the scene shows without the grid light (its own lights, sky_sphere, emission,
+  // media…) once at full size into static.exr and record it as the manifest's static_file when
+  // anything is lit: the encoder takes it out of every frame and the .pif keeps it as its
+  // static layer, which every relight adds back (docs/povray.md, "Static layer"). Off, the dark
+  // frame is rendered at probe size for the report only.
+  bool static_layer = true;
   ProgressFn progress;
   LogFn log;  // notes such as "frame_0003.exr is truncated: rendering it again"
 };
@@ -80,6 +87,36 @@ struct PovrayUnshadowedReport {
   std::vector<int> rendered;  // grid indices whose twin was rendered at full size in this run
 };
 
+// The dark frame: the scene rendered with the capture's camera and templates but no grid light.
+struct DarkFrameReport {
+  int width = 0, height = 0;  // as rendered (full size, or probe size)
+  long lit_pixels = 0;        // pixels with a channel above kDarkLitLevel
+  float max_value = 0;
+  double seconds = 0;         // its POV-Ray run, process start included
+  std::vector<SceneFinding> findings;  // what the scene's text says (povray_scene_scan.h)
+  bool static_layer = false;           // kept as the capture's static_file
+  double lit_share() const {
+    return width > 0 && height > 0 ? double(lit_pixels) / (double(width) * height) : 0;
+  }
+};
+// A dark-frame pixel counts as lit above this (linear radiance; a white diffuse surface facing
+// the unit light is 1).
+constexpr float kDarkLitLevel = 1e-3f;
+
+// The report `capture povray --check` prints and every capture logs first: the share of pixels
+// lit without the grid light, the findings with file:line and what they do, and how to guard
+// the scene's lights. `frame_seconds` > 0 adds the time one grid frame took.
+std::string describe_dark_frame(const DarkFrameReport& dark, double frame_seconds = 0);
+
+struct PovrayCheckReport {
+  DarkFrameReport dark;       // at probe size
+  double frame_seconds = 0;   // one full-size frame under one light, process start included
+  std::string text;           // describe_dark_frame of both
+};
+// `capture povray --check`: the dark frame at probe size and one full-size frame under one
+// light (timed), in a temporary folder; writes nothing else. Costs those two renders.
+PovrayCheckReport check_povray_scene(const PovrayCaptureOptions& options);
+
 struct PovrayCaptureReport {
   int grid_frames = 0;        // directions in the grid
   int requested = 0;          // directions in the requested range
@@ -91,6 +128,7 @@ struct PovrayCaptureReport {
   int povray_runs = 0;        // POV-Ray processes started
   bool depth_rendered = false;  // the depth pass was rendered in this run (not kept)
   PovrayUnshadowedReport unshadowed;
+  DarkFrameReport dark;  // rendered first, before any grid frame
   double seconds = 0;
   std::string renderer_version;
   Manifest manifest;  // as written

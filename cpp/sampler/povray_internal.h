@@ -43,4 +43,11 @@ bool depth_file_is_valid(const std::filesystem::path& file, int width, int heigh
 void render_depth_pass(const PovrayCaptureOptions& o, const std::filesystem::path& exe,
                        const std::filesystem::path& dir, const std::filesystem::path& output);
 
+// The dark frame (povray_dark.cpp): the scene under no light at width × height into `output`,
+// measured and explained from the scene's text.
+DarkFrameReport render_dark_frame(const PovraySettings& settings, int width, int height,
+                                  const std::filesystem::path& output, int threads,
+                                  const ProgressFn& progress);
+void measure_dark_frame(const Image& image, DarkFrameReport& dark);
+
 }  // namespace plenillum::povray_detail
