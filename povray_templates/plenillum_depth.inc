@@ -8,4 +8,9 @@
   #error "plenillum_depth.inc: PL_Depth_Scale is not declared (render through the driver)"
 #end
 global_settings { max_trace_level 1 }
-fog { fog_type 1 distance PL_Depth_Scale color rgb 1 }
+// A scene that lights itself (its own light_source, sky, emission) leaves its surfaces' colour c
+// in the fogged value: v = c·t + fog·(1 − t), t = exp(−d / PL_Depth_Scale). The driver then
+// renders a second pass with a black fog (PL_Depth_Fog 0, v = c·t) and decodes the difference,
+// 1 − t, which c has left.
+#ifndef (PL_Depth_Fog) #declare PL_Depth_Fog = 1; #end
+fog { fog_type 1 distance PL_Depth_Scale color rgb PL_Depth_Fog }

@@ -60,28 +60,38 @@ bool depth_file_is_valid(const fs::path& file, int width, int height) {
 }
 
 void render_depth_pass(const PovrayCaptureOptions& o, const fs::path& exe, const fs::path& dir,
-                       const fs::path& output) {
+                       const fs::path& output, bool lights_itself) {
   const PovraySettings& s = o.povray;
   if (!(o.depth_scale > 0) || !std::isfinite(o.depth_scale))
     throw Error("depth_scale: must be a positive number, got " + std::to_string(o.depth_scale));
-  write_text_atomically(dir / kDepthInclude,
-                        povray_depth_include(s.camera, s.width, s.height, o.depth_scale));
   bool written = false, inside = false;
-  auto render = [&](bool wrap) {
+  // One fogged render (grey level `fog`) of the scene, wrapped or not.
+  auto fogged = [&](bool wrap, double fog) {
+    write_text_atomically(dir / kDepthInclude,
+                          povray_depth_include(s.camera, s.width, s.height, o.depth_scale, fog));
     write_text_atomically(dir / kDepthScene,
                           depth_scene(dir / kDepthInclude, fs::absolute(s.scene), wrap));
     TempDir work(dir);
     PovrayPool pool(invocation_for(s, exe, dir / kDepthScene, std::max(1, o.jobs)), work.path(),
                     1);
+    Image image;
     pool.run(
         {PovrayRun{0, 0, s.width, s.height}},
-        [&](int, const fs::path& file) {
-          Image depth = decode_fog_depth(read_image(file), o.depth_scale);
-          for (float d : depth.pixels) inside = inside || d == 0.f;
-          write_image(output, depth);
-          written = true;
-        },
+        [&](int, const fs::path& file) { image = read_image(file); },
         [&] { report_progress(o.progress, written ? 1 : 0, 1, "depth pass"); });
+    if (image.pixels.empty()) throw Error(s.scene.string() + ": POV-Ray wrote no depth image");
+    return image;
+  };
+  auto render = [&](bool wrap) {
+    Image v = fogged(wrap, 1);
+    if (lights_itself) {  // white fog minus black fog: 1 − t, whatever the surface's own light
+      Image black = fogged(wrap, 0);
+      for (size_t i = 0; i < v.pixels.size(); ++i) v.pixels[i] -= black.pixels[i];
+    }
+    Image depth = decode_fog_depth(v, o.depth_scale);
+    for (float d : depth.pixels) inside = inside || d == 0.f;
+    write_image(output, depth);
+    written = true;
   };
   try {
     render(true);

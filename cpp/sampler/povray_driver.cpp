@@ -372,7 +372,7 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
     std::sort(report.unshadowed.rendered.begin(), report.unshadowed.rendered.end());
   }
   if (o.depth && !depth_file_is_valid(dir / kDepthFile, s.width, s.height)) {
-    render_depth_pass(o, exe, dir, dir / kDepthFile);
+    render_depth_pass(o, exe, dir, dir / kDepthFile, report.dark.max_value > 0);
     report.depth_rendered = true;
     ++report.povray_runs;
   }

@@ -40,8 +40,11 @@ void remove_stale_temporaries(const std::filesystem::path& dir);
 Image decode_fog_depth(const Image& fog, double scale);
 bool depth_file_is_valid(const std::filesystem::path& file, int width, int height);
 // Renders the depth pass of `o` into `output` (float32 EXR, one channel), atomically.
+// `lights_itself` (the dark frame is lit): a second pass with a black fog, subtracted from the
+// white-fog pass, so the scene's own light on the surfaces cancels (plenillum_depth.inc).
 void render_depth_pass(const PovrayCaptureOptions& o, const std::filesystem::path& exe,
-                       const std::filesystem::path& dir, const std::filesystem::path& output);
+                       const std::filesystem::path& dir, const std::filesystem::path& output,
+                       bool lights_itself = false);
 
 // The dark frame (povray_dark.cpp): the scene under no light at width × height into `output`,
 // measured and explained from the scene's text.

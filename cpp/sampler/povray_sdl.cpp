@@ -179,12 +179,13 @@ std::string povray_lights_include(const CameraModel& camera, int width, int heig
 }
 
 std::string povray_depth_include(const CameraModel& camera, int width, int height,
-                                 double depth_scale) {
+                                 double depth_scale, double fog) {
   std::string s = header("camera of this capture's depth pass (plenillum_depth.pov)");
   s += povray_camera_declarations(camera, width, height);
   s += "#declare PL_Light_Distance = 1;\n";
   s += "#declare PL_Mode = \"depth\";\n";
   s += "#declare PL_Depth_Scale = " + number(depth_scale) + ";\n";
+  s += "#declare PL_Depth_Fog = " + number(fog) + ";\n";
   return s;
 }
 

@@ -58,8 +58,10 @@ std::string povray_lights_include(const CameraModel& camera, int width, int heig
 std::string povray_positional_light(const Light& light, const SlideFile& slide = {});
 
 // The depth pass's include: camera, PL_Mode = "depth" and PL_Depth_Scale (plenillum_depth.inc).
+// `fog`: the fog's grey level, 1 (white) or 0 (black; the second pass of a scene that lights
+// itself, see render_depth_pass).
 std::string povray_depth_include(const CameraModel& camera, int width, int height,
-                                 double depth_scale);
+                                 double depth_scale, double fog = 1);
 
 // The wrapper scene: declares PLENILLUM, includes `setup_include`, plenillum_header.inc (linear
 // gamma, which POV-Ray only takes the first time), the scene, then plenillum.inc (found on
