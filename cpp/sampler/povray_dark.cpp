@@ -67,7 +67,10 @@ std::string describe_dark_frame(const DarkFrameReport& d, double frame_seconds) 
   if (d.lit_pixels > 0 && adds == 0)
     s << "  the scene's text names nothing that glows on its own; look for it in included files "
          "that are not next to the scene\n";
-  if (d.lit_pixels > 0)
+  if (d.lit_pixels > 0 && d.left_in_frames)
+    s << "  --no-static-layer: what is lit here stays in every grid frame, and relighting will "
+         "scale it with the new lights\n";
+  else if (d.lit_pixels > 0)
     s << "  what is lit here is " << (d.static_layer ? "kept" : "to be kept")
       << " as the static layer: taken out of every grid frame, stored in the .pif, added back "
          "by relight (--no-static-layer leaves it out)\n";

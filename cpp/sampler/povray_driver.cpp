@@ -124,7 +124,9 @@ DarkFrameReport dark_frame(const PovrayCaptureOptions& o, const fs::path& dir, M
     TempDir work(dir);
     const int pw = std::max(4, s.width / std::max(1, o.probe_divisor));
     const int ph = std::max(2, s.height / std::max(1, o.probe_divisor));
-    return render_dark_frame(s, pw, ph, work.path() / "dark.exr", o.jobs, o.progress);
+    DarkFrameReport d = render_dark_frame(s, pw, ph, work.path() / "dark.exr", o.jobs, o.progress);
+    d.left_in_frames = true;
+    return d;
   }
   const fs::path file = dir / kStaticFile;
   std::string why;

@@ -95,6 +95,7 @@ struct DarkFrameReport {
   double seconds = 0;         // its POV-Ray run, process start included
   std::vector<SceneFinding> findings;  // what the scene's text says (povray_scene_scan.h)
   bool static_layer = false;           // kept as the capture's static_file
+  bool left_in_frames = false;         // a capture with static_layer off: the frames keep it
   double lit_share() const {
     return width > 0 && height > 0 ? double(lit_pixels) / (double(width) * height) : 0;
   }
