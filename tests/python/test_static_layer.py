@@ -116,3 +116,18 @@ def test_cli_relight_and_view_add_it_back_or_leave_it_out(capture, tmp_path):
     r = subprocess.run([CLI, "export", "web", pif, "-o", tmp_path / "web"], capture_output=True,
                        text=True)
     assert r.returncode != 0 and "static layer" in r.stderr and "--no-static-layer" in r.stderr
+
+
+def test_relight_from_raw_samples_adds_it_back(capture):
+    """At a grid direction, nearest-sample relighting is that frame: S + a + b·ω_y."""
+    cap = plenillum.load_capture(str(capture))
+    manifest = json.loads((capture / "manifest.json").read_text())
+    d = manifest["frames"][5]["direction"]
+    light = [{"type": "directional", "direction": d, "color": [1, 1, 1], "intensity": 1}]
+    static, a, b = fields()
+    want = a + b * d[1]
+    want[CLAMPED[1], CLAMPED[0]] = 0
+    got = plenillum.relight_samples(cap, light, interp="nearest")
+    np.testing.assert_allclose(got, want + static, atol=1e-5)
+    np.testing.assert_allclose(plenillum.relight_samples(cap, light, interp="nearest",
+                                                         static_layer=False), want, atol=1e-5)
