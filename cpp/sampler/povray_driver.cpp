@@ -85,9 +85,16 @@ bool frame_is_valid(const fs::path& file, int width, int height, std::string& wh
   }
 }
 
-float max_value(const Image& image) {
+// The largest |value − dark| of an image (dark: the scene without the grid light at the same
+// size, or empty: zero), so a probe of a scene that lights itself is black where the grid light
+// adds nothing.
+float max_value(const Image& image, const Image& dark = {}) {
+  const bool minus = dark.pixels.size() == image.pixels.size();
   float m = 0;
-  for (float v : image.pixels) m = std::max(m, std::isfinite(v) ? std::abs(v) : INFINITY);
+  for (size_t i = 0; i < image.pixels.size(); ++i) {
+    const float v = image.pixels[i] - (minus ? dark.pixels[i] : 0.f);
+    m = std::max(m, std::isfinite(v) ? std::abs(v) : INFINITY);
+  }
   return m;
 }
 
@@ -305,10 +312,15 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
       o.frames_per_run > 0 ? o.frames_per_run : automatic_frames_per_run(int(todo.size()), o.jobs);
 
   // Probes `numbers` at reduced size: black ones get a skip marker and leave `todo`.
+  const int pw = std::max(4, s.width / std::max(1, o.probe_divisor));
+  const int ph = std::max(2, s.height / std::max(1, o.probe_divisor));
+  Image probe_dark;  // a scene that lights itself: probes are measured against it
+  if (o.probe && report.dark.max_value > 0 && !todo.empty()) {
+    render_dark_frame(s, pw, ph, work.path() / "probe_dark.exr", 1, o.progress);
+    probe_dark = read_image(work.path() / "probe_dark.exr");
+  }
   auto probe = [&](const std::vector<int>& numbers) {
     if (numbers.empty()) return;
-    int pw = std::max(4, s.width / std::max(1, o.probe_divisor));
-    int ph = std::max(2, s.height / std::max(1, o.probe_divisor));
     PovrayPool pool(inv, work.path() / ("probe" + std::to_string(report.povray_runs)), o.jobs);
     std::vector<int> black;
     long done = 0, total = long(numbers.size());
@@ -317,7 +329,7 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
         [&](int k, const fs::path& file) {
           PassImage p = pass_image(k, n);
           bool twin = p.pass == FramePass::unshadowed;
-          if (max_value(read_image(file)) < o.probe_black_level) {
+          if (max_value(read_image(file), probe_dark) < o.probe_black_level) {
             write_text_atomically(dir / (image_file(manifest, p) + kSkipSuffix), "probe: black\n");
             ++(twin ? report.unshadowed.skipped_black : report.skipped_black);
             black.push_back(k);
