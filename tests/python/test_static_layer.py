@@ -131,3 +131,13 @@ def test_relight_from_raw_samples_adds_it_back(capture):
     np.testing.assert_allclose(got, want + static, atol=1e-5)
     np.testing.assert_allclose(plenillum.relight_samples(cap, light, interp="nearest",
                                                          static_layer=False), want, atol=1e-5)
+
+
+@pytest.mark.skipif(not os.path.exists(CLI), reason="plenillum CLI not built")
+def test_web_export_leaves_it_out_when_told(capture, tmp_path):
+    pif = tmp_path / "s.pif"
+    plenillum.encode_capture(str(capture), str(pif), lmax=2)
+    r = subprocess.run([CLI, "export", "web", pif, "-o", tmp_path / "web", "--no-static-layer"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "web" / "index.html").exists()
