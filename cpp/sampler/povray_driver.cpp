@@ -29,6 +29,7 @@ const char* kGridInclude = "plenillum_grid.inc";
 const char* kCaptureScene = "plenillum_capture.pov";
 const char* kSkipSuffix = kSkipMarkerSuffix;
 const char* kDepthFile = "depth.exr";
+const char* kStaticFile = "static.exr";
 
 void note(const LogFn& log, const std::string& message) {
   if (log) log(message);
@@ -84,9 +85,16 @@ bool frame_is_valid(const fs::path& file, int width, int height, std::string& wh
   }
 }
 
-float max_value(const Image& image) {
+// The largest |value − dark| of an image (dark: the scene without the grid light at the same
+// size, or empty: zero), so a probe of a scene that lights itself is black where the grid light
+// adds nothing.
+float max_value(const Image& image, const Image& dark = {}) {
+  const bool minus = dark.pixels.size() == image.pixels.size();
   float m = 0;
-  for (float v : image.pixels) m = std::max(m, std::isfinite(v) ? std::abs(v) : INFINITY);
+  for (size_t i = 0; i < image.pixels.size(); ++i) {
+    const float v = image.pixels[i] - (minus ? dark.pixels[i] : 0.f);
+    m = std::max(m, std::isfinite(v) ? std::abs(v) : INFINITY);
+  }
   return m;
 }
 
@@ -112,6 +120,36 @@ Manifest manifest_for(const PovrayCaptureOptions& o, const SphereGrid& grid,
       {"probe",
        {{"enabled", o.probe}, {"divisor", o.probe_divisor}, {"black_level", o.probe_black_level}}}};
   return m;
+}
+
+// The dark frame, before any grid frame: at full size as the static layer (kept from an earlier
+// run when valid), or at probe size for the report alone. The static layer is recorded only
+// when something is lit: a geometry-only scene's capture stays as it was.
+DarkFrameReport dark_frame(const PovrayCaptureOptions& o, const fs::path& dir, Manifest& manifest) {
+  const PovraySettings& s = o.povray;
+  if (!o.static_layer) {
+    TempDir work(dir);
+    const int pw = std::max(4, s.width / std::max(1, o.probe_divisor));
+    const int ph = std::max(2, s.height / std::max(1, o.probe_divisor));
+    DarkFrameReport d = render_dark_frame(s, pw, ph, work.path() / "dark.exr", o.jobs, o.progress);
+    d.left_in_frames = true;
+    return d;
+  }
+  const fs::path file = dir / kStaticFile;
+  std::string why;
+  DarkFrameReport d;
+  if (fs::exists(file) && frame_is_valid(file, s.width, s.height, why)) {
+    d.width = s.width, d.height = s.height;
+    measure_dark_frame(read_image_channels(file, 3), d);
+    d.findings = scan_povray_scene(s.scene);
+  } else {
+    if (fs::exists(file)) note(o.log, std::string(kStaticFile) + " " + why + ": rendering it again");
+    // One thread, as every grid frame: pixels must not depend on thread timing.
+    d = render_dark_frame(s, s.width, s.height, file, 1, o.progress);
+  }
+  d.static_layer = d.max_value > 0;
+  if (d.static_layer) manifest.static_file = kStaticFile;
+  return d;
 }
 
 int automatic_frames_per_run(int frames, int jobs) {
@@ -261,6 +299,8 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
                                              "one light-grid frame per frame_number (+KFI/+KFF)"));
   remove_stale_temporaries(dir);
   apply_skip_markers(manifest, dir);
+  report.dark = dark_frame(o, dir, manifest);
+  note(o.log, describe_dark_frame(report.dark));
   const int n = grid.size();
   std::vector<int> todo =
       images_to_render(manifest, dir, range.first, range.last - range.first + 1, o, report);
@@ -272,10 +312,15 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
       o.frames_per_run > 0 ? o.frames_per_run : automatic_frames_per_run(int(todo.size()), o.jobs);
 
   // Probes `numbers` at reduced size: black ones get a skip marker and leave `todo`.
+  const int pw = std::max(4, s.width / std::max(1, o.probe_divisor));
+  const int ph = std::max(2, s.height / std::max(1, o.probe_divisor));
+  Image probe_dark;  // a scene that lights itself: probes are measured against it
+  if (o.probe && report.dark.max_value > 0 && !todo.empty()) {
+    render_dark_frame(s, pw, ph, work.path() / "probe_dark.exr", 1, o.progress);
+    probe_dark = read_image(work.path() / "probe_dark.exr");
+  }
   auto probe = [&](const std::vector<int>& numbers) {
     if (numbers.empty()) return;
-    int pw = std::max(4, s.width / std::max(1, o.probe_divisor));
-    int ph = std::max(2, s.height / std::max(1, o.probe_divisor));
     PovrayPool pool(inv, work.path() / ("probe" + std::to_string(report.povray_runs)), o.jobs);
     std::vector<int> black;
     long done = 0, total = long(numbers.size());
@@ -284,7 +329,7 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
         [&](int k, const fs::path& file) {
           PassImage p = pass_image(k, n);
           bool twin = p.pass == FramePass::unshadowed;
-          if (max_value(read_image(file)) < o.probe_black_level) {
+          if (max_value(read_image(file), probe_dark) < o.probe_black_level) {
             write_text_atomically(dir / (image_file(manifest, p) + kSkipSuffix), "probe: black\n");
             ++(twin ? report.unshadowed.skipped_black : report.skipped_black);
             black.push_back(k);
@@ -341,7 +386,7 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
     std::sort(report.unshadowed.rendered.begin(), report.unshadowed.rendered.end());
   }
   if (o.depth && !depth_file_is_valid(dir / kDepthFile, s.width, s.height)) {
-    render_depth_pass(o, exe, dir, dir / kDepthFile);
+    render_depth_pass(o, exe, dir, dir / kDepthFile, report.dark.max_value > 0);
     report.depth_rendered = true;
     ++report.povray_runs;
   }
