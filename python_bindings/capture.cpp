@@ -15,15 +15,22 @@ namespace plenillum::python {
 
 namespace {
 
-py::list frame_entries(const SphereGrid& grid, const py::object& frame) {
+py::list frame_entries(const SphereGrid& grid, const py::object& frame, bool unshadowed) {
   py::list out;
-  for (const FrameEntry& e : frame_entries_for_grid(grid, world_frame_arg(frame, "frame"))) {
+  std::vector<FrameEntry> entries = frame_entries_for_grid(grid, world_frame_arg(frame, "frame"));
+  if (unshadowed) add_unshadowed_entries(entries);
+  for (const FrameEntry& e : entries) {
     py::dict d;
     d["index"] = e.index;
     py::list direction;
     for (double c : {e.direction.x, e.direction.y, e.direction.z}) direction.append(c);
     d["direction"] = direction;
     d["file"] = e.file;
+    if (e.unshadowed) {
+      py::dict twin;
+      twin["file"] = e.unshadowed->file;
+      d["unshadowed"] = twin;
+    }
     out.append(d);
   }
   return out;
@@ -50,10 +57,13 @@ void declare_manifest(py::module_& m) {
 A complete manifest dict for a capture of `grid` in the given renderer frame, with the core's
 defaults (camera, unit light) and one frame entry per direction: fill in what differs, then
 write_manifest(). renderer defaults to the frame's name.)doc");
-  m.def("frame_entries", &frame_entries, py::arg("grid"), py::arg("frame"), R"doc(
+  m.def("frame_entries", &frame_entries, py::arg("grid"), py::arg("frame"),
+        py::arg("unshadowed") = false, R"doc(
 One entry per grid direction, in grid order: {"index", "direction", "file"}, the direction
 towards the light in the given renderer frame ("povray", "blender", "core" or a WorldFrame),
-the file named frame_0000.exr, ... relative to the capture folder.)doc");
+the file named frame_0000.exr, ... relative to the capture folder. With unshadowed=True each
+entry also names its unshadowed twin, {"unshadowed": {"file": "unshadowed_0000.exr"}}, as the
+manifest records it (docs/format.md).)doc");
   m.def(
       "read_manifest",
       [](const std::string& path) { return json_to_python(manifest_to_json(read_manifest(path))); },

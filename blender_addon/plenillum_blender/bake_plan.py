@@ -4,7 +4,9 @@ Frame `FRAME_OFFSET + i` of the bake renders grid direction i, so the light grid
 frame range a render farm can split. Every output is a file in the capture folder named by the
 direction alone, so frames rendered by other processes join the capture by file name:
 `frame_0007.exr` when direction 7 was rendered, `frame_0007.skip.json` when the probe found it
-lights nothing. The manifest is rebuilt from those files whenever it is written.
+lights nothing, and likewise `unshadowed_0007.exr` for its unshadowed twin (the same Sun with
+its shadows off) when the bake records the unshadowed pass. The manifest is rebuilt from those
+files whenever it is written.
 """
 
 from __future__ import annotations
@@ -88,34 +90,53 @@ def horizontal_fov_deg(sensor_fit: str, angle_x: float, angle_y: float, width: i
     return math.degrees(2 * math.atan(math.tan(angle_y / 2) * aspect))
 
 
+def twin_file(entry: dict) -> Optional[str]:
+    """The file of an entry's unshadowed twin, or None when the bake records no such pass."""
+    return (entry.get("unshadowed") or {}).get("file")
+
+
+def _image_status(capture_dir: Path, file: str) -> dict:
+    """{"file"}, marked skipped (with the probe's reason) if the file's skip marker exists."""
+    out = {"file": file}
+    skip = capture_dir / skip_file(file)
+    if skip.is_file():
+        out["skipped"] = True
+        out["skip_reason"] = json.loads(skip.read_text(encoding="utf-8"))["reason"]
+    return out
+
+
 def frame_status(capture_dir: Path, entries: Sequence[dict]) -> List[dict]:
-    """The manifest's frame list: each entry marked skipped if its skip file exists."""
+    """The manifest's frame list: each frame (and unshadowed twin) marked skipped if its skip
+    file exists."""
     frames = []
     for e in entries:
         f = {"index": int(e["index"]), "direction": [float(c) for c in e["direction"]],
-             "file": e["file"]}
-        skip = capture_dir / skip_file(e["file"])
-        if skip.is_file():
-            f["skipped"] = True
-            f["skip_reason"] = json.loads(skip.read_text(encoding="utf-8"))["reason"]
+             **_image_status(capture_dir, e["file"])}
+        if twin_file(e):
+            f["unshadowed"] = _image_status(capture_dir, twin_file(e))
         frames.append(f)
     return frames
 
 
+def _is_missing(capture_dir: Path, file: Optional[str]) -> bool:
+    return file is not None and not (capture_dir / file).is_file() \
+        and not (capture_dir / skip_file(file)).is_file()
+
+
 def missing_frames(capture_dir: Path, entries: Sequence[dict]) -> List[int]:
-    """Indices with neither a rendered frame nor a skip file."""
+    """Indices with neither a rendered frame nor a skip file, for the frame or its twin."""
     return [int(e["index"]) for e in entries
-            if not (capture_dir / e["file"]).is_file()
-            and not (capture_dir / skip_file(e["file"])).is_file()]
+            if _is_missing(capture_dir, e["file"]) or _is_missing(capture_dir, twin_file(e))]
 
 
 def manifest_dict(*, blender_version: str, camera: dict, width: int, height: int,
                   n_theta: int, n_phi: int, layout: str, frames: List[dict],
                   depth_file: Optional[str], sampler: dict) -> dict:
-    """The capture manifest in plenillum's JSON form (cpp/capture/manifest.cpp)."""
+    """The capture manifest in plenillum's JSON form (cpp/capture/manifest.cpp): version 2 when
+    the frames name unshadowed twins, 1 otherwise (as the core writes it)."""
     return {
         "format": "plenillum-capture",
-        "version": 1,
+        "version": 2 if any("unshadowed" in f for f in frames) else 1,
         "renderer": {"name": "blender", "version": blender_version},
         "world_frame": "blender",
         "camera": camera,

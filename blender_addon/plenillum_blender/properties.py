@@ -45,6 +45,11 @@ class PlenillumSettings(bpy.types.PropertyGroup):
                          description="Cycles samples per light direction")
     depth: BoolProperty(name="Depth", default=True,
                         description="Also render the Depth pass once (for positional lights)")
+    hard_shadows: BoolProperty(
+        name="Hard Shadows", default=True,
+        description="With Depth: render every direction a second time with the bake Sun's "
+        "shadows off (Cycles Cast Shadow), so the encoder keeps shadows sharp with its shadow "
+        "layer instead of blurring them (docs/shadows.md). Up to twice the render time")
     probe: BoolProperty(name="Skip Unlit Directions", default=True,
                         description="Render each direction small first and skip those that light "
                         "nothing the camera sees (a light under the floor)")

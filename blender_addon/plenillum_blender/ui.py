@@ -27,6 +27,9 @@ class PLENILLUM_PT_bake(bpy.types.Panel):
         col.prop(p, "resolution_y")
         col.prop(p, "samples")
         col.prop(p, "depth")
+        sub = col.row()
+        sub.active = p.depth  # the shadow layer needs the depth pass
+        sub.prop(p, "hard_shadows")
         col.prop(p, "probe")
         col.prop(p, "bake_world")
         col = layout.column(heading="Encoding")

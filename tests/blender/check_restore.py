@@ -55,7 +55,8 @@ def run():
     errors = session.close()
     results["cancel_restore_errors"] = errors
     results["after_cancel"] = diff(before, common.scene_snapshot(scene))
-    results["cancel_frames"] = len(list((out / "cancel" / "capture").glob("frame_*.exr")))
+    results["cancel_frames"] = len(list((out / "cancel" / "capture").glob("frame_*.exr")) +
+                                   list((out / "cancel" / "capture").glob("unshadowed_*.exr")))
     results["cancel_partials"] = [p.name for p in (out / "cancel" / "capture").glob(".*")]
 
     # 3. A bake that fails half way (a job raises): restored as well, and reported.

@@ -239,6 +239,25 @@ def test_frames_join_by_file_name(tmp_path):
     assert not list(tmp_path.glob(".*partial*"))
 
 
+def test_unshadowed_twins_join_by_file_name_and_make_version_2(tmp_path):
+    entries = [{"index": i, "direction": [0, 0, 1], "file": f"frame_{i:04d}.exr",
+                "unshadowed": {"file": f"unshadowed_{i:04d}.exr"}} for i in range(3)]
+    for i in range(3):
+        (tmp_path / f"frame_{i:04d}.exr").write_bytes(b"x")
+    (tmp_path / "unshadowed_0000.exr").write_bytes(b"x")
+    plan.write_skip(tmp_path, "unshadowed_0002.exr", "probe: dark")
+    assert plan.missing_frames(tmp_path, entries) == [1]  # its twin is neither there nor skipped
+    frames = plan.frame_status(tmp_path, entries)
+    assert frames[0]["unshadowed"] == {"file": "unshadowed_0000.exr"}
+    assert frames[2]["unshadowed"] == {"file": "unshadowed_0002.exr", "skipped": True,
+                                       "skip_reason": "probe: dark"}
+    assert "skipped" not in frames[2]  # the frame itself was rendered
+    m = plan.manifest_dict(blender_version="3.4.1", camera=plan.panorama_camera((0, 0, 0)),
+                           width=4, height=2, n_theta=1, n_phi=3, layout="gauss_legendre",
+                           frames=frames, depth_file="depth.exr", sampler={})
+    assert m["version"] == 2
+
+
 def test_manifest_dict_has_the_core_fields():
     m = plan.manifest_dict(blender_version="3.4.1", camera=plan.panorama_camera((1, 2, 3)),
                            width=64, height=32, n_theta=2, n_phi=3, layout="gauss_legendre",

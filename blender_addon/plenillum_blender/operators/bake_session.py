@@ -73,6 +73,7 @@ class BakeSession:
         self.cancelled = False
         self.scratch = set()  # files this session is writing; close() removes what is left
         self.threaded = threaded  # run the encode in a thread (the modal operator does)
+        self.unshadowed = False  # start() decides from the settings
         self.worker = None
         self.worker_error = None
         self.job_fraction = 0.0
@@ -87,12 +88,19 @@ class BakeSession:
         self.capture_dir.mkdir(parents=True, exist_ok=True)
         self.layout = plan.grid_layout(p.hemisphere)
         self.grid = self.core.SphereGrid(p.theta_steps, p.phi_steps, layout=self.layout)
-        self.entries = [dict(e) for e in self.core.frame_entries(self.grid, "blender")]
+        # The unshadowed pass (each direction again with the Sun's shadows off) is what the
+        # encoder's shadow layer factors the frames by; the layer also needs the depth pass.
+        self.unshadowed = bool(p.depth and p.hard_shadows)
+        self.entries = [dict(e) for e in self.core.frame_entries(self.grid, "blender",
+                                                                 unshadowed=self.unshadowed)]
         indices = plan.parse_frames(self.frames_text, self.grid.size)
         self.width, self.height = p.resolution_x, p.resolution_y
         if self.stage in ('ALL', 'RENDER'):
             self._build_temp_scene()
-            self.jobs += [('direction', i) for i in indices]
+            for i in indices:  # a direction's twin right after it: a farm share renders both
+                self.jobs.append(('direction', i))
+                if self.unshadowed:
+                    self.jobs.append(('unshadowed', i))
             first = not self.frames_text.strip() or 0 in indices
             if p.depth and first:
                 self.jobs.append(('depth', None))
@@ -226,6 +234,8 @@ class BakeSession:
         kind, i = self.jobs[self.done]
         if kind == 'direction':
             return f"light direction {i + 1}/{self.grid.size}"
+        if kind == 'unshadowed':
+            return f"unshadowed pass {i + 1}/{self.grid.size}"
         if self.worker is not None:
             return f"{kind} {100 * self.job_fraction:.0f} %"
         return kind
@@ -269,7 +279,8 @@ class BakeSession:
     def cancel(self):
         self.cancelled = True
 
-    def _render(self, path: Path, frame: int, sun_on: bool, world, samples=None, size=None):
+    def _render(self, path: Path, frame: int, sun_on: bool, world, samples=None, size=None,
+                shadows=True):
         tmp = self.tmp
         tmp.frame_set(frame)
         # The render operator takes its frame from the context's scene, not the one it renders:
@@ -277,6 +288,7 @@ class BakeSession:
         self.state.set(self.scene, "frame_current", frame)
         if self.sun is not None:
             self.sun.hide_render = not sun_on
+            self.sun.data.cycles.cast_shadow = shadows
         tmp.world = world
         tmp.cycles.samples = samples or self.props.samples
         w, h = size or (self.width, self.height)
@@ -291,25 +303,36 @@ class BakeSession:
         self.scratch.discard(partial)
 
     def _job_direction(self, i):
-        e = self.entries[i]
-        out = self.capture_dir / e["file"]
-        skip = self.capture_dir / plan.skip_file(e["file"])
-        if out.is_file() or skip.is_file():
-            return  # resumed: this direction is already in the capture
+        self._render_pass(i, self.entries[i]["file"], shadows=True, probe=self.props.probe)
+
+    def _job_unshadowed(self, i):
+        # Its twin is probed only when the frame was found black: shadows can blacken a frame
+        # whose unshadowed twin is lit (a Sun below the floor still reaches the objects' sides).
+        frame_skipped = (self.capture_dir / plan.skip_file(self.entries[i]["file"])).is_file()
+        self._render_pass(i, plan.twin_file(self.entries[i]), shadows=False,
+                          probe=self.props.probe and frame_skipped)
+
+    def _render_pass(self, i, file, shadows, probe):
+        """Renders grid direction i's frame (shadows) or unshadowed twin into `file`, unless it
+        is there already (a resumed or shared bake); `probe` first renders it small and, if
+        black, writes a skip marker instead."""
+        out = self.capture_dir / file
+        if out.is_file() or (self.capture_dir / plan.skip_file(file)).is_file():
+            return
         frame = plan.FRAME_OFFSET + i
-        if self.props.probe:
-            probe = self.capture_dir / f".probe_{i:04d}.{os.getpid()}.exr"
-            self.scratch.add(probe)
-            self._render(probe, frame, True, self.black_world, samples=4,
-                         size=plan.probe_size(self.width, self.height))
-            black = plan.probe_is_black(self.core.read_image(str(probe))[..., :3].ravel())
-            probe.unlink()
-            self.scratch.discard(probe)
+        if probe:
+            path = self.capture_dir / f".probe_{Path(file).stem}.{os.getpid()}.exr"
+            self.scratch.add(path)
+            self._render(path, frame, True, self.black_world, samples=4,
+                         size=plan.probe_size(self.width, self.height), shadows=shadows)
+            black = plan.probe_is_black(self.core.read_image(str(path))[..., :3].ravel())
+            path.unlink()
+            self.scratch.discard(path)
             if black:
-                plan.write_skip(self.capture_dir, e["file"],
+                plan.write_skip(self.capture_dir, file,
                                 "probe: the light lights nothing the camera sees")
                 return
-        self._render(out, frame, True, self.black_world)
+        self._render(out, frame, True, self.black_world, shadows=shadows)
 
     def _job_depth(self):
         out = self.capture_dir / plan.DEPTH_FILE
@@ -378,6 +401,8 @@ class BakeSession:
             "depth_pass": ("Cycles Z pass, as the distance along each pixel's ray (a perspective "
                            "camera's view-axis Z converted); 1e10 where no surface")
             if depth else None,
+            "unshadowed_pass": "the bake Sun with Cycles' cast_shadow off" if self.unshadowed
+            else None,
             "codec": p.codec.lower(), "quality": p.quality,
             "blend_file": bpy.data.filepath,
         }
