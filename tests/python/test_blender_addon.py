@@ -200,3 +200,30 @@ def test_relit_image_is_not_mirrored(lights, name):
 def test_world_texture_mapping_rotation_is_followed(lights):
     # The same texture relit as if its Mapping's 40 degrees were ignored: measured 25.7 dB.
     assert lights["world_hdri_unrotated"] < lights["world_hdri"]["psnr"] - 4
+
+
+# ----- the bake with a window ----------------------------------------------------------------------
+XVFB_RUN = shutil.which("xvfb-run")
+
+
+@pytest.mark.skipif(XVFB_RUN is None, reason="xvfb-run is not installed (apt-get install xvfb "
+                    "xauth): the modal bake needs a window")
+def test_modal_bake_hands_the_ui_back_between_frames_and_esc_cancels(out):
+    res = out / "modal" / "check_modal_bake.json"
+    res.parent.mkdir()
+    cmd = [XVFB_RUN, "-a", BLENDER, "--factory-startup", "--enable-event-simulate",
+           "--python-exit-code", "1", "--python", str(SCRIPTS / "check_modal_bake.py"), "--",
+           str(res.parent), str(res)]
+    p = subprocess.run(cmd, env=blender_env(), capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0 and res.is_file(), (p.stdout + p.stderr)[-4000:]
+    r = json.loads(res.read_text())
+    print(json.dumps(r, indent=1))
+    assert r["invoke"] == ["RUNNING_MODAL"] and r["baking_after_invoke"]
+    assert r["first_pif"] and r["first_images"] == r["first_total"]
+    # A timer of the UI's own ran between the frames: it saw the image count grow step by step
+    # (measured: after every frame). A bake that blocked until the end would show one count.
+    assert r["first_counts_seen"] >= r["first_total"] // 2, r
+    # Esc (a simulated key press) stopped the second bake early, left no .pif and no partial
+    # file, and gave the scene back as it was.
+    assert 3 <= r["cancel_images"] < r["first_total"] and not r["cancel_pif"]
+    assert r["cancel_partials"] == [] and r["cancel_changed"] == {}

@@ -20,6 +20,12 @@ STAGES = [('ALL', "Render and Encode", "Render the missing directions, then enco
           ('ENCODE', "Encode Only", "Gather the rendered frames into the .pif")]
 
 
+def _split_of(timings) -> str:
+    """Where the bake's time went, e.g. " (direction 41.0 s, unshadowed 38.2 s, encode 3.1 s)"."""
+    parts = [f"{kind} {secs:.1f} s" for kind, secs in timings.items() if secs >= 0.05]
+    return f" ({', '.join(parts)})" if parts else ""
+
+
 class PLENILLUM_OT_bake(bpy.types.Operator):
     """Render one Cycles image per light direction and encode them into a relightable .pif"""
     bl_idname = "plenillum.bake"
@@ -60,8 +66,10 @@ class PLENILLUM_OT_bake(bpy.types.Operator):
             secs = time.perf_counter() - session.t_start
             where = getattr(session, "pif_path", session.capture_dir if hasattr(
                 session, "capture_dir") else "")
-            self.report({'INFO'}, f"plenillum: baked {session.done} steps in {secs:.1f} s → {where}")
+            self.report({'INFO'}, f"plenillum: baked {session.done} steps in {secs:.1f} s → {where}"
+                        + _split_of(session.timings))
             context.scene.plenillum["last_bake_seconds"] = secs
+            context.scene.plenillum["last_bake_timings"] = dict(session.timings)
 
     def execute(self, context):
         try:
@@ -122,6 +130,7 @@ class PLENILLUM_OT_bake(bpy.types.Operator):
         if context.workspace:
             context.workspace.status_text_set(None)
         if message:
+            print(message)  # a modal operator's reports reach only the status bar and Info log
             self.report({'WARNING'} if outcome == 'CANCELLED' else {'INFO'}, message)
         self._finish(context, self._session, outcome)
         if outcome == 'FINISHED' and context.scene.plenillum.live_preview:

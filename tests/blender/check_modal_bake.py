@@ -1,0 +1,119 @@
+"""The bake with a window (the modal operator): the UI gets control back between frames, the bake
+finishes, and Esc cancels it and gives the scene back.
+
+Needs a window, so it runs under a virtual X server, with Blender's event simulation so the
+script can press Esc:
+    xvfb-run -a blender --factory-startup --enable-event-simulate --python check_modal_bake.py \
+        -- OUT_DIR RESULTS_JSON
+A ticker (bpy.app.timers, which only run when Blender's event loop has control) records, at each
+tick, how many images the bake has written: ticks seen between frames are the UI's turns.
+"""
+import sys
+import time
+from pathlib import Path
+
+import bpy
+
+sys.path.insert(0, __file__.rsplit('/', 1)[0])
+import common  # noqa: E402
+
+SMALL = dict(theta_steps=2, phi_steps=4, lmax=1, samples=4, probe=False, bake_world=False, depth=True)
+TICK = 0.02     # seconds between the ticker's calls
+LIMIT = 150.0   # seconds before the script gives up
+
+
+class Run:
+    def __init__(self, out, results_path):
+        self.out, self.results_path = out, results_path
+        self.results = {}
+        self.ticks = []     # (time, images written) while the first bake runs
+        self.phase = "start"
+        self.t0 = time.perf_counter()
+
+    def images(self, folder):
+        capture = folder / "capture"
+        return len(list(capture.glob("frame_*.exr")) + list(capture.glob("unshadowed_*.exr")))
+
+    def context(self):
+        win = bpy.context.window_manager.windows[0]
+        area = max(win.screen.areas, key=lambda a: a.width * a.height)
+        return win, area
+
+    def invoke_bake(self, folder):
+        scene = bpy.context.scene
+        scene.plenillum.output_dir = str(folder)
+        win, area = self.context()
+        with bpy.context.temp_override(window=win, area=area):
+            return bpy.ops.plenillum.bake('INVOKE_DEFAULT')
+
+    def tick(self):
+        """The state machine: start a bake, watch it finish, start another, press Esc in it."""
+        from plenillum_blender.operators import preview
+        try:
+            if time.perf_counter() - self.t0 > LIMIT:
+                raise TimeoutError(f"still in phase {self.phase} after {LIMIT} s")
+            if self.phase == "start":
+                self.results["invoke"] = sorted(self.invoke_bake(self.out / "full"))
+                self.results["baking_after_invoke"] = preview.is_baking()
+                self.phase = "first"
+            elif self.phase == "first":
+                self.ticks.append((time.perf_counter(), self.images(self.out / "full")))
+                if not preview.is_baking():
+                    self.finish_first()
+                    self.results["invoke_second"] = sorted(self.invoke_bake(self.out / "cancel"))
+                    self.phase = "second"
+            elif self.phase == "second":
+                if self.images(self.out / "cancel") >= 3:
+                    win, _ = self.context()
+                    win.event_simulate(type='ESC', value='PRESS')
+                    win.event_simulate(type='ESC', value='RELEASE')
+                    self.t_esc = time.perf_counter()
+                    self.phase = "cancelling"
+            elif self.phase == "cancelling":
+                if not preview.is_baking():
+                    self.finish_second()
+                    return None
+            return TICK
+        except BaseException:
+            import traceback
+            traceback.print_exc()
+            sys.stdout.flush()
+            import os
+            os._exit(1)
+
+    def finish_first(self):
+        counts = [n for _, n in self.ticks]
+        total = 2 * 8  # every direction and its unshadowed twin
+        self.results["first_images"] = self.images(self.out / "full")
+        self.results["first_total"] = total
+        # Distinct image counts the ticker saw while the bake ran: the UI ran between frames.
+        self.results["first_counts_seen"] = len(set(counts))
+        self.results["first_ticks"] = len(self.ticks)
+        self.results["first_pif"] = (self.out / "full" / "scene.pif").is_file()
+        self.results["first_seconds"] = self.ticks[-1][0] - self.ticks[0][0]
+        self.results["first_longest_gap"] = max(
+            (b[0] - a[0] for a, b in zip(self.ticks, self.ticks[1:])), default=0.0)
+        self.before = common.scene_snapshot(bpy.context.scene)
+
+    def finish_second(self):
+        folder = self.out / "cancel"
+        self.results["cancel_seconds_after_esc"] = time.perf_counter() - self.t_esc
+        self.results["cancel_images"] = self.images(folder)
+        self.results["cancel_pif"] = (folder / "scene.pif").is_file()
+        self.results["cancel_partials"] = [p.name for p in (folder / "capture").glob(".*")]
+        after = common.scene_snapshot(bpy.context.scene)
+        self.results["cancel_changed"] = {k: (self.before[k], after[k]) for k in self.before
+                                          if self.before[k] != after[k]}
+        common.write_results(self.results_path, self.results)
+        bpy.ops.wm.quit_blender()
+
+
+def run():
+    out, results_path = map(Path, common.args()[:2])
+    common.enable_addon()
+    common.build_demo(out / "full", **SMALL)
+    r = Run(out, results_path)
+    bpy.app.timers.register(r.tick, first_interval=1.0)
+
+
+common.main_guard(run)
