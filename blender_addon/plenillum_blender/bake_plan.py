@@ -24,6 +24,7 @@ DEPTH_FILE = "depth.exr"
 WORLD_FILE = "world.exr"
 PANORAMA_FORWARD = (1.0, 0.0, 0.0)  # the bake panorama looks along Blender +X …
 PANORAMA_UP = (0.0, 0.0, 1.0)       # … with +Z up, so its image is Blender's world-texture layout
+TWIN_OF_BLACK_FRAME = "its frame is black (probe): the light lights nothing the camera sees"
 UNIT_LIGHT = {"description": "Blender Sun light, strength 1, colour white, angle 0",
               "strength": 1.0}
 

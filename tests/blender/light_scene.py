@@ -35,8 +35,7 @@ def _add(op, name, albedo, **kw):
 
 
 def build(scene):
-    for obj in list(scene.objects):
-        bpy.data.objects.remove(obj)
+    _clear(scene)
     _add(bpy.ops.mesh.primitive_plane_add, "Floor", 0.6, size=80, location=(0, 0, 0))  # no sky
     _add(bpy.ops.mesh.primitive_cube_add, "Cube", 0.75, size=1.0, location=(-1.1, 0.2, 0.5))
     _add(bpy.ops.mesh.primitive_uv_sphere_add, "Ball", 0.8, radius=0.5, segments=32,
@@ -44,9 +43,30 @@ def build(scene):
     _add(bpy.ops.mesh.primitive_cube_add, "Tower", 0.7, size=1.0, location=(0.1, 1.6, 0.9),
          scale=(0.35, 0.35, 1.8))
     bpy.ops.object.shade_smooth()
+    return _camera_and_black_world(scene, CAMERA_EYE, CAMERA_AIM)
+
+
+# The hard-shadow scene: one cube on a plane, seen closer, so its shadow covers many pixels.
+CUBE_CAMERA_EYE = (1.8, -3.4, 3.4)
+CUBE_CAMERA_AIM = (-0.2, 0.3, 0.2)
+
+
+def build_cube_on_plane(scene):
+    _clear(scene)
+    _add(bpy.ops.mesh.primitive_plane_add, "Floor", 0.6, size=80, location=(0, 0, 0))
+    _add(bpy.ops.mesh.primitive_cube_add, "Cube", 0.75, size=1.0, location=(0, 0, 0.5))
+    return _camera_and_black_world(scene, CUBE_CAMERA_EYE, CUBE_CAMERA_AIM)
+
+
+def _clear(scene):
+    for obj in list(scene.objects):
+        bpy.data.objects.remove(obj)
+
+
+def _camera_and_black_world(scene, eye, aim):
     cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    cam.location = CAMERA_EYE
-    cam.rotation_euler = _look_rotation(CAMERA_EYE, CAMERA_AIM)
+    cam.location = eye
+    cam.rotation_euler = _look_rotation(eye, aim)
     cam.data.lens_unit, cam.data.angle = 'FOV', math.radians(55)
     scene.collection.objects.link(cam)
     scene.camera = cam

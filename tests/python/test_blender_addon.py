@@ -23,12 +23,14 @@ pytestmark = pytest.mark.skipif(
     "tests need Blender 3.4's own Python")
 
 # Preview vs a 256-sample Cycles render at a Sun 8.9° from the nearest 6x12 grid direction.
-# Measured 36.0 dB (Sun alone) and 36.5 dB (Sun + world layer). The error is the SH band limit
-# (l_max 4 blurs the cube's hard shadow edge over a few pixels; max error 0.19 of a 0.77 peak,
-# on that edge) plus the bake's 16-sample noise. Cycles on the CPU with a fixed seed renders the
+# Measured 34.7 dB (Sun alone) and 35.1 dB (Sun + world layer) with the shadow layer the bake
+# now records (36.0 and 36.5 as plain SH, whose error is the band limit on the cube's shadow
+# edge): the 64x32 panorama's visibility hull is coarse (a voxel spans several pixels of the
+# floor) and a traced shadow loses Cycles' bounce light; max error 0.41 of a 0.77 peak, on the
+# shadow's edge. Plus the bake's 16-sample noise. Cycles on the CPU with a fixed seed renders the
 # same pixels run after run, so the 2 dB margin only absorbs other CPUs' floating-point
 # differences. For scale: the nearest grid frame alone scores 32.0 dB and the relit image
-# with the Sun turned 30° in azimuth 32.5 dB, both under the floor.
+# with the Sun turned 30° in azimuth 33.0 dB, both under the floor.
 PSNR_FLOOR = 34.0
 
 
@@ -162,16 +164,19 @@ def test_split_bake_by_two_processes_encodes_like_one(out, baked):
 
 
 # Each Blender light type and the World on the asymmetric light scene (tests/blender/
-# light_scene.py: 64x48 from its perspective camera, 8x16 grid, 16 samples, l_max 6, depth)
-# against Cycles at 256 samples, no gain or shift fitted. Measured (dB): sun 32.6, point 33.1,
-# spot 31.1, area square 34.1, rectangle 29.8, disk 34.9, ellipse 31.8, world colour 32.3,
-# world texture 32.9; point_hard (radius 0, hard shadows, not held to a floor) 36.1. Floors sit
-# about 1 dB under them; the rectangle (close to the cube: the band limit of the transport at
-# its near-field directions, not its sample count: 144 samples score 30.1) misses the 30 dB
-# target. Cycles with a fixed seed renders the same pixels run after run.
-LIGHT_FLOORS = {"sun": 31.5, "point": 32.0, "spot": 30.0, "area_square": 33.0,
-                "area_rectangle": 29.0, "area_disk": 34.0, "area_ellipse": 30.8,
-                "world_colour": 31.3, "world_hdri": 31.8}
+# light_scene.py: 64x48 from its perspective camera, 8x16 grid, 16 samples, l_max 6, depth and
+# so the unshadowed pass and the shadow layer) against Cycles at 256 samples, no gain or shift
+# fitted. Measured (dB, shadow layer; plain SH before it in brackets): sun 31.2 (32.6), point
+# 32.7 (33.1), spot 30.0 (31.1), area square 33.3 (34.1), rectangle 30.1 (29.8), disk 35.0
+# (34.9), ellipse 32.2 (31.8), world colour 31.0 (32.3), world texture 30.7 (32.9); point_hard
+# (radius 0, hard shadows, not held to a floor) 35.1 (36.1). The shadow layer relights a traced
+# pixel as visibility x unshadowed shading, so the bounce light Cycles puts into shadows is lost:
+# on this soft-shadow scene with much indirect light that costs the Sun and the World 1-2 dB; the
+# rectangle close to the cube gains (its near-field shadow is traced, not band-limited). Floors
+# sit about 1 dB under the figures. Cycles with a fixed seed renders the same pixels run after run.
+LIGHT_FLOORS = {"sun": 30.2, "point": 31.7, "spot": 29.0, "area_square": 32.3,
+                "area_rectangle": 29.1, "area_disk": 34.0, "area_ellipse": 31.2,
+                "world_colour": 30.0, "world_hdri": 29.7}
 
 
 @pytest.fixture(scope="module")
@@ -200,6 +205,41 @@ def test_relit_image_is_not_mirrored(lights, name):
 def test_world_texture_mapping_rotation_is_followed(lights):
     # The same texture relit as if its Mapping's 40 degrees were ignored: measured 25.7 dB.
     assert lights["world_hdri_unrotated"] < lights["world_hdri"]["psnr"] - 4
+
+
+# The cube on a plane under a Sun of angle 0 in the middle of a 6x12 grid cell (16.6 degrees from
+# the nearest grid direction), 80x60, 16 samples, l_max 4, against Cycles at 256 samples
+# (tests/blender/check_hard_shadows.py). Measured: shadow layer 29.2 dB, 93.2 % of pixels within
+# 5 % of the peak; the same capture as plain SH 26.1 dB / 87.6 %; bilinear interpolation of the
+# raw frames 26.4 dB / 93.1 %. The shadow layer's remaining error is mostly the shadow itself:
+# it is V·S, so the bounce light Cycles puts into the shadow is lost (black where Cycles has 0.1
+# of the peak), plus the bake's 16-sample noise. The floors sit under the shadow layer's figures
+# and above plain SH's.
+HARD_SHADOW_PSNR_FLOOR = 28.0
+HARD_SHADOW_WITHIN_FLOOR = 0.91
+
+
+@pytest.fixture(scope="module")
+def hard_shadows(out):
+    return results_of("check_hard_shadows.py", out / "hard_shadows")
+
+
+def test_blender_bake_records_the_unshadowed_pass(hard_shadows):
+    r = hard_shadows
+    print(json.dumps(r, indent=1))
+    assert r["manifest_version"] == 2
+    assert r["twins"] > 0 and r["bake_timings"]["unshadowed"] > 0
+
+
+def test_hard_shadow_of_an_off_grid_sun_beats_plain_sh(hard_shadows):
+    r = hard_shadows
+    assert r["off_grid_nearest_deg"] > 15, "the test Sun must sit between grid directions"
+    assert r["shadow_layer"]["psnr"] >= HARD_SHADOW_PSNR_FLOOR, r
+    assert r["shadow_layer"]["within_5pct"] >= HARD_SHADOW_WITHIN_FLOOR, r
+    assert abs(r["shadow_layer"]["mean_ratio"] - 1) < 0.05, r  # Cycles' units, no gain
+    # The comparison can tell: the same capture as plain SH fails both floors.
+    assert r["plain_sh"]["psnr"] < HARD_SHADOW_PSNR_FLOOR, r
+    assert r["plain_sh"]["within_5pct"] < HARD_SHADOW_WITHIN_FLOOR, r
 
 
 # ----- the bake with a window ----------------------------------------------------------------------

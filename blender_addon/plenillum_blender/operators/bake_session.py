@@ -306,11 +306,17 @@ class BakeSession:
         self._render_pass(i, self.entries[i]["file"], shadows=True, probe=self.props.probe)
 
     def _job_unshadowed(self, i):
-        # Its twin is probed only when the frame was found black: shadows can blacken a frame
-        # whose unshadowed twin is lit (a Sun below the floor still reaches the objects' sides).
-        frame_skipped = (self.capture_dir / plan.skip_file(self.entries[i]["file"])).is_file()
-        self._render_pass(i, plan.twin_file(self.entries[i]), shadows=False,
-                          probe=self.props.probe and frame_skipped)
+        twin = plan.twin_file(self.entries[i])
+        if (self.capture_dir / plan.skip_file(self.entries[i]["file"])).is_file():
+            # Its frame is black: a light from here lights nothing the camera sees, so the
+            # relit image is V·S = 0 there whatever the twin holds (it can be lit: a Sun below
+            # the floor still reaches a cube's sides when shadows are off). Skipping it keeps
+            # the pass within one render per rendered frame; on the cube scene it made no
+            # difference (29.15 against 29.16 dB, tests/blender/check_hard_shadows.py).
+            if not (self.capture_dir / twin).is_file():
+                plan.write_skip(self.capture_dir, twin, plan.TWIN_OF_BLACK_FRAME)
+            return
+        self._render_pass(i, twin, shadows=False, probe=False)
 
     def _render_pass(self, i, file, shadows, probe):
         """Renders grid direction i's frame (shadows) or unshadowed twin into `file`, unless it
