@@ -7,6 +7,8 @@ script can press Esc:
         -- OUT_DIR RESULTS_JSON
 A ticker (bpy.app.timers, which only run when Blender's event loop has control) records, at each
 tick, how many images the bake has written: ticks seen between frames are the UI's turns.
+Between the two bakes it moves the Sun: the live preview relights in a worker thread, so the
+image changes after the depsgraph handler has returned, not inside it.
 """
 import sys
 import time
@@ -60,6 +62,13 @@ class Run:
                 self.ticks.append((time.perf_counter(), self.images(self.out / "full")))
                 if not preview.is_baking():
                     self.finish_first()
+                    self.move_sun()
+                    self.phase = "preview"
+            elif self.phase == "preview":
+                if self.preview_sum() != self.sum_before:
+                    self.results["live_preview_followed"] = True
+                    self.results["live_preview_seconds"] = time.perf_counter() - self.t_moved
+                    self.before = common.scene_snapshot(bpy.context.scene)
                     self.results["invoke_second"] = sorted(self.invoke_bake(self.out / "cancel"))
                     self.phase = "second"
             elif self.phase == "second":
@@ -93,7 +102,18 @@ class Run:
         self.results["first_seconds"] = self.ticks[-1][0] - self.ticks[0][0]
         self.results["first_longest_gap"] = max(
             (b[0] - a[0] for a, b in zip(self.ticks, self.ticks[1:])), default=0.0)
-        self.before = common.scene_snapshot(bpy.context.scene)
+
+    def preview_sum(self):
+        return float(common.preview_pixels().sum())
+
+    def move_sun(self):
+        """Moves the Sun as a drag would: the depsgraph handler starts the relight in a worker
+        and returns; the image changes later, when a timer moves the worker's result in."""
+        self.sum_before = self.preview_sum()
+        self.t_moved = time.perf_counter()
+        common.set_sun(bpy.context.scene, (0.2, -0.7, 0.68))  # runs the depsgraph handler
+        self.results["handler_ms"] = (time.perf_counter() - self.t_moved) * 1000
+        self.results["image_changed_in_handler"] = self.preview_sum() != self.sum_before
 
     def finish_second(self):
         folder = self.out / "cancel"

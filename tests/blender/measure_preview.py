@@ -46,11 +46,52 @@ def run():
         t = time.perf_counter()
         preview.relight_scene(scene)
         relight_ms.append((time.perf_counter() - t) * 1000)
+    if every_type:
+        _breakdown(scene, preview)
     lights = len(preview.relight_scene(scene)[1])
     print(f"MEASURE {lights} plenillum lights from {len(preview.scene_light_records(scene))} "
           "Blender lights and the World")
     print(f"MEASURE preview update {w}x{h}: median {statistics.median(total_ms):.1f} ms "
           f"(relight alone {statistics.median(relight_ms):.1f} ms, the rest is the image upload)")
+
+
+def _median_ms(fn, n=5):
+    times = []
+    for _ in range(n):
+        t = time.perf_counter()
+        fn()
+        times.append((time.perf_counter() - t) * 1000)
+    return statistics.median(times)
+
+
+def _breakdown(scene, preview):
+    """Where an update's time goes: gathering the lights, the core's relight of each Blender
+    light alone (with the bake's shadow layer, and as plain SH), the upload into the image."""
+    from plenillum_blender.core_path import import_plenillum
+    from plenillum_blender.light_mapping import lights_for_relight, world_light
+    core = import_plenillum()
+    path = preview.pif_path(scene)
+    maps = preview._load_maps(core, path)
+    plain_path = path.with_name("plain.pif")
+    p = scene.plenillum
+    core.encode_capture(str(path.parent / "capture"), str(plain_path), lmax=p.lmax,
+                        shadows=False)
+    plain = core.load_pif(str(plain_path))
+    records = preview.scene_light_records(scene)
+    print(f"MEASURE gather lights: {_median_ms(lambda: lights_for_relight(preview.scene_light_records(scene))):.2f} ms")
+    groups = {r["name"]: lights_for_relight([r])[0] for r in records}
+    world = preview._world_record(scene, path)
+    if isinstance(world, dict) and world_light(world) is not None:
+        groups["World"] = [world_light(world)]
+    for name, ls in groups.items():
+        print(f"MEASURE relight {name} ({len(ls)} plenillum lights): shadow layer "
+              f"{_median_ms(lambda: core.relight(maps, ls)):.1f} ms, plain SH "
+              f"{_median_ms(lambda: core.relight(plain, ls)):.1f} ms")
+    every = [light for ls in groups.values() for light in ls]
+    print(f"MEASURE relight all: shadow layer {_median_ms(lambda: core.relight(maps, every)):.1f}"
+          f" ms, plain SH {_median_ms(lambda: core.relight(plain, every)):.1f} ms")
+    rgb = core.relight(plain, every)
+    print(f"MEASURE image upload: {_median_ms(lambda: preview.write_image(rgb)):.1f} ms")
 
 
 common.main_guard(run)

@@ -267,3 +267,6 @@ def test_modal_bake_hands_the_ui_back_between_frames_and_esc_cancels(out):
     # file, and gave the scene back as it was.
     assert 3 <= r["cancel_images"] < r["first_total"] and not r["cancel_pif"]
     assert r["cancel_partials"] == [] and r["cancel_changed"] == {}
+    # The live preview with a window: moving the Sun returns from the depsgraph handler before
+    # the relight is done (a worker thread relights, a timer shows it), and the image follows.
+    assert not r["image_changed_in_handler"] and r["live_preview_followed"], r

@@ -4,13 +4,17 @@ The relit image goes to the linear float image "plenillum preview" (shown in an 
 on request becomes the World background through a separate "plenillum preview" world, and for a
 bake from the active camera the camera's background image. A depsgraph handler (persistent, so
 it outlives File > Open) relights again whenever a light or the World changes, so dragging a
-light around updates the image live. All relighting is plenillum.relight; this module only
-gathers lights (light_mapping turns them into plenillum's units) and moves pixels.
+light around updates the image live. With a window that relight runs in a worker thread (the
+core releases the GIL) and the image follows when it is done, so a slow relight (a shadow layer
+traces every light) never holds up the drag; requests made meanwhile coalesce into one more.
+All relighting is plenillum.relight; this module only gathers lights (light_mapping turns them
+into plenillum's units) and moves pixels.
 """
 
 from __future__ import annotations
 
 import os
+import threading
 import time
 from pathlib import Path
 
@@ -150,8 +154,9 @@ def _constant_world(rgb, strength, path: Path):
     return {"image": str(f), "strength": strength}
 
 
-def relight_scene(scene):
-    """(relit (H, W, 3) float32 top row first, lights used, names of lights not relit)."""
+def gather_relight(scene):
+    """What a relight of `scene` needs, read from bpy (main thread only): (maps, lights,
+    names of lights not relit, the baked world layer to add or None)."""
     core = import_plenillum()
     path = pif_path(scene)
     maps = _load_maps(core, path)
@@ -163,12 +168,20 @@ def relight_scene(scene):
             ignored.append(rec)
         elif world_light(rec) is not None:
             lights.append(world_light(rec))
-    rgb = np.asarray(core.relight(maps, lights), dtype=np.float32)
-    if mode == 'BAKED':
-        world = _world_layer(core, path)
-        if world is not None:
-            rgb = rgb + world
-    return rgb, lights, ignored
+    world = _world_layer(core, path) if mode == 'BAKED' else None
+    return maps, lights, ignored, world
+
+
+def compute_relight(maps, lights, world):
+    """The relit (H, W, 3) float32 image, top row first. No bpy: safe in a worker thread."""
+    rgb = np.asarray(import_plenillum().relight(maps, lights), dtype=np.float32)
+    return rgb + world if world is not None else rgb
+
+
+def relight_scene(scene):
+    """(relit (H, W, 3) float32 top row first, lights used, names of lights not relit)."""
+    maps, lights, ignored, world = gather_relight(scene)
+    return compute_relight(maps, lights, world), lights, ignored
 
 
 def _rgba_buffer(h: int, w: int) -> np.ndarray:
@@ -202,12 +215,65 @@ def write_image(rgb: np.ndarray):
 def update_preview(scene):
     t0 = time.perf_counter()
     rgb, lights, ignored = relight_scene(scene)
+    img, ms = _show(scene, rgb, t0)
+    return img, lights, ignored, ms
+
+
+def _show(scene, rgb, t0):
+    """Puts a relit image where the preview shows; the update's time since t0 in ms."""
     img = write_image(rgb)
     ms = (time.perf_counter() - t0) * 1000
     scene.plenillum.last_preview_ms = ms
     if scene.plenillum.preview_as_world:
         _preview_world(img)
-    return img, lights, ignored, ms
+    return img, ms
+
+
+# The live preview's worker: one relight at a time off the UI thread.
+_job = {"thread": None, "scene": None, "t0": 0.0, "result": None, "error": None, "again": False}
+
+
+def request_update(scene):
+    """Relights `scene` in a worker thread and shows the image when it is done (a timer on the
+    main thread moves it into bpy). A request while one runs makes one more relight after it,
+    from the scene as it is then, so a dragged light costs one relight at a time and its last
+    position is always shown."""
+    if _job["thread"] is not None:
+        _job["again"] = True
+        return
+    t0 = time.perf_counter()
+    maps, lights, _ignored, world = gather_relight(scene)  # bpy: here, on the main thread
+    _job.update(scene=scene.name, t0=t0, result=None, error=None, again=False)
+
+    def work():
+        try:
+            _job["result"] = compute_relight(maps, lights, world)
+        except BaseException as e:  # shown by _deliver, on the main thread
+            _job["error"] = e
+    _job["thread"] = threading.Thread(target=work, name="plenillum preview", daemon=True)
+    _job["thread"].start()
+    bpy.app.timers.register(_deliver, first_interval=0.002)
+
+
+def _deliver():
+    """Timer: once the worker is done, shows its image, then starts the coalesced request."""
+    thread = _job["thread"]
+    if thread is None:
+        return None
+    if thread.is_alive():
+        return 0.002
+    _job["thread"] = None
+    scene = bpy.data.scenes.get(_job["scene"] or "")
+    try:
+        if _job["error"] is not None:
+            raise _job["error"]
+        if scene is not None and _job["result"] is not None:
+            _show(scene, _job["result"], _job["t0"])
+        if _job["again"] and scene is not None:
+            request_update(scene)
+    except Exception as e:  # never break the user's interaction from a timer
+        print(f"plenillum preview: {e}")
+    return None
 
 
 def _camera_backgrounds(cam_data):
@@ -242,7 +308,8 @@ def _preview_world(img):
         env = nt.nodes.new("ShaderNodeTexEnvironment")
         nt.links.new(env.outputs["Color"], nt.nodes["Background"].inputs["Color"])
     env = next(n for n in world.node_tree.nodes if n.bl_idname == "ShaderNodeTexEnvironment")
-    env.image = img
+    if env.image != img:  # assigning tags the world's nodes changed: a relight would follow
+        env.image = img
     return world
 
 
@@ -284,7 +351,13 @@ def on_depsgraph_update(scene, depsgraph):
         return
     if IMAGE_NAME not in bpy.data.images or not _light_changed(depsgraph):
         return  # live only once a preview exists
-    _state["busy"] = True
+    if not bpy.app.background:
+        try:
+            request_update(scene)
+        except Exception as e:
+            print(f"plenillum preview: {e}")
+        return
+    _state["busy"] = True  # headless (scripts, tests): the relight finishes before this returns
     try:
         update_preview(scene)
     except Exception as e:  # never break the user's interaction from a handler
@@ -298,6 +371,7 @@ def on_load_post(*_args):
     """A newly opened file has its own bake: forget the cached maps and images."""
     _cache.update(pif=None, key=None, maps=None, world_key=None, world=None, rgba=None,
                   world_colour=None)
+    _job.update(scene=None, again=False)  # a relight still running is for the old file: drop it
     _state["busy"] = False
 
 
