@@ -4,8 +4,10 @@ Usage: blender -b --factory-startup --python measure_preview.py -- OUT_DIR [WIDT
        [all]]
 Prints the bake time, then the time of each preview update driven by moving the Sun (through
 the depsgraph handler, as when an artist drags it), split into relight and image upload. With
-`all`, the bake is from the active camera with depth and the scene holds one light of each type
-(Sun, Point, Spot, square Area, disk Area) and a coloured World, all relit at every update.
+`all`, the bake is from the active camera with depth (so with the unshadowed pass and the
+shadow layer) and the scene holds one light of each type (Sun, Point, Spot, square Area, disk
+Area) and a coloured World, all relit at every update; it also times each light alone with the
+shadow layer and as plain SH (a second encode of the capture, shadows=False).
 """
 import math
 import statistics
@@ -38,16 +40,16 @@ def run():
     bake = time.perf_counter() - t0
     print(f"MEASURE bake {w}x{h}, 6x12 grid, {samples} samples: {bake:.2f} s")
     bpy.ops.plenillum.preview()
+    if every_type:
+        _breakdown(scene, preview)
     relight_ms, total_ms = [], []
-    for k in range(20):
+    for k in range(5):  # a shadow-layer update at 1024x512 takes seconds
         az = math.radians(10 + 17 * k)
         common.set_sun(scene, (math.cos(az) * 0.7, math.sin(az) * 0.7, 0.71))  # fires the handler
         total_ms.append(scene.plenillum.last_preview_ms)
         t = time.perf_counter()
         preview.relight_scene(scene)
         relight_ms.append((time.perf_counter() - t) * 1000)
-    if every_type:
-        _breakdown(scene, preview)
     lights = len(preview.relight_scene(scene)[1])
     print(f"MEASURE {lights} plenillum lights from {len(preview.scene_light_records(scene))} "
           "Blender lights and the World")
