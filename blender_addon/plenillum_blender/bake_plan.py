@@ -61,6 +61,21 @@ def fit_for(fit: str, hemisphere: bool) -> str:
     return {"QUADRATURE": "quadrature", "LSQ": "lsq"}[fit]
 
 
+def encode_options(props) -> dict:
+    """encode_capture's options from the bake settings (the bake's and the web export's)."""
+    args = dict(lmax=props.lmax, fit=fit_for(props.fit, props.hemisphere),
+                codec=props.codec.lower())
+    if props.codec == 'DCT':
+        args["quality"] = props.quality
+    return args
+
+
+def has_shadow_inputs(manifest: dict) -> bool:
+    """Whether encode_capture builds a shadow layer from this capture: depth and unshadowed pass."""
+    frames = manifest.get("frames") or []
+    return bool(manifest.get("depth_file")) and bool(frames) and "unshadowed" in frames[0]
+
+
 def skip_file(frame_file: str) -> str:
     return str(Path(frame_file).with_suffix("")) + ".skip.json"
 

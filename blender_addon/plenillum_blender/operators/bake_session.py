@@ -424,10 +424,7 @@ class BakeSession:
                                f"yet (first: {missing[0]}); render them (frames option) first")
         self.pif_path = self.out_dir / plan.PIF_NAME
         p = self.props
-        args = dict(lmax=p.lmax, fit=plan.fit_for(p.fit, p.hemisphere), progress=self._progress,
-                    codec=p.codec.lower())
-        if p.codec == 'DCT':
-            args["quality"] = p.quality
+        args = dict(plan.encode_options(p), progress=self._progress)
         call = lambda: self.core.encode_capture(  # noqa: E731
             str(self.capture_dir), str(self.pif_path), **args)
         if not self.threaded:

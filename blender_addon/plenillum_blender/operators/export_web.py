@@ -1,7 +1,9 @@
 """Export for Web: the baked .pif as a folder that relights it in a browser (docs/web.md).
 
 The core's export_web writes it (the same call as `plenillum export web`); this operator finds
-the bake's .pif, names the folder beside it and reports.
+the bake's .pif, names the folder beside it and reports. The page relights plain SH only (it
+traces no shadow layer, and the core refuses to export one), so a bake with a shadow layer is
+encoded once more without it, as scene_plain.pif beside scene.pif, and that is exported.
 """
 
 from pathlib import Path
@@ -12,6 +14,7 @@ from .. import bake_plan
 from ..core_path import import_plenillum
 
 WEB_SUBDIR = "web"
+PLAIN_PIF = "scene_plain.pif"  # the web page's plain SH encode of a bake with a shadow layer
 
 
 class PLENILLUM_OT_export_web(bpy.types.Operator):
@@ -30,6 +33,7 @@ class PLENILLUM_OT_export_web(bpy.types.Operator):
         wm.progress_begin(0, 1)
         try:
             core = import_plenillum()
+            pif = _plain_pif(core, context.scene.plenillum, out_dir, pif)
             report = core.export_web(str(pif), str(out_dir / WEB_SUBDIR),
                                      progress=lambda done, total, what: wm.progress_update(
                                          done / max(total, 1)))
@@ -42,6 +46,21 @@ class PLENILLUM_OT_export_web(bpy.types.Operator):
                               f"({report['total_bytes'] / 1e6:.1f} MB); serve the folder and open "
                               "index.html")
         return {'FINISHED'}
+
+
+def _plain_pif(core, props, out_dir: Path, pif: Path) -> Path:
+    """`pif` itself, or for a bake with a shadow layer its plain SH twin (encoded from the
+    capture with the bake's settings, reused while newer than `pif`)."""
+    manifest = out_dir / bake_plan.CAPTURE_SUBDIR / "manifest.json"
+    if not manifest.is_file() or not bake_plan.has_shadow_inputs(
+            core.read_manifest(str(manifest))):
+        return pif
+    plain = out_dir / PLAIN_PIF
+    if plain.is_file() and plain.stat().st_mtime_ns >= pif.stat().st_mtime_ns:
+        return plain
+    core.encode_capture(str(manifest.parent), str(plain), shadows=False,
+                        **bake_plan.encode_options(props))
+    return plain
 
 
 register, unregister = bpy.utils.register_classes_factory((PLENILLUM_OT_export_web,))
