@@ -28,6 +28,11 @@ import math
 from typing import Iterable, List, Optional, Sequence
 
 SUN_SAMPLES = 16    # directional lights spreading a soft Sun over its disc
+# A Sun this small is one direction. Blender's default Sun (0.526°) has a penumbra of 0.9 % of
+# the occluder's distance (1.8 cm behind an object 2 m away): finer than a visibility hull's
+# voxels at a bake's resolution and far finer than the SH band limit, so its 16 samples would
+# look the same, yet with a shadow layer each costs a shadowed relight of its own.
+SHARP_SUN_ANGLE = math.radians(1.0)
 AREA_SAMPLES = 16   # stratified point samples of an area light (each costs one basis per pixel)
 
 
@@ -85,7 +90,7 @@ def concentric_disk(n: int) -> List[tuple]:
 def sun_lights(matrix_world, rgb, strength: float, angle: float) -> List[dict]:
     """A Sun of `strength` W/m² and angular diameter `angle` (radians) as directional lights."""
     d = sun_direction_from_matrix(matrix_world)
-    if angle <= 1e-6:
+    if angle < SHARP_SUN_ANGLE:
         return [{"type": "directional", "direction": d, "color": rgb, "intensity": strength}]
     u = _normalized(_column(matrix_world, 0))  # the disc's plane: the Sun's local x and y
     v = _normalized(_column(matrix_world, 1))

@@ -111,6 +111,14 @@ def test_soft_sun_spreads_its_strength_over_a_disc_of_its_angle():
                                atol=1e-9)  # centred on the Sun's direction
 
 
+def test_blender_default_sun_is_one_direction():
+    m = _euler_xyz_matrix(math.radians(40), 0, math.radians(-20))
+    suns = lm.light_dicts({"type": "SUN", "matrix_world": m, "color": (1, 1, 1), "energy": 3.0,
+                           "angle": math.radians(0.526)})  # Blender's default angle
+    assert len(suns) == 1 and suns[0]["intensity"] == 3.0
+    np.testing.assert_allclose(suns[0]["direction"], m[:, 2], atol=1e-12)
+
+
 def test_point_light_is_cycles_radiant_intensity():
     m = np.eye(4)
     m[:3, 3] = (1, 2, 3)
