@@ -94,28 +94,107 @@ std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lm
   return out;
 }
 
-// out += Σ_samples V_s ⊙ (the maps relit by sample s alone), V_s its visibility per pixel.
-void add_shadowed_distant(const CoefficientMaps& maps, std::span<const Light> lights,
-                          const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
-  ShBasis basis(maps.lmax);
+// Sample s's SH weights per channel: its radiance times the basis at its direction.
+ChannelWeights sample_weights(const DistantSample& s, const ShBasis& basis) {
   std::vector<double> y(basis.count());
+  basis.eval(s.dir, y.data());
+  ChannelWeights w;
+  w.lmax = basis.lmax();
+  for (int c = 0; c < 3; ++c) {
+    w.w[c].resize(basis.count());
+    for (int k = 0; k < basis.count(); ++k) w.w[c][k] = float(s.rgb[c] * y[k]);
+  }
+  return w;
+}
+
+// out += Σ_samples V_s ⊙ (the maps relit by sample s alone): one weighted sum of the maps and
+// one visibility image per sample.
+void add_each_shadowed(const CoefficientMaps& maps, std::span<const DistantSample> samples,
+                       const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
+  ShBasis basis(maps.lmax);
   Image relit(maps.width, maps.height, 3);
   std::vector<float> visibility;
-  for (const DistantSample& s : distant_samples(lights, maps.lmax)) {
-    ChannelWeights w;
-    w.lmax = maps.lmax;
-    basis.eval(s.dir, y.data());
-    for (int c = 0; c < 3; ++c) {
-      w.w[c].resize(basis.count());
-      for (int k = 0; k < basis.count(); ++k) w.w[c][k] = float(s.rgb[c] * y[k]);
-    }
-    apply_weights(maps, w, relit);
+  const long n = long(maps.pixels());
+  for (const DistantSample& s : samples) {
+    apply_weights(maps, sample_weights(s, basis), relit);
     directional_visibility(layer, points.xyz, s.dir, visibility);
-    const long n = long(maps.pixels());
 #pragma omp parallel for schedule(static)
     for (long p = 0; p < n; ++p)
       for (int c = 0; c < 3; ++c) out.pixels[size_t(p) * 3 + c] += visibility[p] * relit.pixels[size_t(p) * 3 + c];
   }
+}
+
+// The same sum for directional lights, which mostly agree: a pixel that every sample reaches
+// gets the maps relit by all of them folded into one weight vector (one weighted sum for the
+// whole image instead of one per sample), one that none reaches nothing, and only the pixels
+// in between (penumbrae) sum per sample, in a second pass that repeats the visibility look-ups
+// rather than keeping every sample's visibility image. Where the samples disagree over much of
+// the image (lights from far-apart directions), the per-pixel sums would cost more than
+// add_each_shadowed's streamed ones, so that does the work.
+void add_directional_shadowed(const CoefficientMaps& maps, std::span<const DistantSample> samples,
+                              const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
+  ShBasis basis(maps.lmax);
+  std::vector<ChannelWeights> weights;
+  ChannelWeights folded;
+  folded.lmax = maps.lmax;
+  for (int c = 0; c < 3; ++c) folded.w[c].assign(basis.count(), 0.f);
+  for (const DistantSample& s : samples) {
+    weights.push_back(sample_weights(s, basis));
+    for (int c = 0; c < 3; ++c)
+      for (int k = 0; k < basis.count(); ++k) folded.w[c][k] += weights.back().w[c][k];
+  }
+  const long n = long(maps.pixels());
+  const int total = int(samples.size());
+  std::vector<int> seen(size_t(n), 0);  // how many samples reach each pixel
+  std::vector<float> visibility;
+  for (const DistantSample& s : samples) {
+    directional_visibility(layer, points.xyz, s.dir, visibility);
+#pragma omp parallel for schedule(static)
+    for (long p = 0; p < n; ++p) seen[size_t(p)] += visibility[size_t(p)] > 0.5f;
+  }
+  long between = 0;
+#pragma omp parallel for schedule(static) reduction(+ : between)
+  for (long p = 0; p < n; ++p) between += seen[size_t(p)] > 0 && seen[size_t(p)] < total;
+  if (4 * between > n) return add_each_shadowed(maps, samples, points, layer, out);
+
+  Image all(maps.width, maps.height, 3);
+  apply_weights(maps, folded, all);
+#pragma omp parallel for schedule(static)
+  for (long p = 0; p < n; ++p)
+    if (seen[size_t(p)] == total)
+      for (int c = 0; c < 3; ++c) out.pixels[size_t(p) * 3 + c] += all.pixels[size_t(p) * 3 + c];
+  if (between == 0) return;
+  const int channels = std::min(maps.channels, 3), count = std::min(basis.count(), maps.count());
+  for (size_t s = 0; s < samples.size(); ++s) {
+    directional_visibility(layer, points.xyz, samples[s].dir, visibility);
+    const ChannelWeights& w = weights[s];
+#pragma omp parallel for schedule(static)
+    for (long p = 0; p < n; ++p) {
+      const int reached = seen[size_t(p)];
+      if (reached == 0 || reached == total || visibility[size_t(p)] <= 0.5f) continue;
+      for (int c = 0; c < channels; ++c) {
+        float sum = 0;
+        for (int k = 0; k < count; ++k) sum += w.w[c][k] * maps.map(c, k)[p];
+        out.pixels[size_t(p) * 3 + c] += sum;
+      }
+    }
+  }
+}
+
+// out += Σ_samples V_s ⊙ (the maps relit by sample s alone), V_s its visibility per pixel. An
+// environment's nodes span the sphere, so every pixel sees some and not others: they are summed
+// one by one; directional lights go the folded way.
+void add_shadowed_distant(const CoefficientMaps& maps, std::span<const Light> lights,
+                          const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
+  std::vector<Light> directional, environments;
+  for (const Light& l : lights) {
+    if (l.type == LightType::directional) directional.push_back(l);
+    if (l.type == LightType::environment) environments.push_back(l);
+  }
+  const std::vector<DistantSample> sun = distant_samples(directional, maps.lmax);
+  if (!sun.empty()) add_directional_shadowed(maps, sun, points, layer, out);
+  const std::vector<DistantSample> env = distant_samples(environments, maps.lmax);
+  if (!env.empty()) add_each_shadowed(maps, env, points, layer, out);
 }
 
 }  // namespace

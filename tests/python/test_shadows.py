@@ -102,3 +102,21 @@ def test_point_light_shadows_come_from_the_hull(posts):
     print("point", r)
     assert r["shadows"][0] >= 36.0 and r["shadows"][1] >= 0.93, r
     assert r["plain"][0] < 36.0 and r["plain"][1] < 0.93, r
+
+
+def test_a_soft_sun_relights_as_the_sum_of_its_hard_suns(posts):
+    # Directional lights whose shadows mostly agree are relit folded into one weighted sum
+    # except in their penumbrae: the result must be what each light relit alone gives, summed
+    # (each alone is its own shadow times its own relight).
+    import plenillum as pl
+    maps = pl.load_pif(str(posts / "shadows.pif"))
+    base = np.asarray(DIRECTIONS[sorted(DIRECTIONS)[0]], float)
+    suns = [{"type": "directional", "direction": list(base + 0.04 * np.array([i % 4 - 1.5, 0,
+                                                                              i // 4 - 1.5])),
+             "intensity": 1 / 16, "color": [1.0, 0.8, 0.6]} for i in range(16)]
+    together = np.asarray(pl.relight(maps, suns))
+    alone = sum(np.asarray(pl.relight(maps, [sun]), np.float64) for sun in suns)
+    np.testing.assert_allclose(together, alone, rtol=0, atol=1e-5 * float(alone.max()))
+    # ... and it is a soft shadow: some pixels see some of the suns and not the others.
+    hard = np.asarray(pl.relight(maps, [dict(suns[0], intensity=1.0)]))
+    assert np.any((together > 0.05 * together.max()) & (hard < 1e-6))
