@@ -4,8 +4,10 @@ Usage: blender -b --factory-startup --python measure_preview.py -- OUT_DIR [WIDT
        [all]]
 Prints the bake time, then the time of each preview update driven by moving the Sun (through
 the depsgraph handler, as when an artist drags it), split into relight and image upload. With
-`all`, the bake is from the active camera with depth and the scene holds one light of each type
-(Sun, Point, Spot, square Area, disk Area) and a coloured World, all relit at every update.
+`all`, the bake is from the active camera with depth (so with the unshadowed pass and the
+shadow layer) and the scene holds one light of each type (Sun, Point, Spot, square Area, disk
+Area) and a coloured World, all relit at every update; it also times each light alone with the
+shadow layer and as plain SH (a second encode of the capture, shadows=False).
 """
 import math
 import statistics
@@ -38,8 +40,10 @@ def run():
     bake = time.perf_counter() - t0
     print(f"MEASURE bake {w}x{h}, 6x12 grid, {samples} samples: {bake:.2f} s")
     bpy.ops.plenillum.preview()
+    if every_type:
+        _breakdown(scene, preview)
     relight_ms, total_ms = [], []
-    for k in range(20):
+    for k in range(5):  # a shadow-layer update at 1024x512 takes seconds
         az = math.radians(10 + 17 * k)
         common.set_sun(scene, (math.cos(az) * 0.7, math.sin(az) * 0.7, 0.71))  # fires the handler
         total_ms.append(scene.plenillum.last_preview_ms)
@@ -51,6 +55,45 @@ def run():
           "Blender lights and the World")
     print(f"MEASURE preview update {w}x{h}: median {statistics.median(total_ms):.1f} ms "
           f"(relight alone {statistics.median(relight_ms):.1f} ms, the rest is the image upload)")
+
+
+def _median_ms(fn, n=5):
+    times = []
+    for _ in range(n):
+        t = time.perf_counter()
+        fn()
+        times.append((time.perf_counter() - t) * 1000)
+    return statistics.median(times)
+
+
+def _breakdown(scene, preview):
+    """Where an update's time goes: gathering the lights, the core's relight of each Blender
+    light alone (with the bake's shadow layer, and as plain SH), the upload into the image."""
+    from plenillum_blender.core_path import import_plenillum
+    from plenillum_blender.light_mapping import lights_for_relight, world_light
+    core = import_plenillum()
+    path = preview.pif_path(scene)
+    maps = preview._load_maps(core, path)
+    plain_path = path.with_name("plain.pif")
+    p = scene.plenillum
+    core.encode_capture(str(path.parent / "capture"), str(plain_path), lmax=p.lmax,
+                        shadows=False)
+    plain = core.load_pif(str(plain_path))
+    records = preview.scene_light_records(scene)
+    print(f"MEASURE gather lights: {_median_ms(lambda: lights_for_relight(preview.scene_light_records(scene))):.2f} ms")
+    groups = {r["name"]: lights_for_relight([r])[0] for r in records}
+    world = preview._world_record(scene, path)
+    if isinstance(world, dict) and world_light(world) is not None:
+        groups["World"] = [world_light(world)]
+    for name, ls in groups.items():
+        print(f"MEASURE relight {name} ({len(ls)} plenillum lights): shadow layer "
+              f"{_median_ms(lambda: core.relight(maps, ls)):.1f} ms, plain SH "
+              f"{_median_ms(lambda: core.relight(plain, ls)):.1f} ms")
+    every = [light for ls in groups.values() for light in ls]
+    print(f"MEASURE relight all: shadow layer {_median_ms(lambda: core.relight(maps, every)):.1f}"
+          f" ms, plain SH {_median_ms(lambda: core.relight(plain, every)):.1f} ms")
+    rgb = core.relight(plain, every)
+    print(f"MEASURE image upload: {_median_ms(lambda: preview.write_image(rgb)):.1f} ms")
 
 
 common.main_guard(run)

@@ -111,6 +111,14 @@ def test_soft_sun_spreads_its_strength_over_a_disc_of_its_angle():
                                atol=1e-9)  # centred on the Sun's direction
 
 
+def test_blender_default_sun_is_one_direction():
+    m = _euler_xyz_matrix(math.radians(40), 0, math.radians(-20))
+    suns = lm.light_dicts({"type": "SUN", "matrix_world": m, "color": (1, 1, 1), "energy": 3.0,
+                           "angle": math.radians(0.526)})  # Blender's default angle
+    assert len(suns) == 1 and suns[0]["intensity"] == 3.0
+    np.testing.assert_allclose(suns[0]["direction"], m[:, 2], atol=1e-12)
+
+
 def test_point_light_is_cycles_radiant_intensity():
     m = np.eye(4)
     m[:3, 3] = (1, 2, 3)
@@ -237,6 +245,25 @@ def test_frames_join_by_file_name(tmp_path):
     assert frames[2]["skipped"] and frames[2]["skip_reason"] == "probe: dark"
     assert "skipped" not in frames[0]
     assert not list(tmp_path.glob(".*partial*"))
+
+
+def test_unshadowed_twins_join_by_file_name_and_make_version_2(tmp_path):
+    entries = [{"index": i, "direction": [0, 0, 1], "file": f"frame_{i:04d}.exr",
+                "unshadowed": {"file": f"unshadowed_{i:04d}.exr"}} for i in range(3)]
+    for i in range(3):
+        (tmp_path / f"frame_{i:04d}.exr").write_bytes(b"x")
+    (tmp_path / "unshadowed_0000.exr").write_bytes(b"x")
+    plan.write_skip(tmp_path, "unshadowed_0002.exr", "probe: dark")
+    assert plan.missing_frames(tmp_path, entries) == [1]  # its twin is neither there nor skipped
+    frames = plan.frame_status(tmp_path, entries)
+    assert frames[0]["unshadowed"] == {"file": "unshadowed_0000.exr"}
+    assert frames[2]["unshadowed"] == {"file": "unshadowed_0002.exr", "skipped": True,
+                                       "skip_reason": "probe: dark"}
+    assert "skipped" not in frames[2]  # the frame itself was rendered
+    m = plan.manifest_dict(blender_version="3.4.1", camera=plan.panorama_camera((0, 0, 0)),
+                           width=4, height=2, n_theta=1, n_phi=3, layout="gauss_legendre",
+                           frames=frames, depth_file="depth.exr", sampler={})
+    assert m["version"] == 2
 
 
 def test_manifest_dict_has_the_core_fields():
