@@ -74,6 +74,14 @@ BenchReport run_bench(const BenchOptions& options) {
                    (kernel::kernel_uses_avx2() ? "AVX2/FMA/F16C" : "generic x86-64");
   if (options.log) options.log("measuring read bandwidth");
   const double load_at_start = load_average();
+  if (options.shadows_only) {
+    report.bandwidth = measure_read_bandwidth();
+    report.summary["load_average_at_start"] = load_at_start;
+    bench_shadows(options, report.bandwidth, report);
+    report.summary["load_average_at_end"] = load_average();
+    report.summary["read_bandwidth_gb_s"] = report.bandwidth.bytes_per_second / 1e9;
+    return report;
+  }
   // The kernel part several times, keeping each row's best time and the best bandwidth: on a
   // shared machine each pass loses different moments to other processes.
   for (int pass = 0; pass < std::max(1, options.kernel_repeats); ++pass) {
@@ -115,6 +123,7 @@ BenchReport run_bench(const BenchOptions& options) {
   if (options.log) options.log("positional lights on synthetic maps");
   bench_positional(report.bandwidth, report);
   if (!options.kernels_only) bench_methods(options, report.bandwidth, report);
+  if (!options.kernels_only) bench_shadows(options, report.bandwidth, report);
   mark_pareto(report.rows);
   nlohmann::json vs;
   compare_with(report, "raw samples bilinear", vs);

@@ -16,7 +16,8 @@ namespace {
 
 struct BenchArgs {
   std::string out_dir = "out/bench", json, plot, python = "/usr/bin/python3";
-  bool quick = false, no_plot = false, kernels_only = false;
+  std::string shadow_capture;
+  bool quick = false, no_plot = false, kernels_only = false, shadows_only = false;
 };
 
 void write_text(const std::filesystem::path& path, const std::string& text) {
@@ -35,6 +36,8 @@ void run_bench_command(const BenchArgs& a) {
   o.out_dir = a.out_dir;
   o.quick = a.quick;
   o.kernels_only = a.kernels_only;
+  o.shadows_only = a.shadows_only;
+  o.shadow_capture = a.shadow_capture;
   o.log = [](const std::string& m) { std::fprintf(stderr, "bench: %s\n", m.c_str()); };
   BenchReport report = run_bench(o);
   std::printf("machine: %s; read bandwidth %.2f GB/s\n%s", report.machine.c_str(),
@@ -42,7 +45,7 @@ void run_bench_command(const BenchArgs& a) {
   const std::string json_path = a.json.empty() ? a.out_dir + "/bench.json" : a.json;
   write_text(json_path, to_json(report).dump(1) + "\n");
   std::printf("rows: %s\n", json_path.c_str());
-  if (a.no_plot || a.kernels_only) return;
+  if (a.no_plot || a.kernels_only || a.shadows_only) return;
   const std::string plot = a.plot.empty() ? a.out_dir + "/bench.png" : a.plot;
   const std::string script = std::string(PLENILLUM_SOURCE_DIR) + "/bench/plot.py";
   const std::string cmd = quoted(a.python) + " " + quoted(script) + " " + quoted(json_path) + " " +
@@ -67,6 +70,13 @@ void add_bench_command(CLI::App& app) {
   cmd->add_flag("--no-plot", a->no_plot, "Do not draw the plot");
   cmd->add_flag("--kernels-only", a->kernels_only,
                 "Only the bandwidth, kernel scaling and reference rows (no captures; no plot)");
+  cmd->add_flag("--shadows-only", a->shadows_only,
+                "Only the shadow-layer rows and their ablation (group shadow; no plot)");
+  cmd->add_option("--shadow-capture", a->shadow_capture,
+                  "Capture for the shadow-layer rows (an attic capture from the bench's camera "
+                  "with unshadowed and depth passes, e.g. make demo's out/demo/capture); default "
+                  "the bench's own 10x20 capture")
+      ->check(CLI::ExistingDirectory);
   cmd->callback([a] { run_bench_command(*a); });
 }
 

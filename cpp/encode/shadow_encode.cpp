@@ -41,7 +41,7 @@ std::vector<float> eye_rays(const Manifest& m) {
   return rays;
 }
 
-// S = max(f, U) into u, and per frame and pixel: 2 lit, 1 shadowed, 0 not significant.
+// S = max(f, U) into u (U alone without o.unshadowed_max), and per frame and pixel: 2 lit, 1 shadowed, 0 not significant.
 std::vector<uint8_t> unshadowed_and_masks(const CaptureStack& f, CaptureStack& u,
                                           const ShadowEncodeOptions& o) {
   const long n = long(f.samples.size() / 3);
@@ -50,7 +50,8 @@ std::vector<uint8_t> unshadowed_and_masks(const CaptureStack& f, CaptureStack& u
   for (long i = 0; i < n; ++i) {
     float* s = u.samples.data() + 3 * i;
     const float* g = f.samples.data() + 3 * i;
-    for (int c = 0; c < 3; ++c) s[c] = std::max(s[c], g[c]);
+    if (o.unshadowed_max)
+      for (int c = 0; c < 3; ++c) s[c] = std::max(s[c], g[c]);
     peak = std::max(peak, luminance(s));
   }
   const float floor = float(o.significant) * peak, ratio = float(o.lit_ratio);

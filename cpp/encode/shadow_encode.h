@@ -27,6 +27,7 @@ struct ShadowEncodeOptions {
   double significant = 1e-3;     // samples with lum(S) below this fraction of the peak decide nothing
   double min_agreement = 0.85;   // traced where the hull matches this share of the pixel's masks
   int min_samples = 8;           // ... over at least this many significant samples
+  bool unshadowed_max = true;    // S = max(f, U); false: S = U alone (the bench's ablation)
 };
 
 struct ShadowEncodeReport {
