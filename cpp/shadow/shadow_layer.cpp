@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include <omp.h>
+
 #include "codec/zstd_buffer.h"
 #include "util/error.h"
 
@@ -40,9 +42,10 @@ namespace {
 // An orthographic shadow map of the hull for light from `d`: over the plane ⊥ d, the largest
 // depth x·d of a solid voxel covering each texel. A surface point is in shadow exactly when a
 // solid voxel lies above it, towards the light, in its column: when the map's depth there
-// exceeds its own by more than the shadow-ray offset. Each boundary voxel covers the texels
-// its cube's projection spans; texels are 0.75 voxels, so an edge lands within a voxel, as a
-// traced ray's does.
+// exceeds its own by more than the shadow-ray offset. Each boundary voxel that faces the light
+// covers the texels its cube's projection spans, row by row; texels are half a voxel, so an
+// edge lands within a voxel, as a traced ray's does (0.75 voxels measured 0.7 dB worse on the
+// demo's off-grid light).
 struct ShadowMap {
   Vec3 u, v, d;
   double u0 = 0, v0 = 0, texel = 1;
@@ -95,27 +98,79 @@ ShadowMap make_shadow_map(const VisibilityHull& hull, Vec3 d) {
   }
   const double hu = 0.5 * (std::abs(e[0][0]) + std::abs(e[1][0]) + std::abs(e[2][0]));
   const double hv = 0.5 * (std::abs(e[0][1]) + std::abs(e[1][1]) + std::abs(e[2][1]));
+  // In texel units, slab k on row offset qv (texel centre minus voxel centre, vertically) spans
+  // qu ∈ centre_k·qv ± half_k; a slab parallel to the rows (row_only) only bounds qv.
+  struct Slab {
+    float centre, half, row_bound;
+    bool row_only;
+  };
+  Slab slabs[3];
+  for (int k = 0; k < normals; ++k) {
+    const double a = n[k][0], b = n[k][1], bt = bound[k] / m.texel;
+    slabs[k].row_only = std::abs(a) < 1e-9;
+    slabs[k].centre = slabs[k].row_only ? 0.f : float(-b / a);
+    slabs[k].half = slabs[k].row_only ? 0.f : float(std::abs(bt / a));
+    slabs[k].row_bound = slabs[k].row_only ? float(bt / std::abs(b)) : 0.f;
+  }
+  const float hu_t = float(hu / m.texel), hv_t = float(hv / m.texel);
+  const float inv_texel = float(1 / m.texel);
+  // Faces through which light from d enters a voxel (bits as VisibilityHull::boundary_faces).
+  const uint8_t facing = uint8_t((d.x < 0 ? 1 : d.x > 0 ? 2 : 0) | (d.y < 0 ? 4 : d.y > 0 ? 8 : 0) |
+                                 (d.z < 0 ? 16 : d.z > 0 ? 32 : 0));
   const long count = long(hull.boundary.size() / 3);
-  for (long b = 0; b < count; ++b) {
-    const Vec3 c{hull.boundary[3 * b], hull.boundary[3 * b + 1], hull.boundary[3 * b + 2]};
-    const double cu = dot(c, m.u) - m.u0, cv = dot(c, m.v) - m.v0;
-    const float depth = float(dot(c, d));
-    // Texels whose centres lie inside the hexagon's bounding box, then inside the hexagon.
-    const int i0 = std::max(0, int(std::ceil((cu - hu) / m.texel - 0.5)));
-    const int i1 = std::min(m.nu - 1, int(std::floor((cu + hu) / m.texel - 0.5)));
-    const int j0 = std::max(0, int(std::ceil((cv - hv) / m.texel - 0.5)));
-    const int j1 = std::min(m.nv - 1, int(std::floor((cv + hv) / m.texel - 0.5)));
-    for (int j = j0; j <= j1; ++j) {
-      float* row = m.depth.data() + size_t(j) * m.nu;
-      const double qv = (j + 0.5) * m.texel - cv;
-      for (int i = i0; i <= i1; ++i) {
-        const double qu = (i + 0.5) * m.texel - cu;
-        bool inside = true;
-        for (int k = 0; k < normals && inside; ++k)
-          inside = std::abs(qu * n[k][0] + qv * n[k][1]) <= bound[k];
-        if (inside) row[i] = std::max(row[i], depth);
+  const bool by_face = hull.boundary_faces.size() == size_t(count);
+  // floor for the small range texel coordinates take (≥ −2¹⁰), without a library call.
+  auto floor_int = [](float x) { return int(x + 1024.f) - 1024; };
+  const float ux = float(m.u.x), uy = float(m.u.y), uz = float(m.u.z);
+  const float vx = float(m.v.x), vy = float(m.v.y), vz = float(m.v.z);
+  const float dx = float(d.x), dy = float(d.y), dz = float(d.z);
+  const float u0 = float(m.u0), v0 = float(m.v0);
+  // Each thread splats a share of the voxels into its own map; the maps merge by max.
+  std::vector<std::vector<float>> extra;
+#pragma omp parallel
+  {
+    std::vector<float>* mine = &m.depth;
+#pragma omp single
+    extra.resize(size_t(std::max(0, omp_get_num_threads() - 1)));
+    if (omp_get_thread_num() > 0) {
+      mine = &extra[size_t(omp_get_thread_num() - 1)];
+      mine->assign(m.depth.size(), none);
+    }
+#pragma omp for schedule(dynamic, 4096)
+    for (long b = 0; b < count; ++b) {
+      if (by_face && !(hull.boundary_faces[size_t(b)] & facing)) continue;
+      const float* c = hull.boundary.data() + 3 * b;
+      // The voxel centre in texel units, and its depth towards the light.
+      const float cu = ((c[0] * ux + c[1] * uy + c[2] * uz) - u0) * inv_texel;
+      const float cv = ((c[0] * vx + c[1] * vy + c[2] * vz) - v0) * inv_texel;
+      const float depth = c[0] * dx + c[1] * dy + c[2] * dz;
+      // Rows whose texel centres (j + ½) lie within the hexagon's vertical extent.
+      const int j0 = std::max(0, -floor_int(-(cv - hv_t - 0.5f)));
+      const int j1 = std::min(m.nv - 1, floor_int(cv + hv_t - 0.5f));
+      for (int j = j0; j <= j1; ++j) {
+        const float qv = float(j) + 0.5f - cv;
+        float lo = -hu_t, hi = hu_t;
+        for (int k = 0; k < normals; ++k) {
+          if (slabs[k].row_only) {
+            if (std::abs(qv) > slabs[k].row_bound) hi = lo - 1;
+            continue;
+          }
+          lo = std::max(lo, slabs[k].centre * qv - slabs[k].half);
+          hi = std::min(hi, slabs[k].centre * qv + slabs[k].half);
+        }
+        if (hi < lo) continue;
+        // Texels whose centres i + ½ lie in cu + [lo, hi].
+        const int a0 = std::max(0, -floor_int(-(cu + lo - 0.5f)));
+        const int a1 = std::min(m.nu - 1, floor_int(cu + hi - 0.5f));
+        float* row = mine->data() + size_t(j) * m.nu;
+        for (int i = a0; i <= a1; ++i) row[i] = std::max(row[i], depth);
       }
     }
+  }
+  for (const auto& e : extra) {
+    const long texels = long(m.depth.size());
+#pragma omp parallel for schedule(static)
+    for (long t = 0; t < texels; ++t) m.depth[size_t(t)] = std::max(m.depth[size_t(t)], e[size_t(t)]);
   }
   return m;
 }

@@ -184,6 +184,7 @@ namespace {
 void collect_boundary(VisibilityHull& hull) {
   const VoxelGrid& g = hull.grid;
   hull.boundary.clear();
+  hull.boundary_faces.clear();
   auto solid = [&](int i, int j, int k) {
     return i >= 0 && j >= 0 && k >= 0 && i < g.nx && j < g.ny && k < g.nz &&
            hull.solid[g.index(i, j, k)];
@@ -192,11 +193,13 @@ void collect_boundary(VisibilityHull& hull) {
     for (int j = 0; j < g.ny; ++j)
       for (int k = 0; k < g.nz; ++k) {
         if (!hull.solid[g.index(i, j, k)]) continue;
-        if (solid(i - 1, j, k) && solid(i + 1, j, k) && solid(i, j - 1, k) &&
-            solid(i, j + 1, k) && solid(i, j, k - 1) && solid(i, j, k + 1))
-          continue;
+        const uint8_t faces = uint8_t((!solid(i - 1, j, k) << 0) | (!solid(i + 1, j, k) << 1) |
+                                      (!solid(i, j - 1, k) << 2) | (!solid(i, j + 1, k) << 3) |
+                                      (!solid(i, j, k - 1) << 4) | (!solid(i, j, k + 1) << 5));
+        if (!faces) continue;
         Vec3 c = g.center(i, j, k);
         hull.boundary.insert(hull.boundary.end(), {float(c.x), float(c.y), float(c.z)});
+        hull.boundary_faces.push_back(faces);
       }
 }
 

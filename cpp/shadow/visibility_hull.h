@@ -51,6 +51,10 @@ struct VisibilityHull {
   // Centres of the solid voxels with an empty (or outside) face neighbour, xyz: a ray reaches
   // the inside of a solid region only through one, so shadow maps splat these alone.
   std::vector<float> boundary;
+  // Per boundary voxel, its empty face neighbours: bit 0 −x, 1 +x, 2 −y, 3 +y, 4 −z, 5 +z. A ray
+  // from the light enters a solid region through a face towards the light, so a shadow map
+  // splats only the voxels with such a face empty (about half of them).
+  std::vector<uint8_t> boundary_faces;
 
   bool empty() const { return solid.empty(); }
 };
