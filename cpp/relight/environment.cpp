@@ -95,6 +95,49 @@ std::vector<Light> environment_as_directional(const Light& light) {
   return out;
 }
 
+EnvironmentSplit split_environment(const Light& light, int lmax, double sun_ratio, int max_suns) {
+  Image image = read_environment(light);
+  // Each pixel's luminance radiance, and the solid-angle weighted mean over the sphere.
+  struct Candidate {
+    float radiance;
+    int col, row;
+  };
+  std::vector<Candidate> bright;
+  double mean = 0;
+  for (int row = 0; row < image.height; ++row) {
+    const double solid = environment_pixel_solid_angle(image.width, image.height, row);
+    for (int col = 0; col < image.width; ++col) {
+      const float r = 0.2126f * image.at(col, row, 0) + 0.7152f * image.at(col, row, 1) +
+                      0.0722f * image.at(col, row, 2);
+      mean += r * solid / (4 * std::numbers::pi);
+      bright.push_back({r, col, row});
+    }
+  }
+  std::sort(bright.begin(), bright.end(),
+            [](const Candidate& a, const Candidate& b) { return a.radiance > b.radiance; });
+  EnvironmentSplit out;
+  const auto& m = light.rotation;
+  const auto rad = light.radiance();
+  for (const Candidate& c : bright) {
+    if (int(out.suns.size()) >= max_suns || !(c.radiance > sun_ratio * mean)) break;
+    const double solid = environment_pixel_solid_angle(image.width, image.height, c.row);
+    const Vec3 e = environment_direction(image.width, image.height, c.col + 0.5, c.row + 0.5);
+    Light l;
+    l.direction = normalize({m[0] * e.x + m[1] * e.y + m[2] * e.z,
+                             m[3] * e.x + m[4] * e.y + m[5] * e.z,
+                             m[6] * e.x + m[7] * e.y + m[8] * e.z});
+    for (int ch = 0; ch < 3; ++ch) {
+      l.color[ch] = float(image.at(c.col, c.row, ch) * solid * rad[ch]);
+      image.at(c.col, c.row, ch) = 0;
+    }
+    out.suns.push_back(l);
+  }
+  out.sky.lmax = lmax;
+  for (auto& w : out.sky.w) w.assign(size_t((lmax + 1) * (lmax + 1)), 0.f);
+  fold_environment(light, image, out.sky);
+  return out;
+}
+
 ChannelWeights fold_distant_lights(std::span<const Light> lights, int lmax) {
   std::vector<Light> directional;
   for (const Light& l : lights)

@@ -32,6 +32,17 @@ void fold_environment(const Light& light, const Image& image, ChannelWeights& we
 // the midpoint rule, which a renderer with parallel lights can render (reference images).
 std::vector<Light> environment_as_directional(const Light& light);
 
+// An environment split for relighting with traced visibility: its brightest pixels (a sun,
+// radiance above sun_ratio × the environment's mean, at most max_suns of them) as directional
+// lights at their own directions, so each casts its own hard shadow; the rest (the sky) folded
+// into SH weights up to lmax, where a band-limited sun would ring and cast a weak shadow.
+struct EnvironmentSplit {
+  std::vector<Light> suns;
+  ChannelWeights sky;
+};
+EnvironmentSplit split_environment(const Light& light, int lmax, double sun_ratio = 20,
+                                   int max_suns = 16);
+
 // Every distant light of `lights` folded into weights up to `lmax`: directional lights by
 // evaluating Y at their direction, environment lights by projecting their image (read here).
 // Positional lights are left out (relight/positional.h handles them).

@@ -8,6 +8,8 @@
 #include "sphere/grid.h"
 #include "util/error.h"
 
+#include <algorithm>
+
 namespace plenillum {
 
 using nlohmann::json;
@@ -64,28 +66,43 @@ struct DistantSample {
   double rgb[3];
 };
 
-// Each directional light as it is; each environment as its SH radiance (the bands the maps
-// hold) at the nodes of a Gauss–Legendre grid times their weights: with visibility 1 the sum
-// over the nodes equals the folded environment exactly, since the grid integrates products of
-// two functions of band l_max exactly.
-std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lmax) {
+// Each directional light as it is; each environment split (split_environment) into its sun,
+// directional lights at their own directions, and its sky: the sky's bands up to kSkyShadowBand
+// as its SH radiance at the nodes of a Gauss–Legendre grid times their weights (the grid
+// integrates the product with the maps' band l_max exactly, so where visibility is 1 the nodes
+// sum to the folded sky), and its higher bands, unshadowed, into `unshadowed`. A smooth sky's
+// light is nearly all in its low bands; fewer nodes make fewer shadow maps. On the demo's sky,
+// band 4 (66 nodes at l_max 6) measured the same as band 6 (98 nodes): 32.98 dB; band 2 32.0.
+constexpr int kSkyShadowBand = 4;
+
+std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lmax,
+                                           ChannelWeights& unshadowed) {
   std::vector<DistantSample> out;
-  const SphereGrid grid(GridSpec{lmax + 1, 2 * lmax + 2, GridLayout::gauss_legendre});
+  const int sky_band = std::min(lmax, kSkyShadowBand);
+  const int n_theta = (lmax + sky_band + 2) / 2, n_phi = lmax + sky_band + 1;
+  const SphereGrid grid(GridSpec{n_theta, n_phi, GridLayout::gauss_legendre});
   ShBasis basis(lmax);
   std::vector<double> y(basis.count());
+  unshadowed.lmax = lmax;
+  for (auto& w : unshadowed.w) w.assign(size_t(basis.count()), 0.f);
+  const int sky_count = (sky_band + 1) * (sky_band + 1);
   for (const Light& l : lights) {
     if (l.type == LightType::directional) {
       auto rad = l.radiance();
       out.push_back({normalize(l.direction), {rad[0], rad[1], rad[2]}});
     }
     if (l.type != LightType::environment) continue;
-    ChannelWeights env = fold_distant_lights(std::span<const Light>(&l, 1), lmax);
+    const EnvironmentSplit env = split_environment(l, lmax);
+    for (const Light& sun : env.suns)
+      out.push_back({sun.direction, {sun.color[0], sun.color[1], sun.color[2]}});
+    for (int c = 0; c < 3; ++c)
+      for (int k = sky_count; k < basis.count(); ++k) unshadowed.w[c][k] += env.sky.w[c][k];
     for (int i = 0; i < grid.size(); ++i) {
       const Vec3 d = grid.direction(i);
       basis.eval(d, y.data());
       DistantSample s{d, {0, 0, 0}};
       for (int c = 0; c < 3; ++c) {
-        for (int k = 0; k < basis.count(); ++k) s.rgb[c] += env.w[c][k] * y[k];
+        for (int k = 0; k < sky_count; ++k) s.rgb[c] += env.sky.w[c][k] * y[k];
         s.rgb[c] *= grid.weight(i);
       }
       out.push_back(s);
@@ -94,14 +111,26 @@ std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lm
   return out;
 }
 
-// out += Σ_samples V_s ⊙ (the maps relit by sample s alone), V_s its visibility per pixel.
+// out += Σ_samples V_s ⊙ (the maps relit by sample s alone), V_s its visibility per pixel, plus
+// the maps relit by the samples' unshadowed remainder.
 void add_shadowed_distant(const CoefficientMaps& maps, std::span<const Light> lights,
                           const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
   ShBasis basis(maps.lmax);
   std::vector<double> y(basis.count());
   Image relit(maps.width, maps.height, 3);
   std::vector<float> visibility;
-  for (const DistantSample& s : distant_samples(lights, maps.lmax)) {
+  ChannelWeights unshadowed;
+  const std::vector<DistantSample> samples = distant_samples(lights, maps.lmax, unshadowed);
+  const long n = long(maps.pixels());
+  bool any_unshadowed = false;
+  for (const auto& w : unshadowed.w)
+    for (float v : w) any_unshadowed = any_unshadowed || v != 0;
+  if (any_unshadowed) {
+    apply_weights(maps, unshadowed, relit);
+#pragma omp parallel for schedule(static)
+    for (long p = 0; p < n * 3; ++p) out.pixels[size_t(p)] += relit.pixels[size_t(p)];
+  }
+  for (const DistantSample& s : samples) {
     ChannelWeights w;
     w.lmax = maps.lmax;
     basis.eval(s.dir, y.data());
@@ -111,7 +140,6 @@ void add_shadowed_distant(const CoefficientMaps& maps, std::span<const Light> li
     }
     apply_weights(maps, w, relit);
     directional_visibility(layer, points.xyz, s.dir, visibility);
-    const long n = long(maps.pixels());
 #pragma omp parallel for schedule(static)
     for (long p = 0; p < n; ++p)
       for (int c = 0; c < 3; ++c) out.pixels[size_t(p) * 3 + c] += visibility[p] * relit.pixels[size_t(p) * 3 + c];
