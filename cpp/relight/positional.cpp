@@ -75,6 +75,7 @@ SurfacePoints surface_points(const CameraModel& camera, const WorldFrame& frame,
   sp.width = width;
   sp.height = height;
   sp.xyz.resize(depth.size() * 3);
+  if (camera.model != "two_plane") sp.eye = frame.to_core(camera.eye);
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {

@@ -8,6 +8,8 @@
 // streaming pass over the maps for all emitters together. Batches run in parallel (OpenMP).
 #pragma once
 
+#include <cmath>
+
 #include <cstdint>
 #include <span>
 #include <string>
@@ -27,6 +29,9 @@ struct ShadowLayer;
 struct SurfacePoints {
   int width = 0, height = 0;
   std::vector<float> xyz;
+  // The camera's eye (core frame), the side every point was seen from; NaN when the camera has
+  // no single eye (two-plane light fields) or the points came from elsewhere.
+  Vec3 eye{NAN, NAN, NAN};
   bool empty() const { return xyz.empty(); }
 };
 

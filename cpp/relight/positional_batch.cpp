@@ -89,6 +89,7 @@ struct Job {
   Image* out;
   const uint8_t* mask;
   const ShadowLayer* shadows;  // null: the maps' own (captured) shadows
+  const float* normals;        // with shadows: surface_normals of the points
   const Recurrence* rec;
   const ColourPlan* plan;
   int channels;
@@ -231,7 +232,7 @@ bool shadow_lanes(const Job& job, long q0, const Emitter& e, Scratch& s) {
     if (s.f[i] == 0.f) continue;
     if (layer.traced[size_t(q0 + i)]) {
       const float x[3] = {s.x[i], s.y[i], s.z[i]};
-      if (!point_light_clear(layer.hull, x, e.pos)) {
+      if (!point_light_clear(layer.hull, x, e.pos, job.normals + 3 * (q0 + i))) {
         s.f[i] = 0.f;
         continue;
       }
@@ -406,7 +407,10 @@ void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters
   const ColourPlan plan = plan_colours(emitters);
   if (shadows && shadows->traced.size() != maps.pixels())
     throw Error("shadow layer: its selector does not match the maps' pixels");
-  const Job job{&maps, emitters, &points, &out, mask, shadows, &rec, &plan,
+  const std::vector<float> normals =
+      shadows ? surface_normals(shadows->hull, points.xyz, points.width, points.height, points.eye)
+              : std::vector<float>();
+  const Job job{&maps, emitters, &points, &out, mask, shadows, normals.data(), &rec, &plan,
                 std::min(maps.channels, 3), long(maps.pixels())};
   const long blocks = (job.pixels + kBlock - 1) / kBlock;
 #if defined(__x86_64__)

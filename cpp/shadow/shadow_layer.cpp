@@ -37,6 +37,46 @@ ShadowLayer shadow_layer_from_sections(std::span<const uint8_t> hull, std::span<
   return layer;
 }
 
+std::vector<float> surface_normals(std::span<const float> points, int width, int height,
+                                   Vec3 eye, double edge) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<float> normals(size_t(width) * height * 3, nan);
+  if (std::isnan(eye.x)) return normals;
+  const double edge2 = edge * edge;
+#pragma omp parallel for schedule(static)
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const size_t p = size_t(y) * width + x;
+      const float* c = points.data() + 3 * p;
+      if (std::isnan(c[0])) continue;
+      const Vec3 o{c[0], c[1], c[2]};
+      // The shorter of the two one-sided steps to a neighbour with a surface, or none.
+      auto step = [&](int dx, int dy, Vec3& t) {
+        double best = edge2;
+        bool found = false;
+        for (int s : {-1, 1}) {
+          const int xx = x + s * dx, yy = y + s * dy;
+          if (xx < 0 || yy < 0 || xx >= width || yy >= height) continue;
+          const float* q = points.data() + 3 * (size_t(yy) * width + xx);
+          if (std::isnan(q[0])) continue;
+          const Vec3 v = (Vec3{q[0], q[1], q[2]} - o) * double(s);
+          const double len2 = dot(v, v);
+          if (len2 > 0 && len2 < best) best = len2, t = v, found = true;
+        }
+        return found;
+      };
+      Vec3 tx, ty;
+      if (!step(1, 0, tx) || !step(0, 1, ty)) continue;
+      Vec3 n = cross(tx, ty);
+      const double len = length(n);
+      if (!(len > 0)) continue;
+      if (dot(n, eye - o) < 0) n = n * -1.0;
+      float* out = normals.data() + 3 * p;
+      out[0] = float(n.x / len), out[1] = float(n.y / len), out[2] = float(n.z / len);
+    }
+  return normals;
+}
+
 namespace {
 
 // An orthographic shadow map of the hull for light from `d`: over the plane ⊥ d, the largest

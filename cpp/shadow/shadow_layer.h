@@ -7,6 +7,7 @@
 // the seed's method unchanged.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -45,12 +46,41 @@ void hull_visibility(const VisibilityHull& hull, std::span<const float> points, 
 void directional_visibility(const ShadowLayer& layer, std::span<const float> points,
                             Vec3 direction, std::vector<float>& visibility);
 
-// Whether the segment from surface point `x` to the light position `light` is clear.
-inline bool point_light_clear(const VisibilityHull& hull, const float* x, const float* light) {
-  Vec3 o{x[0], x[1], x[2]}, d = Vec3{light[0], light[1], light[2]} - o;
+// Each pixel's unit surface normal from its neighbours' points ([pixel][xyz], width × height
+// pixels; the one-sided difference with the smaller step on each axis), turned towards `eye`
+// (the side the camera saw); NaN where the pixel has no surface, both its neighbours on an axis
+// lie across a depth edge (more than `edge` away), or eye is NaN.
+std::vector<float> surface_normals(std::span<const float> points, int width, int height,
+                                   Vec3 eye, double edge);
+inline std::vector<float> surface_normals(const VisibilityHull& hull, std::span<const float> points,
+                                          int width, int height, Vec3 eye) {
+  return surface_normals(points, width, height, eye, 4 * hull.grid.cell);
+}
+
+// Whether the segment from surface point `x` to the light position `light` is clear. A ray that
+// leaves its surface at a grazing angle (|n·l| < kGrazing) clips the surface's own voxels well
+// past the plain offset (dark speckles on walls and roofs lit from the side), so there, given
+// the surface's normal n (not NaN), the ray starts kNormalOffset voxels off the surface on the
+// light's side and is checked from kNormalStart voxels on. Elsewhere the plain offset along the
+// ray stays: offsetting every ray along its normal leaked light at the roof opening's edges
+// (0.7 dB lost on the demo's point light). The constants were chosen on that light.
+constexpr double kGrazing = 0.3, kNormalOffset = 0.75, kNormalStart = 1.0;
+inline bool point_light_clear(const VisibilityHull& hull, const float* x, const float* light,
+                              const float* n = nullptr) {
+  Vec3 o{x[0], x[1], x[2]};
+  double start = shadow_ray_offset(hull);
+  if (n && !std::isnan(n[0])) {
+    const Vec3 nn{n[0], n[1], n[2]}, to = Vec3{light[0], light[1], light[2]} - o;
+    const double c = dot(nn, to) / length(to);
+    if (std::abs(c) < kGrazing) {
+      o = o + nn * ((c < 0 ? -kNormalOffset : kNormalOffset) * hull.grid.cell);
+      start = kNormalStart * hull.grid.cell;
+    }
+  }
+  Vec3 d = Vec3{light[0], light[1], light[2]} - o;
   double len = length(d);
   if (len <= 0) return true;
-  return hull_ray_clear(hull, o, d * (1.0 / len), shadow_ray_offset(hull), len);
+  return hull_ray_clear(hull, o, d * (1.0 / len), start, len);
 }
 
 }  // namespace plenillum
