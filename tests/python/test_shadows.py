@@ -102,3 +102,29 @@ def test_point_light_shadows_come_from_the_hull(posts):
     print("point", r)
     assert r["shadows"][0] >= 36.0 and r["shadows"][1] >= 0.93, r
     assert r["plain"][0] < 36.0 and r["plain"][1] < 0.93, r
+
+
+def write_sky(path):
+    """A 32 x 16 sky: a blue-to-brown gradient and a one-pixel sun low in the west, where the
+    posts' shadows fall long across the floor."""
+    h, w = 16, 32
+    t = (np.arange(h, dtype=np.float32) + 0.5)[:, None, None] / h
+    sky = (1 - t) * np.array([0.25, 0.35, 0.55], np.float32) + t * np.array([0.04, 0.035, 0.03],
+                                                                              np.float32)
+    sky = np.repeat(sky, w, axis=1)
+    sky[4, 4] = [40.0, 36.0, 30.0]
+    out = oiio.ImageBuf(oiio.ImageSpec(w, h, 3, oiio.FLOAT))
+    out.set_pixels(oiio.ROI(), np.ascontiguousarray(sky))
+    assert out.write(str(path)), out.geterror()
+
+
+def test_environment_with_a_sun_is_never_worse_than_plain_sh(posts):
+    # The sun is cast as its own directional light (docs/shadows.md, "Environment lights"): a
+    # band-limited sun rang and its shadow came out weak, below plain SH.
+    write_sky(posts / "sky.exr")
+    r = relight_all(posts, "environment", [{"type": "environment", "image": "sky.exr"}])
+    print("environment", r)
+    # Measured: 24.2 dB / 78 % against plain SH's 21.4 dB / 75 %; before the split the layer got
+    # 21.4 dB / 74 %, under plain SH.
+    assert r["shadows"][0] >= r["plain"][0] + 1.5, r
+    assert r["shadows"][1] >= r["plain"][1], r
