@@ -151,3 +151,58 @@ TEST(ShadowLayer, SelectorRoundTrips) {
 
 }  // namespace
 }  // namespace plenillum
+
+namespace plenillum {
+namespace {
+
+// The shadow map (boundary voxels facing the light, splatted row by row) against an independent
+// ray march through the same hull, from every floor point, at off-grid directions away from the
+// eye (whose own direction hides the slab's shadow).
+TEST(ShadowLayer, ShadowMapMatchesTheRayMarch) {
+  const SlabScene scene = make_scene();
+  const VisibilityHull hull = carve(scene, SphereGrid(GridSpec{6, 12, GridLayout::gauss_legendre}));
+  std::vector<float> floor;
+  for (const Vec3& p : scene.floor) floor.insert(floor.end(), {float(p.x), float(p.y), float(p.z)});
+  std::vector<float> visibility;
+  for (const Vec3 d : {Vec3{0.5, 0.6, 0.6}, Vec3{-0.6, 0.5, 0.4}, Vec3{-0.4, 0.7, -0.6}}) {
+    const Vec3 u = normalize(d);
+    hull_visibility(hull, floor, u, nullptr, visibility);
+    size_t agree = 0, shadowed = 0;
+    for (size_t i = 0; i < scene.floor.size(); ++i) {
+      const bool clear = hull_ray_clear(hull, scene.floor[i], u, shadow_ray_offset(hull), 1e9);
+      agree += clear == (visibility[i] > 0.5f);
+      shadowed += !clear;
+    }
+    EXPECT_GT(shadowed, 200u) << "the slab shadows part of the floor " << d.x << "," << d.y;
+    EXPECT_GE(double(agree) / double(scene.floor.size()), 0.995)
+        << d.x << "," << d.y << "," << d.z << ": " << agree << " of " << scene.floor.size();
+  }
+}
+
+// A tilted plane seen from an eye above it: every normal is the plane's, turned towards the eye.
+TEST(ShadowLayer, SurfaceNormalsOfAPlaneFaceTheEye) {
+  const int w = 16, h = 12;
+  const Vec3 n = normalize(Vec3{0.2, 1, -0.3}), a = normalize(cross(n, Vec3{1, 0, 0})),
+             b = cross(n, a);
+  std::vector<float> points;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const Vec3 p = a * (0.1 * x) + b * (0.1 * y);
+      points.insert(points.end(), {float(p.x), float(p.y), float(p.z)});
+    }
+  points[3 * 5] = NAN;  // a pixel without a surface
+  for (const Vec3 eye : {n * 3.0, n * -3.0}) {
+    const std::vector<float> normals = surface_normals(points, w, h, eye, 1.0);
+    EXPECT_TRUE(std::isnan(normals[3 * 5]));
+    const double side = dot(eye, n) > 0 ? 1 : -1;
+    for (int p = 0; p < w * h; ++p) {
+      if (p == 5) continue;
+      EXPECT_NEAR(normals[3 * p] * side, n.x, 1e-5);
+      EXPECT_NEAR(normals[3 * p + 1] * side, n.y, 1e-5);
+      EXPECT_NEAR(normals[3 * p + 2] * side, n.z, 1e-5);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace plenillum
