@@ -117,8 +117,13 @@ void add_shadowed_distant(const CoefficientMaps& maps, std::span<const Light> li
                           const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
   ShBasis basis(maps.lmax);
   std::vector<double> y(basis.count());
-  Image relit(maps.width, maps.height, 3);
-  std::vector<float> visibility;
+  // Kept between relights on this thread: fresh megabyte buffers each time cost page faults
+  // comparable to the relight itself.
+  // (References: inside the parallel loops a thread_local name would be each worker's own.)
+  static thread_local Image kept_relit;
+  static thread_local std::vector<float> kept_visibility;
+  Image& relit = kept_relit;
+  std::vector<float>& visibility = kept_visibility;
   ChannelWeights unshadowed;
   const std::vector<DistantSample> samples = distant_samples(lights, maps.lmax, unshadowed);
   const long n = long(maps.pixels());

@@ -99,8 +99,16 @@ struct ShadowMap {
   }
 };
 
-ShadowMap make_shadow_map(const VisibilityHull& hull, Vec3 d) {
+// The maps' memory, kept from one shadow map to the next on the calling thread: fresh buffers of
+// megabytes each time cost more in page faults than the splatting (an environment makes ~67).
+struct ShadowMapBuffers {
+  std::vector<float> depth;
+  std::vector<std::vector<float>> extra;  // the other threads' maps
+};
+
+ShadowMap make_shadow_map(const VisibilityHull& hull, Vec3 d, ShadowMapBuffers& buffers) {
   ShadowMap m;
+  m.depth.swap(buffers.depth);
   m.d = d;
   Vec3 a = std::abs(d.x) < 0.6 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
   m.u = normalize(cross(d, a));
@@ -166,7 +174,7 @@ ShadowMap make_shadow_map(const VisibilityHull& hull, Vec3 d) {
   const float dx = float(d.x), dy = float(d.y), dz = float(d.z);
   const float u0 = float(m.u0), v0 = float(m.v0);
   // Each thread splats a share of the voxels into its own map; the maps merge by max.
-  std::vector<std::vector<float>> extra;
+  std::vector<std::vector<float>>& extra = buffers.extra;
 #pragma omp parallel
   {
     std::vector<float>* mine = &m.depth;
@@ -221,7 +229,8 @@ void hull_visibility(const VisibilityHull& hull, std::span<const float> points, 
                      const uint8_t* only, std::vector<float>& visibility) {
   const long pixels = long(points.size() / 3);
   visibility.assign(size_t(pixels), 1.f);
-  const ShadowMap map = make_shadow_map(hull, normalize(direction));
+  static thread_local ShadowMapBuffers buffers;
+  ShadowMap map = make_shadow_map(hull, normalize(direction), buffers);
   const double offset = shadow_ray_offset(hull);
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < pixels; ++i) {
@@ -230,6 +239,7 @@ void hull_visibility(const VisibilityHull& hull, std::span<const float> points, 
     const Vec3 x{p[0], p[1], p[2]};
     visibility[i] = map.at(x) > dot(x, map.d) + offset ? 0.f : 1.f;
   }
+  buffers.depth.swap(map.depth);
 }
 
 void directional_visibility(const ShadowLayer& layer, std::span<const float> points,
