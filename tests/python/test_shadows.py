@@ -120,3 +120,29 @@ def test_a_soft_sun_relights_as_the_sum_of_its_hard_suns(posts):
     # ... and it is a soft shadow: some pixels see some of the suns and not the others.
     hard = np.asarray(pl.relight(maps, [dict(suns[0], intensity=1.0)]))
     assert np.any((together > 0.05 * together.max()) & (hard < 1e-6))
+
+
+def write_sky(path):
+    """A 32 x 16 sky: a blue-to-brown gradient and a one-pixel sun low in the west, where the
+    posts' shadows fall long across the floor."""
+    h, w = 16, 32
+    t = (np.arange(h, dtype=np.float32) + 0.5)[:, None, None] / h
+    sky = (1 - t) * np.array([0.25, 0.35, 0.55], np.float32) + t * np.array([0.04, 0.035, 0.03],
+                                                                              np.float32)
+    sky = np.repeat(sky, w, axis=1)
+    sky[4, 4] = [40.0, 36.0, 30.0]
+    out = oiio.ImageBuf(oiio.ImageSpec(w, h, 3, oiio.FLOAT))
+    out.set_pixels(oiio.ROI(), np.ascontiguousarray(sky))
+    assert out.write(str(path)), out.geterror()
+
+
+def test_environment_with_a_sun_is_never_worse_than_plain_sh(posts):
+    # The sun is cast as its own directional light (docs/shadows.md, "Environment lights"): a
+    # band-limited sun rang and its shadow came out weak, below plain SH.
+    write_sky(posts / "sky.exr")
+    r = relight_all(posts, "environment", [{"type": "environment", "image": "sky.exr"}])
+    print("environment", r)
+    # Measured: 24.2 dB / 78 % against plain SH's 21.4 dB / 75 %; before the split the layer got
+    # 21.4 dB / 74 %, under plain SH.
+    assert r["shadows"][0] >= r["plain"][0] + 1.5, r
+    assert r["shadows"][1] >= r["plain"][1], r
