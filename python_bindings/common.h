@@ -16,7 +16,7 @@
 #include "container/pif.h"
 #include "encode/write_options.h"
 #include "image/image.h"
-#include "relight/lights.h"
+#include "light/lights.h"
 #include "relight/positional.h"
 #include "shadow/shadow_layer.h"
 #include "sphere/world_frame.h"

@@ -5,7 +5,7 @@
 #include <optional>
 
 #include "common.h"
-#include "relight/lights.h"
+#include "light/lights.h"
 #include "sampler/povray_driver.h"
 #include "sphere/grid.h"
 #include "util/error.h"

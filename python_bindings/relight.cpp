@@ -11,7 +11,7 @@
 #include "capture/capture_stack.h"
 #include "common.h"
 #include "relight/interpolate.h"
-#include "relight/lights.h"
+#include "light/lights.h"
 #include "relight/relight.h"
 #include "relight/scene_relight.h"
 #include "util/error.h"

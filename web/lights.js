@@ -1,5 +1,5 @@
 // The lights JSON of `plenillum relight --lights` (docs/lights.md), parsed for the page with the
-// core's rules and messages (cpp/relight/lights.cpp): a list, or {"frame": name, "lights": [...]};
+// core's rules and messages (cpp/light/lights.cpp): a list, or {"frame": name, "lights": [...]};
 // coordinates in the capture's renderer frame unless `frame` names another; the result is in the
 // core frame. The frames' matrices come from scene.json (written by the core), not from here.
 

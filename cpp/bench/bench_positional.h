@@ -7,7 +7,7 @@
 
 #include "bench/bench.h"
 #include "codec/coefficient_maps.h"
-#include "relight/lights.h"
+#include "light/lights.h"
 #include "relight/positional.h"
 
 namespace plenillum {

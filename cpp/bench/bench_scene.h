@@ -8,7 +8,7 @@
 
 #include "bench/bench.h"
 #include "image/image.h"
-#include "relight/lights.h"
+#include "light/lights.h"
 #include "sampler/povray_driver.h"
 
 namespace plenillum {

@@ -125,7 +125,7 @@ std::vector<float> ray_distance_from_view_z(const CameraModel& camera, int width
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
       float& d = out[size_t(y) * width + x];
-      if (!std::isfinite(d) || d >= 1e9f) continue;
+      if (!std::isfinite(d) || d >= kNoSurfaceThreshold) continue;
       double c = dot(ray_direction(camera, width, height, x + 0.5, y + 0.5), forward);
       if (c > 1e-12) d = float(d / c);
     }

@@ -9,8 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "capture/manifest.h"
+#include "camera/camera.h"
 #include "sphere/vec3.h"
+#include "sphere/world_frame.h"
 
 namespace plenillum {
 

@@ -89,7 +89,7 @@ std::vector<float> load_capture_depth(const fs::path& dir, const Manifest& manif
         throw Error(file.string() + ": depth pixel (x=" + std::to_string(x) + ", y=" +
                     std::to_string(y) + ") is " + std::to_string(d) +
                     " (a distance along the ray must be ≥ 0)");
-      depth[size_t(y) * image.width + x] = std::isinf(d) ? 1e10f : d;
+      depth[size_t(y) * image.width + x] = std::isinf(d) ? kNoSurfaceDepth : d;
     }
   return depth;
 }

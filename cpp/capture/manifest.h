@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "camera/camera.h"
 #include "sphere/grid.h"
 #include "sphere/world_frame.h"
 
@@ -17,18 +18,6 @@ namespace plenillum {
 // Version 2 adds frames[i].unshadowed; the writer writes the lowest version that holds the
 // manifest (1 without an unshadowed pass), so such captures stay readable by older builds.
 constexpr int kManifestVersion = 2;
-
-struct CameraModel {
-  std::string model = "equirect";  // equirect | cylindrical | perspective | two_plane
-  Vec3 eye{0, 0, 0};               // renderer coordinates
-  Vec3 look_at{0, 0, 1};           // renderer coordinates
-  Vec3 up{0, 1, 0};                // renderer coordinates
-  double fov_deg = 60;             // perspective: horizontal field of view
-  double vertical_fov_deg = 90;    // cylindrical: vertical extent of the cylinder
-  // The renderer's handedness (WorldFrame::right_handed), not a JSON field: whoever reads a
-  // camera with its world frame sets it, so rays come out the renderer's way round.
-  bool right_handed = false;
-};
 
 // A second image of a frame's direction, e.g. the unshadowed pass: the same unit light with
 // shadows off (POV-Ray's shadowless), which the hard-shadow relight factors radiance with.

@@ -8,7 +8,7 @@
 #include "cli/commands.h"
 #include "cli/farm_command.h"
 #include "cli/progress_line.h"
-#include "relight/lights.h"
+#include "light/lights.h"
 #include "sampler/povray_driver.h"
 #include "sampler/povray_lightfield.h"
 #include "util/error.h"

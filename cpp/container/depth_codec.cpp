@@ -5,13 +5,14 @@
 #include <cmath>
 #include <cstring>
 
+#include "camera/camera.h"
 #include "codec/zstd_buffer.h"
 #include "util/error.h"
 
 namespace plenillum {
 
 namespace {
-constexpr float kNoSurface = 1e9f, kNoSurfaceOut = 1e10f;
+constexpr float kNoSurface = kNoSurfaceThreshold, kNoSurfaceOut = kNoSurfaceDepth;
 constexpr uint16_t kNoSurfaceCode = 65535;
 constexpr double kLevels = 65534;  // codes 0 … 65534 span [near, far] in log space
 constexpr size_t kHeader = 8;      // float32 near, float32 far

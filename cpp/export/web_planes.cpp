@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "camera/camera.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -14,7 +15,7 @@ namespace {
 // A pixel darker than this fraction of the channel's brightest DC carries no ratio (its ratios
 // would be noise over zero; the page gets 0 for them).
 constexpr double kRatioFloor = 1e-6;
-constexpr double kNoSurface = 1e9;
+constexpr double kNoSurface = kNoSurfaceThreshold;
 
 uint8_t ratio_byte(double r, double scale) {
   if (!(scale > 0)) return 128;

@@ -2,35 +2,20 @@
 // L(ω)·Y_k(ω)·ΔΩ, and folded into the per-channel weights like directional lights, so each
 // pixel's response is one dot product per channel (∫ L(ω) f(ω) dω = Σ_k L_k f_k for the
 // orthonormal basis). What precomputed radiance transfer does, and the seed does not.
-//
-// Mapping (core frame, which is POV-Ray's): pixel centre (i + ½, j + ½) of a W × H image looks
-// along longitude λ = 2π((i + ½)/W − ½) (positive towards +x), latitude β = π(½ − (j + ½)/H):
-// ω = (cosβ sinλ, sinβ, cosβ cosλ), i.e. the image's centre looks along +z, its top is +y —
-// what plenillum's equirect camera at the origin looking along +z renders.
+// (The image's mapping to directions: light/environment_image.h.)
 #pragma once
 
 #include <vector>
 
 #include "image/image.h"
-#include "relight/lights.h"
+#include "light/environment_image.h"
+#include "light/lights.h"
 #include "relight/relight.h"
 
 namespace plenillum {
 
-// The core-frame direction of pixel position (px, py) of a width × height environment image,
-// before the light's rotation.
-Vec3 environment_direction(int width, int height, double px, double py);
-
-// Solid angle of any pixel of row `row` (exact cell area: Δ(sinβ)·2π/W).
-double environment_pixel_solid_angle(int width, int height, int row);
-
 // Adds the environment's SH projection (rotated, times colour × intensity) to `weights`.
 void fold_environment(const Light& light, const Image& image, ChannelWeights& weights);
-
-// The environment as one directional light per pixel (direction of the pixel's centre, colour =
-// its radiance × solid angle × colour × intensity; black pixels left out): the same integral by
-// the midpoint rule, which a renderer with parallel lights can render (reference images).
-std::vector<Light> environment_as_directional(const Light& light);
 
 // Every distant light of `lights` folded into weights up to `lmax`: directional lights by
 // evaluating Y at their direction, environment lights by projecting their image (read here).

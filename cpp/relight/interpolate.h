@@ -9,7 +9,7 @@
 
 #include "capture/capture_stack.h"
 #include "image/image.h"
-#include "relight/lights.h"
+#include "light/lights.h"
 
 namespace plenillum {
 

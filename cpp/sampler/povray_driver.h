@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "capture/manifest.h"
-#include "relight/lights.h"
+#include "light/lights.h"
 #include "sphere/grid.h"
 #include "util/progress.h"
 
@@ -68,7 +68,7 @@ struct PovrayCaptureOptions {
 inline constexpr const char* kSkipMarkerSuffix = ".skipped";
 
 // Depth files hold this where a ray hits nothing (Blender's panorama Depth pass does the same).
-constexpr float kDepthBackground = 1e10f;
+constexpr float kDepthBackground = kNoSurfaceDepth;
 
 // What happened to the unshadowed twins of the requested directions.
 struct PovrayUnshadowedReport {

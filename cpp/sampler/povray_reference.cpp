@@ -3,7 +3,7 @@
 #include <fstream>
 
 #include "image/image_io.h"
-#include "relight/environment.h"
+#include "light/environment_image.h"
 #include "sampler/povray_internal.h"
 #include "util/atomic_file.h"
 #include "sampler/povray_sdl.h"

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "capture/manifest.h"
-#include "relight/lights.h"
+#include "light/lights.h"
 #include "sphere/grid.h"
 
 namespace plenillum {

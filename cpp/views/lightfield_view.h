@@ -14,7 +14,7 @@
 
 #include "capture/lightfield.h"
 #include "image/image.h"
-#include "relight/lights.h"
+#include "light/lights.h"
 
 namespace plenillum {
 

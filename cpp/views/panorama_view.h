@@ -10,9 +10,9 @@
 #include <span>
 #include <vector>
 
-#include "capture/manifest.h"
+#include "camera/camera.h"
 #include "image/image.h"
-#include "relight/lights.h"
+#include "light/lights.h"
 
 namespace plenillum {
 

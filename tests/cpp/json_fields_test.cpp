@@ -10,7 +10,7 @@
 #include "capture/lightfield.h"
 #include "error_text.h"
 #include "capture/manifest.h"
-#include "relight/lights.h"
+#include "light/lights.h"
 #include "temp_folder.h"
 #include "util/error.h"
 

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "relight/lights.h"
+#include "light/lights.h"
 #include "sphere/vec3.h"
 
 namespace plenillum {

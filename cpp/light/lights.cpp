@@ -1,6 +1,6 @@
 // Lights JSON parsing and frame conversion (see lights.h). Accepted forms: a JSON list of lights,
 // or {"frame": "povray"|"blender"|"core", "lights": [...]} to give coordinates in a named frame.
-#include "relight/lights.h"
+#include "light/lights.h"
 
 #include <cmath>
 #include <fstream>
