@@ -1,13 +1,12 @@
-// Block-DCT tile codec (see dct_codec.h). Stream layout before zstd, per plane with a non-zero
-// step and per block in raster order: varint(n_nonzero), then n_nonzero pairs
-// (varint zero-run, zigzag-varint level) in zigzag order; the DC level is coded as its
-// difference from the previous block's DC in the same plane.
+// Block-DCT tile codec (see dct_codec.h). The run/level stream's layout and its one parser are
+// codec/dct_stream.h; this file writes it, and decodes through that parser.
 #include "codec/dct_codec.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include "codec/dct8x8.h"
+#include "codec/dct_stream.h"
 #include "codec/zstd_buffer.h"
 #include "util/error.h"
 
@@ -24,31 +23,6 @@ void put_varint(std::vector<uint8_t>& out, uint64_t v) {
 }
 
 uint64_t zigzag(int64_t v) { return (uint64_t(v) << 1) ^ uint64_t(v >> 63); }
-int64_t unzigzag(uint64_t v) { return int64_t(v >> 1) ^ -int64_t(v & 1); }
-
-class StreamReader {
- public:
-  StreamReader(const std::vector<uint8_t>& buf, const std::string& where) : b_(buf), where_(where) {}
-  uint64_t varint() {
-    uint64_t v = 0;
-    for (int shift = 0; shift < 64; shift += 7) {
-      if (pos_ >= b_.size()) throw Error(where_ + ": DCT stream ends early");
-      uint8_t byte = b_[pos_++];
-      v |= uint64_t(byte & 0x7f) << shift;
-      if (!(byte & 0x80)) return v;
-    }
-    throw Error(where_ + ": DCT stream has an overlong number");
-  }
-  bool done() const { return pos_ == b_.size(); }
-  size_t position() const { return pos_; }
-
- private:
-  const std::vector<uint8_t>& b_;
-  size_t pos_ = 0;
-  const std::string& where_;
-};
-
-int blocks_along(int n) { return (n + 7) / 8; }
 
 void load_block(const float* plane, int width, int height, int bx, int by, Block8& out) {
   for (int y = 0; y < 8; ++y) {
@@ -81,7 +55,7 @@ const std::array<float, 64>& quant_matrix(QuantMatrix m) {
 std::vector<uint8_t> dct_encode_planes(const float* planes, int n_planes, int width, int height,
                                        const DctSettings& s) {
   const auto& qm = quant_matrix(s.matrix);
-  const int bw = blocks_along(width), bh = blocks_along(height);
+  const int bw = dct_blocks_along(width), bh = dct_blocks_along(height);
   std::vector<uint8_t> stream;
   Block8 pix, freq;
   for (int p = 0; p < n_planes; ++p) {
@@ -138,49 +112,66 @@ void dct_unpack_into(const uint8_t* data, size_t size, int n_planes, int width, 
   uint64_t raw = 0;
   for (int i = 0; i < 8; ++i) raw |= uint64_t(data[i]) << (8 * i);
   // A block costs at most 1 + 64·20 bytes of varints; anything larger is corrupt.
-  const uint64_t max_raw = uint64_t(n_planes) * blocks_along(width) * blocks_along(height) * 1281;
+  const uint64_t max_raw =
+      uint64_t(n_planes) * dct_blocks_along(width) * dct_blocks_along(height) * 1281;
   if (raw > max_raw) throw Error(where + ": DCT payload claims an impossible size");
   zstd_decompress_into(data + 8, size - 8, raw, out, where);
 }
 
+namespace {
+
+// Gathers each block's non-zero coefficients, dequantised, for a DctBlockVisitor.
+class VisitorSink : public DctStreamSink {
+ public:
+  VisitorSink(const DctSettings& s, int width, DctBlockVisitor& visitor)
+      : s_(s), qm_(quant_matrix(s.matrix)), bw_(dct_blocks_along(width)), visitor_(visitor) {}
+  float step(int p) const { return s_.plane_steps.at(p); }
+  void begin_plane(int p, float step) {
+    plane_ = p;
+    step_ = step;
+  }
+  void begin_block(size_t) { n_ = 1; }  // slot 0 is the DC coefficient
+  void ac(size_t, int pos, int64_t level) {
+    positions_[n_] = uint8_t(pos);
+    values_[n_++] = float(level) * step_ * qm_[pos];
+  }
+  void end_block(size_t b, int64_t dc) {
+    const int bx = int(b % bw_), by = int(b / bw_);
+    positions_[0] = 0;
+    values_[0] = float(dc) * step_ * qm_[0];
+    if (dc != 0) visitor_.sparse_block(plane_, bx, by, positions_, values_, n_);
+    else if (n_ > 1) visitor_.sparse_block(plane_, bx, by, positions_ + 1, values_ + 1, n_ - 1);
+  }
+
+ private:
+  const DctSettings& s_;
+  const std::array<float, 64>& qm_;
+  const size_t bw_;
+  DctBlockVisitor& visitor_;
+  int plane_ = 0, n_ = 0;
+  float step_ = 0;
+  uint8_t positions_[64];
+  float values_[64];
+};
+
+// Bytes of the stream each plane takes.
+class PlaneBytesSink : public DctStreamSink {
+ public:
+  PlaneBytesSink(const DctSettings& s, std::vector<size_t>& bytes) : s_(s), bytes_(bytes) {}
+  float step(int p) const { return s_.plane_steps.at(p); }
+  void end_plane(int p, size_t stream_bytes) { bytes_[p] = stream_bytes; }
+
+ private:
+  const DctSettings& s_;
+  std::vector<size_t>& bytes_;
+};
+
+}  // namespace
+
 void dct_visit_stream(const std::vector<uint8_t>& stream, int n_planes, int width, int height,
                       const DctSettings& s, DctBlockVisitor& visitor, const std::string& where) {
-  StreamReader in(stream, where);
-  const auto& qm = quant_matrix(s.matrix);
-  const int bw = blocks_along(width), bh = blocks_along(height);
-  uint8_t positions[64];
-  float values[64];
-  for (int p = 0; p < n_planes; ++p) {
-    const float step = s.plane_steps.at(p);
-    if (!(step > 0)) continue;
-    int64_t prev_dc = 0;
-    for (int by = 0; by < bh; ++by)
-      for (int bx = 0; bx < bw; ++bx) {
-        uint64_t nnz = in.varint();
-        if (nnz > 64) throw Error(where + ": DCT block with more than 64 levels");
-        int i = -1, n = 1;  // slot 0 is the DC coefficient
-        int64_t dc_delta = 0;
-        for (uint64_t k = 0; k < nnz; ++k) {
-          i += int(std::min<uint64_t>(in.varint(), 64)) + 1;
-          if (i >= 64) throw Error(where + ": DCT block runs past 64 coefficients");
-          int64_t level = unzigzag(in.varint());
-          if (i == 0) {
-            dc_delta = level;
-            continue;
-          }
-          positions[n] = uint8_t(kZigzag[i]);
-          values[n++] = float(level) * step * qm[kZigzag[i]];
-        }
-        // A forged stream can carry any 64-bit delta: overflow is corruption, not arithmetic.
-        if (__builtin_add_overflow(prev_dc, dc_delta, &prev_dc))
-          throw Error(where + ": DCT DC level overflows (corrupt stream)");
-        positions[0] = 0;
-        values[0] = float(prev_dc) * step * qm[0];
-        if (prev_dc != 0) visitor.sparse_block(p, bx, by, positions, values, n);
-        else if (n > 1) visitor.sparse_block(p, bx, by, positions + 1, values + 1, n - 1);
-      }
-  }
-  if (!in.done()) throw Error(where + ": DCT stream has trailing bytes");
+  VisitorSink sink(s, width, visitor);
+  parse_dct_stream(stream.data(), stream.size(), n_planes, width, height, sink, where);
 }
 
 void DctBlockVisitor::sparse_block(int plane, int bx, int by, const uint8_t* positions,
@@ -194,19 +185,9 @@ void DctBlockVisitor::sparse_block(int plane, int bx, int by, const uint8_t* pos
 std::vector<size_t> dct_stream_plane_bytes(const std::vector<uint8_t>& stream, int n_planes,
                                            int width, int height, const DctSettings& s,
                                            const std::string& where) {
-  StreamReader in(stream, where);
   std::vector<size_t> bytes(n_planes, 0);
-  const long blocks = long(blocks_along(width)) * blocks_along(height);
-  for (int p = 0; p < n_planes; ++p) {
-    if (!(s.plane_steps.at(p) > 0)) continue;
-    size_t start = in.position();
-    for (long b = 0; b < blocks; ++b) {
-      uint64_t nnz = in.varint();
-      if (nnz > 64) throw Error(where + ": DCT block with more than 64 levels");
-      for (uint64_t n = 0; n < 2 * nnz; ++n) in.varint();
-    }
-    bytes[p] = in.position() - start;
-  }
+  PlaneBytesSink sink(s, bytes);
+  parse_dct_stream(stream.data(), stream.size(), n_planes, width, height, sink, where);
   return bytes;
 }
 

@@ -1,5 +1,5 @@
 // libFuzzer target for the .pif reader (PifReader: magic, version, header, index, sections, every
-// tile). Each input is read twice: as it is, and with its checksums recomputed so the mutations
+// tile) and for the tile relight that `relight` and `view` run on the same payloads. Each input is read twice: as it is, and with its checksums recomputed so the mutations
 // also reach the header parser, the index checks and the tile decoders behind the CRCs. The only
 // acceptable outcome for any bytes is a decoded file or a plenillum::Error.
 #include <unistd.h>
@@ -13,6 +13,7 @@
 
 #include "container/pif.h"
 #include "container/pif_format.h"
+#include "relight/tile_relight.h"
 #include "util/error.h"
 
 namespace {
@@ -62,6 +63,29 @@ void fix_checksums(std::vector<uint8_t>& b) {
 // business, not this target's, so tiles are decoded only when the maps fit in 64 MiB.
 constexpr uint64_t kMaxDecodedBytes = 64ull << 20;
 
+// Every tile relit the way `relight` and `view` do (relight/tile_relight.h: the DCT stream
+// parsed in the DCT domain, raw and VQ bodies as stored), whole and at every other pixel.
+void relight_every_tile(plenillum::PifReader& reader) {
+  const plenillum::PifHeader& h = reader.header();
+  plenillum::ChannelWeights weights;
+  weights.lmax = h.lmax;
+  for (auto& w : weights.w) w.assign(size_t((h.lmax + 1) * (h.lmax + 1)), 0.5f);
+  for (int t = 0; t < h.tile_count(); ++t) {
+    const std::vector<uint8_t> payload = reader.read_payload(t);
+    const plenillum::PifTileRect rect = h.tile_rect(t);
+    const std::string where = "tile " + std::to_string(t);
+    plenillum::pif::TilePayload tile = plenillum::pif::split_tile_payload(
+        payload.data(), payload.size(), rect, reader.codec(), where);
+    std::vector<float> rgb(size_t(rect.width) * rect.height * 3);
+    std::vector<uint8_t> needed(size_t(rect.width) * rect.height);
+    for (size_t i = 0; i < needed.size(); ++i) needed[i] = i % 2;
+    for (const uint8_t* mask : {static_cast<const uint8_t*>(nullptr), needed.data()})
+      plenillum::relight_coded_tile(tile.body, tile.body_size, rect.width, rect.height,
+                                    tile.header.stored, reader.codec(), weights, rgb.data(), where,
+                                    tile.mask, mask);
+  }
+}
+
 void read_everything(const std::vector<uint8_t>& bytes) {
   {
     std::ofstream out(scratch_path(), std::ios::binary | std::ios::trunc);
@@ -73,7 +97,10 @@ void read_everything(const std::vector<uint8_t>& bytes) {
     const plenillum::PifHeader& h = reader.header();
     const uint64_t decoded = uint64_t(h.width) * h.height * h.channels *
                              uint64_t((h.lmax + 1) * (h.lmax + 1)) * sizeof(float);
-    if (decoded <= kMaxDecodedBytes) (void)reader.read_all();
+    if (decoded <= kMaxDecodedBytes) {
+      (void)reader.read_all();
+      relight_every_tile(reader);
+    }
   } catch (const plenillum::Error&) {
     // A clear error is the expected answer to corrupt bytes.
   }
