@@ -46,34 +46,7 @@ CoefficientMaps to_float(const HalfCoefficientMaps& h) {
 void apply_weights(const HalfCoefficientMaps& maps, const ChannelWeights& weights, Image& out) {
   if (out.width != maps.width || out.height != maps.height || out.channels != 3)
     out = Image(maps.width, maps.height, 3);
-  const long pixels = long(maps.pixels());
-  const int count = std::min(maps.count(), sh_count(weights.lmax));
-  const int channels = std::min(maps.channels, 3);
-  std::vector<const uint16_t*> base[3];
-  std::vector<float> w[3];
-  for (int c = 0; c < channels; ++c)
-    for (int k = 0; k < count; ++k)
-      if (weights.w[c][k] != 0.f) {
-        base[c].push_back(maps.map(c, k));
-        w[c].push_back(weights.w[c][k]);
-      }
-  constexpr long kChunk = 1024;
-  const long chunks = (pixels + kChunk - 1) / kChunk;
-#pragma omp parallel
-  {
-    alignas(64) float acc[3][kChunk];
-    std::vector<const uint16_t*> ptrs[3];
-    for (int c = 0; c < 3; ++c) ptrs[c].resize(base[c].size());
-#pragma omp for schedule(dynamic, 8)
-    for (long chunk = 0; chunk < chunks; ++chunk) {
-      const long p0 = chunk * kChunk, n = std::min(kChunk, pixels - p0);
-      for (int c = 0; c < 3; ++c) {
-        for (size_t j = 0; j < ptrs[c].size(); ++j) ptrs[c][j] = base[c][j] + p0;
-        kernel::weighted_sum_f16(acc[c], ptrs[c].data(), w[c].data(), int(ptrs[c].size()), n);
-      }
-      kernel::interleave_rgb(acc[0], acc[1], acc[2], out.pixels.data() + p0 * 3, n);
-    }
-  }
+  kernel::weighted_sum_rgb(map_terms(maps, weights), 0, long(maps.pixels()), out.pixels.data());
 }
 
 }  // namespace plenillum

@@ -4,6 +4,7 @@
 // library still runs on any x86-64.
 #include "relight/relight_kernel.h"
 
+#include <algorithm>
 #include <cstring>
 
 #if defined(__x86_64__)
@@ -152,6 +153,52 @@ void interleave_rgb(const float* r, const float* g, const float* b, float* dst, 
   if (cpu_has_avx2()) return interleave_avx2(r, g, b, dst, n);
 #endif
   interleave_generic(r, g, b, dst, n);
+}
+
+namespace {
+
+void weighted_sum(float* acc, const float* const* maps, const float* w, int count, long n) {
+  weighted_sum_f32(acc, maps, w, count, n);
+}
+void weighted_sum(float* acc, const uint16_t* const* maps, const float* w, int count, long n) {
+  weighted_sum_f16(acc, maps, w, count, n);
+}
+
+template <class T>
+void weighted_sum_rgb_chunks(const RgbTerms<T>& terms, long first, long pixels, float* rgb,
+                             bool parallel) {
+  // Three accumulators of a chunk (12 KiB) stay in L1 while the maps stream by. Chunks are
+  // handed out dynamically: on a busy machine a thread that loses its core does not hold the
+  // image back, the other takes its share.
+  constexpr long kChunk = 1024;
+  const long chunks = (pixels + kChunk - 1) / kChunk;
+#pragma omp parallel if (parallel && chunks > 1)
+  {
+    alignas(64) float acc[3][kChunk];
+    std::vector<const T*> ptrs[3];
+    for (int c = 0; c < 3; ++c) ptrs[c].resize(terms.maps[c].size());
+#pragma omp for schedule(dynamic, 8)
+    for (long chunk = 0; chunk < chunks; ++chunk) {
+      const long p0 = chunk * kChunk, n = std::min(kChunk, pixels - p0);
+      for (int c = 0; c < 3; ++c) {
+        for (size_t j = 0; j < ptrs[c].size(); ++j) ptrs[c][j] = terms.maps[c][j] + first + p0;
+        weighted_sum(acc[c], ptrs[c].data(), terms.w[c].data(), int(ptrs[c].size()), n);
+      }
+      interleave_rgb(acc[0], acc[1], acc[2], rgb + p0 * 3, n);
+    }
+  }
+}
+
+}  // namespace
+
+void weighted_sum_rgb(const RgbTerms<float>& terms, long first, long n, float* rgb,
+                      bool parallel) {
+  weighted_sum_rgb_chunks(terms, first, n, rgb, parallel);
+}
+
+void weighted_sum_rgb(const RgbTerms<uint16_t>& terms, long first, long n, float* rgb,
+                      bool parallel) {
+  weighted_sum_rgb_chunks(terms, first, n, rgb, parallel);
 }
 
 }  // namespace plenillum::kernel

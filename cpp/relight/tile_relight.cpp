@@ -1,7 +1,8 @@
 // DCT-domain and plane-wise relighting of one coded tile (see tile_relight.h). The DCT path
-// parses the run/level stream itself (the format is dct_codec.cpp's) instead of going through a
-// DctBlockVisitor: no virtual call, no scatter buffers, and planes whose light weights are all
-// zero are only skipped over. Scratch memory is per thread and reused from tile to tile.
+// walks the run/level stream with the codec's one parser (codec/dct_stream.h) and a sink that
+// accumulates each level straight into its block's RGB accumulators: no virtual call, no scatter
+// buffers, and planes whose light weights are all zero are only skipped over. Scratch memory is
+// per thread and reused from tile to tile.
 #include "relight/tile_relight.h"
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <cstring>
 
 #include "codec/dct8x8.h"
+#include "codec/dct_stream.h"
 #include "container/pif_format.h"
 #include "relight/relight_kernel.h"
 #include "util/error.h"
@@ -31,46 +33,26 @@ std::vector<std::array<float, 3>> plane_weights(const CodecConfig& cfg, int stor
   return pw;
 }
 
-// The run/level stream, read with the checks dct_visit_stream makes.
-class Stream {
- public:
-  Stream(const std::vector<uint8_t>& b, const std::string& where)
-      : p_(b.data()), end_(b.data() + b.size()), where_(where) {}
-  uint64_t varint() {
-    if (p_ < end_ && *p_ < 0x80) return *p_++;  // almost every number is one byte
-    uint64_t v = 0;
-    for (int shift = 0; shift < 64; shift += 7) {
-      if (p_ >= end_) throw Error(where_ + ": DCT stream ends early");
-      const uint8_t byte = *p_++;
-      v |= uint64_t(byte & 0x7f) << shift;
-      if (!(byte & 0x80)) return v;
-    }
-    throw Error(where_ + ": DCT stream has an overlong number");
-  }
-  bool done() const { return p_ == end_; }
+// Per block, how its pixels stand in the mask, and whether any of them is needed.
+enum BlockMask : uint8_t { kNoneMasked = 0, kPartlyMasked = 1, kAllMasked = 2, kNotNeeded = 3 };
 
- private:
-  const uint8_t* p_;
-  const uint8_t* end_;
-  const std::string& where_;
-};
-
-int64_t unzigzag(uint64_t v) { return int64_t(v >> 1) ^ -int64_t(v & 1); }
-
-// Per block, how its pixels stand in the mask.
-enum BlockMask : uint8_t { kNoneMasked = 0, kPartlyMasked = 1, kAllMasked = 2 };
-
-std::vector<uint8_t> block_masks(const pif::TileMask& mask, int w, int h) {
+std::vector<uint8_t> block_masks(const pif::TileMask& mask, const uint8_t* needed, int w, int h) {
   const int bw = (w + 7) / 8, bh = (h + 7) / 8;
   std::vector<uint8_t> out(size_t(bw) * bh, kNoneMasked);
-  if (mask.empty()) return out;
+  if (mask.empty() && !needed) return out;
   for (int by = 0; by < bh; ++by)
     for (int bx = 0; bx < bw; ++bx) {
-      int on = 0, all = 0;
+      int on = 0, all = 0, wanted = 0;
       for (int y = by * 8; y < std::min(by * 8 + 8, h); ++y)
-        for (int x = bx * 8; x < std::min(bx * 8 + 8, w); ++x, ++all)
-          on += mask.constant[size_t(y) * w + x];
-      out[size_t(by) * bw + bx] = on == 0 ? kNoneMasked : on == all ? kAllMasked : kPartlyMasked;
+        for (int x = bx * 8; x < std::min(bx * 8 + 8, w); ++x, ++all) {
+          const size_t i = size_t(y) * w + x;
+          if (!mask.empty()) on += mask.constant[i];
+          wanted += !needed || needed[i];
+        }
+      out[size_t(by) * bw + bx] = wanted == 0 ? kNotNeeded
+                                  : on == 0   ? kNoneMasked
+                                  : on == all ? kAllMasked
+                                              : kPartlyMasked;
     }
   return out;
 }
@@ -84,7 +66,7 @@ struct Scratch {
   std::vector<Acc3> main, high;  // high: k ≥ 1 terms of partly masked blocks
   std::vector<uint8_t> touched;  // per block: 1 main has a term, 2 main has AC, 4 high has one
   std::vector<uint8_t> stream;   // an unpacked stream when none is given
-  std::vector<float> planes, acc;
+  std::vector<float> planes;     // decoded planes of a raw (masked) or VQ tile
 };
 Scratch& scratch() {
   static thread_local Scratch s;
@@ -109,6 +91,7 @@ void write_blocks(const Scratch& s, const std::vector<uint8_t>& masks, const pif
   for (int by = 0; by < bh; ++by)
     for (int bx = 0; bx < bw; ++bx) {
       const size_t b = size_t(by) * bw + bx;
+      if (masks[b] == kNotNeeded) continue;
       const uint8_t t = s.touched[b];
       for (int r = 0; r < 3; ++r) {
         if (t & 1) idct_or_dc(s.main[b].a[r], t & 2, pix);
@@ -126,101 +109,111 @@ void write_blocks(const Scratch& s, const std::vector<uint8_t>& masks, const pif
     }
 }
 
+// Accumulates each level, weighted for every RGB channel, into its block's accumulator: the
+// main one, or for the k ≥ 1 planes of a partly masked block the one its unmasked pixels add.
+class RelightSink : public DctStreamSink {
+ public:
+  RelightSink(const CodecConfig& cfg, int stored, const std::vector<std::array<float, 3>>& pw,
+              const std::vector<uint8_t>& masks, Scratch& s)
+      : cfg_(cfg), stored_(stored), pw_(pw), qm_(quant_matrix(cfg.matrix)), masks_(masks), s_(s) {}
+
+  float step(int p) const {
+    return cfg_.plane_steps.at(size_t(p / stored_) * cfg_.count + p % stored_);
+  }
+  void begin_plane(int p, float step) {
+    high_band_ = p % stored_ > 0;
+    weighted_ = pw_[p][0] != 0.f || pw_[p][1] != 0.f || pw_[p][2] != 0.f;
+    for (int r = 0; r < 3; ++r)
+      for (int i = 0; i < 64; ++i) wq_[r][i] = pw_[p][r] * step * qm_[i];
+  }
+  void begin_block(size_t b) {
+    const uint8_t m = masks_[b];
+    acc_ = !weighted_ || m == kNotNeeded      ? nullptr
+           : !high_band_ || m == kNoneMasked ? &s_.main[b]
+           : m == kPartlyMasked              ? &s_.high[b]
+                                             : nullptr;  // all masked: k ≥ 1 is zero
+    any_ = acc_ == &s_.main[b] ? 1 : 4;
+    ac_ = acc_ == &s_.main[b] ? 2 : 4;
+  }
+  void ac(size_t b, int pos, int64_t level) {
+    if (!acc_) return;
+    const float l = float(level);
+    acc_->a[0][pos] += wq_[0][pos] * l;
+    acc_->a[1][pos] += wq_[1][pos] * l;
+    acc_->a[2][pos] += wq_[2][pos] * l;
+    s_.touched[b] |= any_ | ac_;
+  }
+  void end_block(size_t b, int64_t dc) {
+    if (!acc_ || dc == 0) return;
+    const float l = float(dc);
+    for (int r = 0; r < 3; ++r) acc_->a[r][0] += wq_[r][0] * l;
+    s_.touched[b] |= any_;
+  }
+
+ private:
+  const CodecConfig& cfg_;
+  const int stored_;
+  const std::vector<std::array<float, 3>>& pw_;
+  const std::array<float, 64>& qm_;
+  const std::vector<uint8_t>& masks_;
+  Scratch& s_;
+  bool high_band_ = false, weighted_ = false;
+  Acc3* acc_ = nullptr;
+  uint8_t any_ = 0, ac_ = 0;
+  alignas(32) float wq_[3][64];  // the plane's weight × step × matrix entry, per position
+};
+
 void relight_stream(const std::vector<uint8_t>& stream, int w, int h, int stored,
                     const CodecConfig& cfg, const ChannelWeights& weights, float* out,
-                    const std::string& where, const pif::TileMask& mask) {
+                    const std::string& where, const pif::TileMask& mask, const uint8_t* needed) {
   const auto pw = plane_weights(cfg, stored, weights);
-  const auto& qm = quant_matrix(cfg.matrix);
-  const int bw = (w + 7) / 8, bh = (h + 7) / 8;
-  const size_t blocks = size_t(bw) * bh;
-  const std::vector<uint8_t> masks = block_masks(mask, w, h);
+  const size_t blocks = size_t(dct_blocks_along(w)) * dct_blocks_along(h);
+  const std::vector<uint8_t> masks = block_masks(mask, needed, w, h);
   Scratch& s = scratch();
   s.main.resize(blocks);
   s.high.resize(blocks);
   s.touched.assign(blocks, 0);
   std::memset(s.main.data(), 0, blocks * sizeof(Acc3));
   if (!mask.empty()) std::memset(s.high.data(), 0, blocks * sizeof(Acc3));
-  Stream in(stream, where);
-  alignas(32) float wq[3][64];  // the plane's weight × step × matrix entry, per position
-  for (int p = 0; p < cfg.channels * stored; ++p) {
-    const float step = cfg.plane_steps.at(size_t(p / stored) * cfg.count + p % stored);
-    if (!(step > 0)) continue;
-    const bool high_band = p % stored > 0;
-    const bool weighted = pw[p][0] != 0.f || pw[p][1] != 0.f || pw[p][2] != 0.f;
-    for (int r = 0; r < 3; ++r)
-      for (int i = 0; i < 64; ++i) wq[r][i] = pw[p][r] * step * qm[i];
-    int64_t prev_dc = 0;
-    for (size_t b = 0; b < blocks; ++b) {
-      const uint64_t nnz = in.varint();
-      if (nnz > 64) throw Error(where + ": DCT block with more than 64 levels");
-      Acc3* acc = !weighted                         ? nullptr
-                  : !high_band                      ? &s.main[b]
-                  : masks[b] == kNoneMasked         ? &s.main[b]
-                  : masks[b] == kPartlyMasked       ? &s.high[b]
-                                                    : nullptr;  // all masked: k ≥ 1 is zero
-      const uint8_t any = acc == &s.main[b] ? 1 : 4, ac = acc == &s.main[b] ? 2 : 4;
-      int i = -1;
-      for (uint64_t n = 0; n < nnz; ++n) {
-        i += int(std::min<uint64_t>(in.varint(), 64)) + 1;
-        if (i >= 64) throw Error(where + ": DCT block runs past 64 coefficients");
-        const int64_t level = unzigzag(in.varint());
-        if (i == 0) {
-          // A forged stream can carry any 64-bit delta: overflow is corruption.
-          if (__builtin_add_overflow(prev_dc, level, &prev_dc))
-            throw Error(where + ": DCT DC level overflows (corrupt stream)");
-          continue;
-        }
-        if (!acc) continue;
-        const int pos = kZigzag[i];
-        const float l = float(level);
-        acc->a[0][pos] += wq[0][pos] * l;
-        acc->a[1][pos] += wq[1][pos] * l;
-        acc->a[2][pos] += wq[2][pos] * l;
-        s.touched[b] |= any | ac;
-      }
-      if (acc && prev_dc != 0) {
-        const float l = float(prev_dc);
-        for (int r = 0; r < 3; ++r) acc->a[r][0] += wq[r][0] * l;
-        s.touched[b] |= any;
-      }
-    }
-  }
-  if (!in.done()) throw Error(where + ": DCT stream has trailing bytes");
+  RelightSink sink(cfg, stored, pw, masks, s);
+  parse_dct_stream(stream.data(), stream.size(), cfg.channels * stored, w, h, sink, where);
   write_blocks(s, masks, mask, w, h, out);
 }
 
-// out[i·3 + r] = Σ_p pw[p][r]·planes[p][i], with the relight kernel.
-void relight_planes(const float* planes, int n_planes, size_t n,
-                    const std::vector<std::array<float, 3>>& pw, float* out) {
-  Scratch& s = scratch();
-  s.acc.resize(3 * n);
-  std::vector<const float*> maps;
-  std::vector<float> w;
-  for (int r = 0; r < 3; ++r) {
-    maps.clear();
-    w.clear();
-    for (int p = 0; p < n_planes; ++p)
-      if (pw[p][r] != 0.f) {
-        maps.push_back(planes + size_t(p) * n);
-        w.push_back(pw[p][r]);
-      }
-    kernel::weighted_sum_f32(s.acc.data() + r * n, maps.data(), w.data(), int(maps.size()),
-                             long(n));
+// out[i·3 + r] = Σ_p pw[p][r]·planes[p][i], with the relight kernel; with `needed`, row by
+// row over the span of each row's needed pixels.
+void relight_planes(const float* planes, int n_planes, int w, int h,
+                    const std::vector<std::array<float, 3>>& pw, float* out,
+                    const uint8_t* needed) {
+  const size_t n = size_t(w) * h;
+  kernel::RgbTerms<float> terms;
+  for (int r = 0; r < 3; ++r)
+    for (int p = 0; p < n_planes; ++p) terms.add(r, planes + size_t(p) * n, pw[p][r]);
+  if (!needed) return kernel::weighted_sum_rgb(terms, 0, long(n), out, false);
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* row = needed + size_t(y) * w;
+    int x0 = 0, x1 = w;
+    while (x0 < w && !row[x0]) ++x0;
+    while (x1 > x0 && !row[x1 - 1]) --x1;
+    if (x0 == x1) continue;
+    const long first = long(y) * w + x0;
+    kernel::weighted_sum_rgb(terms, first, x1 - x0, out + first * 3, false);
   }
-  kernel::interleave_rgb(s.acc.data(), s.acc.data() + n, s.acc.data() + 2 * n, out, long(n));
 }
 
 }  // namespace
 
 void relight_dct_stream(const std::vector<uint8_t>& stream, int width, int height, int stored,
                         const CodecConfig& cfg, const ChannelWeights& weights, float* out,
-                        const std::string& where, const pif::TileMask& mask) {
-  relight_stream(stream, width, height, stored, cfg, weights, out, where, mask);
+                        const std::string& where, const pif::TileMask& mask,
+                        const uint8_t* needed) {
+  relight_stream(stream, width, height, stored, cfg, weights, out, where, mask, needed);
 }
 
 void relight_coded_tile(const uint8_t* data, size_t size, int width, int height, int stored,
                         const CodecConfig& cfg, const ChannelWeights& weights, float* out,
-                        const std::string& where, const pif::TileMask& mask) {
+                        const std::string& where, const pif::TileMask& mask,
+                        const uint8_t* needed) {
   const size_t n = size_t(width) * height;
   if (stored == 0) {
     std::fill(out, out + 3 * n, 0.f);
@@ -230,7 +223,7 @@ void relight_coded_tile(const uint8_t* data, size_t size, int width, int height,
   if (cfg.kind == CodecKind::dct) {
     std::vector<uint8_t> stream = std::move(s.stream);  // relight_stream reuses scratch too
     dct_unpack_into(data, size, cfg.channels * stored, width, height, stream, where);
-    relight_stream(stream, width, height, stored, cfg, weights, out, where, mask);
+    relight_stream(stream, width, height, stored, cfg, weights, out, where, mask, needed);
     s.stream = std::move(stream);
     return;
   }
@@ -239,25 +232,25 @@ void relight_coded_tile(const uint8_t* data, size_t size, int width, int height,
   const float* planes = reinterpret_cast<const float*>(data);
   const bool in_place = cfg.kind == CodecKind::raw && mask.empty() &&
                         reinterpret_cast<uintptr_t>(data) % alignof(float) == 0;
-  std::vector<float> decoded;
   if (in_place) {
     if (size != floats * sizeof(float))
       throw Error(where + ": raw payload has " + std::to_string(size) + " bytes, expected " +
                   std::to_string(floats * sizeof(float)));
   } else {
     PifTileRect rect{0, 0, width, height};
-    decoded.resize(floats);
+    s.planes.resize(floats);
     if (mask.empty()) {
-      decode_tile_planes(data, size, width, height, stored, cfg, decoded.data(), where);
+      decode_tile_planes(data, size, width, height, stored, cfg, s.planes.data(), where);
     } else {
       auto full = pif::unpack_body(data, size, rect, stored, cfg, mask, where);
-      decode_tile_planes(full.data(), full.size(), width, height, stored, cfg, decoded.data(),
+      decode_tile_planes(full.data(), full.size(), width, height, stored, cfg, s.planes.data(),
                          where);
-      pif::zero_constant_pixels(decoded.data(), cfg.channels, stored, mask);
+      pif::zero_constant_pixels(s.planes.data(), cfg.channels, stored, mask);
     }
-    planes = decoded.data();
+    planes = s.planes.data();
   }
-  relight_planes(planes, n_planes, n, plane_weights(cfg, stored, weights), out);
+  relight_planes(planes, n_planes, width, height, plane_weights(cfg, stored, weights), out,
+                 needed);
 }
 
 }  // namespace plenillum

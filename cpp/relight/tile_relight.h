@@ -19,14 +19,18 @@ namespace plenillum {
 
 // data/size: the tile's codec body (after the tile header and mask; raw and vq bodies as
 // stored, i.e. packed when `mask` has pixels). out: the tile's relit RGB, [y][x][3] of
-// width × height, overwritten.
+// width × height, overwritten. needed: null, or [y][x] of the tile with 1 where a pixel is
+// wanted; then only those pixels are sure to be written (a view's footprints): DCT blocks and
+// raw row spans with no needed pixel are not relit.
 void relight_coded_tile(const uint8_t* data, size_t size, int width, int height, int stored,
                         const CodecConfig& config, const ChannelWeights& weights, float* out,
-                        const std::string& where, const pif::TileMask& mask = {});
+                        const std::string& where, const pif::TileMask& mask = {},
+                        const uint8_t* needed = nullptr);
 
 // The same for a DCT tile whose zstd stage was already undone (dct_unpack), e.g. from a cache.
 void relight_dct_stream(const std::vector<uint8_t>& stream, int width, int height, int stored,
                         const CodecConfig& config, const ChannelWeights& weights, float* out,
-                        const std::string& where, const pif::TileMask& mask = {});
+                        const std::string& where, const pif::TileMask& mask = {},
+                        const uint8_t* needed = nullptr);
 
 }  // namespace plenillum

@@ -41,5 +41,40 @@ TEST(TileRelight, DctDomainEqualsDecodeThenSum) {
   }
 }
 
+TEST(TileRelight, NeededPixelsGetTheWholeTilesValues) {
+  // Only some pixels wanted (a view's footprints): DCT blocks and raw row spans without one are
+  // skipped, and the wanted pixels are exactly what relighting the whole tile gives.
+  const int w = 37, h = 21, K = 4;
+  std::vector<float> planes(size_t(3) * K * w * h);
+  for (size_t i = 0; i < planes.size(); ++i) planes[i] = std::cos(0.21f * i) + 0.1f;
+  ChannelWeights weights;
+  weights.lmax = 1;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < K; ++k) weights.w[r].push_back(0.5f - 0.2f * k + 0.1f * r);
+  std::vector<uint8_t> needed(size_t(w) * h, 0);
+  for (int y = 3; y < 9; ++y)
+    for (int x = 20; x < 26; ++x) needed[size_t(y) * w + x] = 1;
+  needed[size_t(17) * w + 2] = 1;
+  for (CodecKind kind : {CodecKind::raw, CodecKind::dct}) {
+    CodecConfig cfg;
+    cfg.kind = kind;
+    cfg.color = ColorSpace::ycocg;
+    cfg.count = K;
+    cfg.plane_steps.assign(3 * K, 0.01f);
+    auto bytes = encode_tile_planes(planes.data(), w, h, K, cfg);
+    std::vector<float> whole(size_t(w) * h * 3), part(whole.size(), -7.f);
+    relight_coded_tile(bytes.data(), bytes.size(), w, h, K, cfg, weights, whole.data(), "t");
+    relight_coded_tile(bytes.data(), bytes.size(), w, h, K, cfg, weights, part.data(), "t", {},
+                       needed.data());
+    int untouched = 0;
+    for (size_t i = 0; i < needed.size(); ++i) {
+      for (int r = 0; r < 3; ++r)
+        if (needed[i]) ASSERT_EQ(part[i * 3 + r], whole[i * 3 + r]) << to_string(kind) << " " << i;
+      untouched += part[i * 3] == -7.f;
+    }
+    EXPECT_GT(untouched, w * h / 2) << to_string(kind);  // most of the tile was never relit
+  }
+}
+
 }  // namespace
 }  // namespace plenillum
