@@ -1,7 +1,7 @@
 # The core library (one folder per concern, see DESIGN.md §3) and the plenillum CLI.
 file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER CORE_SOURCES EXCLUDE REGEX "/cli/|/image/oiio/")
+list(FILTER CORE_SOURCES EXCLUDE REGEX "/cli/|/bench/|/image/oiio/")
 
 add_library(plenillum_core STATIC ${CORE_SOURCES})
 target_include_directories(plenillum_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
@@ -36,7 +36,14 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/image/oiio_loader.cpp PR
   COMPILE_DEFINITIONS "PLENILLUM_OIIO_MODULE_BUILD_PATH=\"$<TARGET_FILE:plenillum_oiio>\"")
 add_dependencies(plenillum_core plenillum_oiio)
 
+# The benchmark (`plenillum bench`) and the reference implementations it and the tests measure
+# the core against: above the core, never inside it.
+file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+add_library(plenillum_bench STATIC ${BENCH_SOURCES})
+target_compile_options(plenillum_bench PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_link_libraries(plenillum_bench PUBLIC plenillum_core)
+
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(plenillum ${CLI_SOURCES})
 target_compile_options(plenillum PRIVATE -Wall -Wextra -Wno-unused-parameter)
-target_link_libraries(plenillum PRIVATE plenillum_core CLI11::CLI11)
+target_link_libraries(plenillum PRIVATE plenillum_bench plenillum_core CLI11::CLI11)

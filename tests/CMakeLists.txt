@@ -1,7 +1,7 @@
 # C++ tests: one GoogleTest binary (plenillum_tests) with a file per concern, run by CTest.
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/*_test.cpp)
 add_executable(plenillum_tests ${TEST_SOURCES})
-target_link_libraries(plenillum_tests PRIVATE plenillum_core GTest::gtest GTest::gtest_main
+target_link_libraries(plenillum_tests PRIVATE plenillum_bench plenillum_core GTest::gtest GTest::gtest_main
                       OpenImageIO::OpenImageIO)
 # Paths of this checkout only where a test reads them (other objects stay ccache hits in a clone).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cpp/camera_model_test.cpp

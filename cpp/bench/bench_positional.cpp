@@ -12,6 +12,7 @@
 #include <cstdio>
 
 #include "bench/bench_scene.h"
+#include "bench/reference_positional.h"
 #include "camera/camera_model.h"
 #include "capture/capture_stack.h"
 #include "image/metrics.h"

@@ -7,14 +7,11 @@
 
 #include "camera/camera_model.h"
 #include "image/image_io.h"
-#include "relight/emitter_factor.h"
 #include "util/error.h"
 
 namespace plenillum {
 
 namespace {
-
-constexpr double kNoSurface = 1e9;  // depths at or beyond this are the background
 
 void set3(float* dst, Vec3 v) {
   dst[0] = float(v.x);
@@ -67,7 +64,7 @@ Emitter point_emitter(const Light& l, Vec3 position, double share) {
 }  // namespace
 
 SurfacePoints surface_points(const CameraModel& camera, const WorldFrame& frame, int width,
-                             int height, std::span<const float> depth) {
+                             int height, std::span<const float> depth, const uint8_t* only) {
   if (depth.size() != size_t(width) * height)
     throw Error("depth: " + std::to_string(depth.size()) + " values for a " +
                 std::to_string(width) + "x" + std::to_string(height) + " image");
@@ -75,18 +72,18 @@ SurfacePoints surface_points(const CameraModel& camera, const WorldFrame& frame,
   sp.width = width;
   sp.height = height;
   sp.xyz.resize(depth.size() * 3);
+  const CameraRays rays(camera, width, height);
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
       size_t p = size_t(y) * width + x;
       float* dst = sp.xyz.data() + p * 3;
       double d = depth[p];
-      if (!(d >= 0 && d < kNoSurface)) {
+      if (!(d >= 0 && d < kNoSurfaceThreshold) || (only && !only[p])) {
         dst[0] = dst[1] = dst[2] = NAN;
         continue;
       }
-      Vec3 ray = ray_direction(camera, width, height, x + 0.5, y + 0.5);
-      set3(dst, frame.to_core(camera.eye + ray * d));
+      set3(dst, frame.to_core(camera.eye + rays.ray(x + 0.5, y + 0.5) * d));
     }
   return sp;
 }
@@ -182,60 +179,6 @@ void check_emitter_inputs(const CoefficientMaps& maps, const SurfacePoints& poin
                 std::to_string(maps.height));
   if (out.width != maps.width || out.height != maps.height || out.channels != 3)
     throw Error("add_emitters: the output image must be the maps' size, RGB");
-}
-
-// The first implementation: one pixel at a time, the basis per pixel and emitter. Kept as the
-// bench's "previous" row and the tests' float reference for the batched add_emitters.
-void add_emitters_per_pixel(const CoefficientMaps& maps, std::span<const Emitter> emitters,
-                            const SurfacePoints& points, Image& out, const uint8_t* mask) {
-  if (emitters.empty()) return;
-  check_emitter_inputs(maps, points, out);
-  const int K = maps.count();
-  const int channels = std::min(maps.channels, 3);
-  const long pixels = long(maps.pixels());
-  constexpr long kChunk = 64;  // a chunk's weights ([c][k][i]) stay in L1/L2
-  const long chunks = (pixels + kChunk - 1) / kChunk;
-  ShBasis basis(maps.lmax);
-#pragma omp parallel
-  {
-    std::vector<float> w(size_t(3) * K * kChunk), y(K);
-#pragma omp for schedule(dynamic, 16)
-    for (long chunk = 0; chunk < chunks; ++chunk) {
-      const long p0 = chunk * kChunk, n = std::min(kChunk, pixels - p0);
-      std::fill(w.begin(), w.end(), 0.f);
-      bool any = false;
-      for (long i = 0; i < n; ++i) {
-        const float* x = points.xyz.data() + (p0 + i) * 3;
-        if (std::isnan(x[0]) || (mask && !mask[p0 + i])) continue;
-        for (const Emitter& e : emitters) {
-          float dx = e.pos[0] - x[0], dy = e.pos[1] - x[1], dz = e.pos[2] - x[2];
-          float d2 = dx * dx + dy * dy + dz * dz;
-          if (d2 < 1e-20f) continue;
-          float d = std::sqrt(d2), inv = 1.f / d;
-          dx *= inv, dy *= inv, dz *= inv;
-          float rgb[3];
-          if (!detail::emitter_factor(e, x, dx, dy, dz, d2, d, rgb)) continue;
-          basis.eval(dx, dy, dz, y.data());
-          for (int c = 0; c < channels; ++c) {
-            float* wc = w.data() + size_t(c) * K * kChunk + i;
-            for (int k = 0; k < K; ++k) wc[size_t(k) * kChunk] += rgb[c] * y[k];
-          }
-          any = true;
-        }
-      }
-      if (!any) continue;
-      for (int c = 0; c < channels; ++c) {
-        float acc[kChunk] = {};
-        for (int k = 0; k < K; ++k) {
-          const float* __restrict map = maps.map(c, k) + p0;
-          const float* __restrict wk = w.data() + (size_t(c) * K + k) * kChunk;
-          for (long i = 0; i < n; ++i) acc[i] += wk[i] * map[i];
-        }
-        float* dst = out.pixels.data() + p0 * 3 + c;
-        for (long i = 0; i < n; ++i) dst[i * 3] += acc[i];
-      }
-    }
-  }
 }
 
 }  // namespace plenillum

@@ -13,10 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "capture/manifest.h"
+#include "camera/camera.h"
 #include "codec/coefficient_maps.h"
 #include "image/image.h"
-#include "relight/lights.h"
+#include "light/lights.h"
+#include "sphere/world_frame.h"
 
 namespace plenillum {
 
@@ -30,9 +31,11 @@ struct SurfacePoints {
   bool empty() const { return xyz.empty(); }
 };
 
-// camera and depth in renderer coordinates (the capture's world frame); depth [y][x].
+// camera and depth in renderer coordinates (the capture's world frame); depth [y][x]. With
+// `only` ([y][x]), pixels where it is 0 get NaN too (a view needs the points it samples).
 SurfacePoints surface_points(const CameraModel& camera, const WorldFrame& frame, int width,
-                             int height, std::span<const float> depth);
+                             int height, std::span<const float> depth,
+                             const uint8_t* only = nullptr);
 
 // One point emitter (an area light is many): everything per-pixel evaluation needs, in floats.
 struct Emitter {
@@ -64,12 +67,6 @@ std::vector<Vec3> area_light_samples(const Light& light);
 void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters,
                   const SurfacePoints& points, Image& out, const uint8_t* mask = nullptr,
                   const ShadowLayer* shadows = nullptr);
-
-// The first, per-pixel implementation (the basis per pixel and emitter): the bench's row to
-// beat and the tests' float reference. Same contract as add_emitters.
-void add_emitters_per_pixel(const CoefficientMaps& maps, std::span<const Emitter> emitters,
-                            const SurfacePoints& points, Image& out,
-                            const uint8_t* mask = nullptr);
 
 // Throws Error unless points and out are the maps' size (out RGB).
 void check_emitter_inputs(const CoefficientMaps& maps, const SurfacePoints& points,

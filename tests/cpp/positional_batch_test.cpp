@@ -12,6 +12,7 @@
 #include <numbers>
 #include <random>
 
+#include "bench/reference_positional.h"
 #include "relight/scene_relight.h"
 #include "util/error.h"
 
