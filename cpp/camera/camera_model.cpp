@@ -72,47 +72,69 @@ CameraVectors camera_vectors(const CameraModel& camera, int width, int height) {
   return {b.forward, b.right, b.up};  // equirect
 }
 
-Vec3 ray_direction(const CameraModel& camera, int width, int height, double px, double py) {
-  CameraVectors v = camera_vectors(camera, width, height);
-  double x0 = px / width - 0.5;   // POV-Ray's screen coordinates in [−½, ½]
-  double y0 = 0.5 - py / height;  // (y up)
-  if (camera.model == "equirect") {
+CameraRays::CameraRays(const CameraModel& camera, int width, int height)
+    : model_(camera.model == "equirect"      ? Model::equirect
+             : camera.model == "cylindrical" ? Model::cylindrical
+                                             : Model::other),
+      width_(width),
+      height_(height),
+      basis_(camera_basis(camera)),
+      vectors_(camera_vectors(camera, width, height)),
+      right_unit_(normalize(vectors_.right)),
+      up_unit_(normalize(vectors_.up)),
+      direction_unit_(normalize(vectors_.direction)),
+      cylinder_height_(2 * std::tan(radians(camera.vertical_fov_deg) / 2)),
+      direction_length_(length(vectors_.direction)),
+      aspect_(double(width) / height) {}
+
+Vec3 CameraRays::ray(double px, double py) const {
+  const CameraVectors& v = vectors_;
+  double x0 = px / width_ - 0.5;   // POV-Ray's screen coordinates in [−½, ½]
+  double y0 = 0.5 - py / height_;  // (y up)
+  if (model_ == Model::equirect) {
     double lon = 2 * kPi * x0, lat = kPi * y0;
     return (v.right * std::sin(lon) + v.direction * std::cos(lon)) * std::cos(lat) +
            v.up * std::sin(lat);
   }
-  if (camera.model == "cylindrical") {
+  if (model_ == Model::cylindrical) {
     double lon = 2 * kPi * x0, h = length(v.up);
-    return normalize(normalize(v.right) * std::sin(lon) + normalize(v.up) * (h * y0) +
-                     normalize(v.direction) * std::cos(lon));
+    return normalize(right_unit_ * std::sin(lon) + up_unit_ * (h * y0) +
+                     direction_unit_ * std::cos(lon));
   }
   return normalize(v.direction + v.right * x0 + v.up * y0);  // perspective
 }
 
-std::optional<PixelPosition> pixel_position(const CameraModel& camera, int width, int height,
-                                            Vec3 direction) {
-  CameraBasis b = camera_basis(camera);
+std::optional<PixelPosition> CameraRays::position(Vec3 direction) const {
+  const CameraBasis& b = basis_;
   Vec3 d = normalize(direction);
-  if (camera.model == "equirect") {
+  if (model_ == Model::equirect) {
     double lat = std::asin(std::clamp(dot(d, b.up), -1.0, 1.0));
-    return PixelPosition{(longitude(b, d) / (2 * kPi) + 0.5) * width, (0.5 - lat / kPi) * height};
+    return PixelPosition{(longitude(b, d) / (2 * kPi) + 0.5) * width_,
+                         (0.5 - lat / kPi) * height_};
   }
-  if (camera.model == "cylindrical") {
+  if (model_ == Model::cylindrical) {
     double radial = std::hypot(dot(d, b.right), dot(d, b.forward));
-    double h = 2 * std::tan(radians(camera.vertical_fov_deg) / 2);
+    double h = cylinder_height_;
     if (radial < 1e-15) return std::nullopt;
     double y0 = dot(d, b.up) / radial / h;
     if (std::abs(y0) > 0.5) return std::nullopt;
-    return PixelPosition{(longitude(b, d) / (2 * kPi) + 0.5) * width, (0.5 - y0) * height};
+    return PixelPosition{(longitude(b, d) / (2 * kPi) + 0.5) * width_, (0.5 - y0) * height_};
   }
   double z = dot(d, b.forward);  // perspective
   if (z <= 0) return std::nullopt;
-  CameraVectors v = camera_vectors(camera, width, height);
-  double dir_length = length(v.direction), aspect = double(width) / height;
-  double x0 = dot(d, b.right) / z * dir_length / aspect;  // right has length aspect
-  double y0 = dot(d, b.up) / z * dir_length;
+  double x0 = dot(d, b.right) / z * direction_length_ / aspect_;  // right has length aspect
+  double y0 = dot(d, b.up) / z * direction_length_;
   if (std::abs(x0) > 0.5 || std::abs(y0) > 0.5) return std::nullopt;  // outside the frame
-  return PixelPosition{(x0 + 0.5) * width, (0.5 - y0) * height};
+  return PixelPosition{(x0 + 0.5) * width_, (0.5 - y0) * height_};
+}
+
+Vec3 ray_direction(const CameraModel& camera, int width, int height, double px, double py) {
+  return CameraRays(camera, width, height).ray(px, py);
+}
+
+std::optional<PixelPosition> pixel_position(const CameraModel& camera, int width, int height,
+                                            Vec3 direction) {
+  return CameraRays(camera, width, height).position(direction);
 }
 
 std::vector<float> ray_distance_from_view_z(const CameraModel& camera, int width, int height,

@@ -56,6 +56,25 @@ struct PixelPosition {
 std::optional<PixelPosition> pixel_position(const CameraModel& camera, int width, int height,
                                             Vec3 direction);
 
+// ray_direction and pixel_position for one camera and image size, with everything that does not
+// depend on the pixel (model, basis, vectors, scales) worked out once: what a loop over the
+// pixels of an image (a view's warp, surface points) uses. The same arithmetic, the same bits.
+class CameraRays {
+ public:
+  CameraRays(const CameraModel& camera, int width, int height);
+  Vec3 ray(double px, double py) const;
+  std::optional<PixelPosition> position(Vec3 direction) const;
+
+ private:
+  enum class Model { equirect, cylindrical, other } model_;  // other: as perspective
+  int width_, height_;
+  CameraBasis basis_;
+  CameraVectors vectors_;
+  Vec3 right_unit_, up_unit_, direction_unit_;  // cylindrical rays
+  double cylinder_height_;                      // cylindrical: 2·tan(vertical_fov/2)
+  double direction_length_, aspect_;            // perspective positions
+};
+
 // A capture's depth is the distance along each pixel's ray, for every camera model. A
 // perspective renderer's Z pass (Cycles' for a perspective camera) measures along the camera's
 // forward axis instead: this turns such a width × height view-Z image into ray distances,

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
-#include <optional>
 #include <vector>
 
 #include "capture/capture_stack.h"
@@ -15,11 +14,9 @@
 #include "container/pif.h"
 #include "image/image_io.h"
 #include "encode/write_options.h"
-#include "relight/compressed_relightable.h"
 #include "relight/interpolate.h"
-#include "relight/relight.h"
+#include "relight/pif_scene.h"
 #include "relight/scene_relight.h"
-#include "shadow/shadow_layer.h"
 #include "util/error.h"
 
 namespace plenillum::cli {
@@ -46,7 +43,7 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Cuts the window out of an image relit whole (positional lights need every surface point).
+// Cuts the window out of an image the size of the input.
 Image crop_to_window(const Image& full, const std::string& window, const std::string& input) {
   PixelWindow w = parse_window(window);
   if (w.width == 0 || w.height == 0) return full;
@@ -60,57 +57,45 @@ Image crop_to_window(const Image& full, const std::string& window, const std::st
   return out;
 }
 
-// A .pif opened once for every lights file of the run. Directional and environment lights are
-// relit straight from the compressed tiles the window touches (the first set cache cold);
-// positional lights need the maps and the depth section whole, read the first time a set has
-// one. Only the header is read up front: it gives the frame the lights are in.
+// The window's pixels as a mask of the whole image (empty without a window).
+std::vector<uint8_t> window_mask(const std::string& window, int width, int height,
+                                 const std::string& input) {
+  PixelWindow w = parse_window(window);
+  if (w.width == 0 || w.height == 0) return {};
+  if (w.x0 < 0 || w.y0 < 0 || w.x0 + w.width > width || w.y0 + w.height > height)
+    throw Error(input + ": --window is outside the " + std::to_string(width) + "x" +
+                std::to_string(height) + " image");
+  std::vector<uint8_t> mask(size_t(width) * height, 0);
+  for (int y = w.y0; y < w.y0 + w.height; ++y)
+    std::fill_n(mask.begin() + ptrdiff_t(size_t(y) * width + w.x0), w.width, uint8_t(1));
+  return mask;
+}
+
+// A .pif opened once for every lights file of the run (PifScene): only the tiles the window
+// touches are read, relit from their compressed payloads (the first set cache cold), with the
+// shadow layer and positional lights at the window's surface points.
 class PifRelighter {
  public:
-  explicit PifRelighter(const std::string& input) : input_(input) {
-    PifReader reader(input);
-    meta_ = reader.header().meta;
-    shadowed_ = reader.has_shadow_layer();
-  }
+  explicit PifRelighter(const std::string& input) : input_(input), scene_(input) {}
 
-  WorldFrame frame() const { return world_frame_of_meta(meta_, input_); }
+  WorldFrame frame() const { return world_frame_of_meta(scene_.header().meta, input_); }
 
   Image relight(const std::vector<Light>& lights, const std::string& window, double& ms) {
-    // A shadow layer traces from every pixel's surface point, as positional lights do.
-    if (any_positional(lights) || shadowed_) return relight_positional(lights, window, ms);
-    if (!coded_) coded_.emplace(input_);
+    const PifHeader& h = scene_.header();
+    const std::vector<uint8_t> mask = window_mask(window, h.width, h.height, input_);
     auto t0 = std::chrono::steady_clock::now();
-    Image out = coded_->relight(lights, parse_window(window));
+    Image full = scene_.relight(lights, mask.empty() ? nullptr : mask.data());
     ms = ms_since(t0);
-    std::fprintf(stderr, "%s: %s codec, %d tiles decoded, %.2f MB in memory (%.2f MB compressed)\n",
-                 input_.c_str(), coded_->header().codec.c_str(), coded_->last_stats().tiles_touched,
-                 coded_->memory_in_use() / 1e6, coded_->compressed_bytes() / 1e6);
-    return out;
-  }
-
- private:
-  Image relight_positional(const std::vector<Light>& lights, const std::string& window,
-                           double& ms) {
-    if (!whole_) {
-      whole_.emplace(read_pif(input_));
-      if (!whole_->depth.empty())  // without depth relight_scene says why it is needed
-        points_ = surface_points_from_meta(whole_->header.meta, whole_->maps.width,
-                                           whole_->maps.height, whole_->depth, input_);
-      shadows_ = shadow_layer_from_sections(whole_->visibility_hull, whole_->shadow_selector,
-                                            whole_->maps.pixels(), input_);
-    }
-    auto t0 = std::chrono::steady_clock::now();
-    Image full = relight_scene(whole_->maps, lights, &points_, input_, &shadows_);
-    ms = ms_since(t0);
+    CompressedRelightable& tiles = scene_.tiles();
+    std::fprintf(stderr, "%s: %s codec, %d tiles relit, %.2f MB in memory (%.2f MB compressed)\n",
+                 input_.c_str(), h.codec.c_str(), scene_.tiles_touched(),
+                 tiles.memory_in_use() / 1e6, tiles.compressed_bytes() / 1e6);
     return crop_to_window(full, window, input_);
   }
 
+ private:
   std::string input_;
-  nlohmann::json meta_;
-  std::optional<CompressedRelightable> coded_;
-  std::optional<PifContents> whole_;
-  SurfacePoints points_;
-  bool shadowed_ = false;
-  ShadowLayer shadows_;
+  PifScene scene_;
 };
 
 // Where each lights file's image goes: -o itself for one lights file and an image name;

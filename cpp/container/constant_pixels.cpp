@@ -168,19 +168,29 @@ std::vector<uint8_t> pack_body(const std::vector<uint8_t>& full, const PifTileRe
 std::vector<uint8_t> unpack_body(const uint8_t* data, size_t size, const PifTileRect& rect,
                                  int stored, const CodecConfig& codec, const TileMask& mask,
                                  const std::string& where) {
-  if (mask.empty() || codec.kind == CodecKind::dct) return {data, data + size};
+  std::vector<uint8_t> full;
+  unpack_body_into(data, size, rect, stored, codec, mask, full, where);
+  return full;
+}
+
+void unpack_body_into(const uint8_t* data, size_t size, const PifTileRect& rect, int stored,
+                      const CodecConfig& codec, const TileMask& mask, std::vector<uint8_t>& full,
+                      const std::string& where) {
+  if (mask.empty() || codec.kind == CodecKind::dct) {
+    full.assign(data, data + size);
+    return;
+  }
   size_t expected = 0;
   for_each_kept(rect, stored, codec, mask, [&](size_t, size_t n) { expected += n; });
   if (size != expected)
     throw Error(where + ": " + to_string(codec.kind) + " payload has " + std::to_string(size) +
                 " bytes, with its constant-pixel mask it must have " + std::to_string(expected));
-  std::vector<uint8_t> full(full_body_bytes(rect, stored, codec), 0);
+  full.assign(full_body_bytes(rect, stored, codec), 0);
   size_t from = 0;
   for_each_kept(rect, stored, codec, mask, [&](size_t at, size_t n) {
     std::memcpy(full.data() + at, data + from, n);
     from += n;
   });
-  return full;
 }
 
 }  // namespace pif

@@ -51,6 +51,11 @@ std::vector<uint8_t> pack_body(const std::vector<uint8_t>& full, const PifTileRe
 std::vector<uint8_t> unpack_body(const uint8_t* data, size_t size, const PifTileRect& rect,
                                  int stored, const CodecConfig& codec, const TileMask& mask,
                                  const std::string& where);
+// The same into `full` (its memory reused: a relight unpacks tile after tile). Masked raw
+// values come out zero.
+void unpack_body_into(const uint8_t* data, size_t size, const PifTileRect& rect, int stored,
+                      const CodecConfig& codec, const TileMask& mask, std::vector<uint8_t>& full,
+                      const std::string& where);
 
 }  // namespace pif
 }  // namespace plenillum

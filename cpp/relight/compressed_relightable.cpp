@@ -16,24 +16,28 @@
 namespace plenillum {
 
 CompressedRelightable::CompressedRelightable(const std::filesystem::path& path, size_t cache_bytes)
-    : source_(path.string()), cache_limit_(cache_bytes) {
-  PifReader reader(path);
-  header_ = reader.header();
-  codec_ = reader.codec();
+    : source_(path.string()), reader_(path), cache_limit_(cache_bytes) {
+  header_ = reader_.header();
+  codec_ = reader_.codec();
   tiles_.resize(header_.tile_count());
-  for (int t = 0; t < header_.tile_count(); ++t) {
+  for (const auto& b : codec_.codebooks) compressed_bytes_ += b.codewords.size() * sizeof(float);
+}
+
+void CompressedRelightable::load_tiles(const std::vector<int>& tiles) {
+  for (int t : tiles) {
     TileRef& ref = tiles_[t];
-    ref.payload = reader.read_payload(t);
+    if (ref.loaded) continue;
+    ref.payload = reader_.read_payload(t);
     pif::TilePayload split =
         pif::split_tile_payload(ref.payload.data(), ref.payload.size(), header_.tile_rect(t),
                                 codec_, "tile " + std::to_string(t) + " of " + source_);
     ref.stored = split.header.stored;
     ref.body = size_t(split.body - ref.payload.data());
     ref.mask = std::move(split.mask);
+    ref.loaded = true;
     compressed_bytes_ += ref.payload.size();
     mask_bytes_ += ref.mask.constant.size();
   }
-  for (const auto& b : codec_.codebooks) compressed_bytes_ += b.codewords.size() * sizeof(float);
 }
 
 size_t CompressedRelightable::memory_in_use() const {
@@ -79,6 +83,58 @@ std::shared_ptr<const std::vector<uint8_t>> CompressedRelightable::dct_stream(in
   return stream;
 }
 
+void CompressedRelightable::relight_tile(int t, const ChannelWeights& weights,
+                                         const uint8_t* needed, float* rgb) {
+  const TileRef& ref = tiles_[t];
+  const PifTileRect r = header_.tile_rect(t);
+  const std::string where = "tile " + std::to_string(t) + " of " + source_;
+  if (ref.stored == 0)
+    std::fill(rgb, rgb + size_t(r.width) * r.height * 3, 0.f);  // black under every light
+  else if (codec_.kind == CodecKind::dct)
+    relight_dct_stream(*dct_stream(t), r.width, r.height, ref.stored, codec_, weights, rgb, where,
+                       ref.mask, needed);
+  else
+    relight_coded_tile(ref.payload.data() + ref.body, ref.payload.size() - ref.body, r.width,
+                       r.height, ref.stored, codec_, weights, rgb, where, ref.mask, needed);
+}
+
+template <class Put>
+void CompressedRelightable::relight_tiles(const std::vector<int>& tiles,
+                                          const ChannelWeights& weights, const uint8_t* needed,
+                                          int threads, Put put) {
+  load_tiles(tiles);
+  stats_ = {int(tiles.size()), 0};
+  std::atomic<bool> failed{false};
+  std::string failure;
+  if (threads <= 0) threads = omp_get_max_threads();
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<float> rgb;
+    std::vector<uint8_t> local;  // the tile's part of `needed`
+#pragma omp for schedule(dynamic)
+    for (size_t i = 0; i < tiles.size(); ++i) {
+      const int t = tiles[i];
+      const PifTileRect r = header_.tile_rect(t);
+      rgb.assign(size_t(r.width) * r.height * 3, 0.f);
+      if (needed) {
+        local.resize(size_t(r.width) * r.height);
+        for (int y = 0; y < r.height; ++y)
+          std::copy_n(needed + size_t(r.y0 + y) * header_.width + r.x0, r.width,
+                      local.data() + size_t(y) * r.width);
+      }
+      try {
+        relight_tile(t, weights, needed ? local.data() : nullptr, rgb.data());
+      } catch (const std::exception& e) {
+#pragma omp critical
+        if (!failed.exchange(true)) failure = e.what();
+        continue;
+      }
+      put(t, r, rgb.data());
+    }
+  }
+  if (failed) throw Error(failure);
+}
+
 Image CompressedRelightable::relight(std::span<const Light> lights, PixelWindow w, int threads) {
   if (w.width == 0 || w.height == 0) w = {0, 0, header_.width, header_.height};
   if (w.x0 < 0 || w.y0 < 0 || w.width < 0 || w.height < 0 || w.x0 + w.width > header_.width ||
@@ -98,39 +154,36 @@ Image CompressedRelightable::relight(std::span<const Light> lights, PixelWindow 
         r.y0 + r.height > w.y0)
       touched.push_back(t);
   }
-  stats_ = {int(touched.size()), 0};
-  std::atomic<bool> failed{false};
-  std::string failure;
-  if (threads <= 0) threads = omp_get_max_threads();
-#pragma omp parallel for schedule(dynamic) num_threads(threads)
-  for (size_t i = 0; i < touched.size(); ++i) {
-    const int t = touched[i];
-    const PifTileRect r = header_.tile_rect(t);
-    std::vector<float> tile(size_t(r.width) * r.height * 3, 0.f);
-    try {
-      const TileRef& ref = tiles_[t];
-      const std::string where = "tile " + std::to_string(t) + " of " + source_;
-      if (ref.stored == 0) {
-        // black under every light
-      } else if (codec_.kind == CodecKind::dct) {
-        relight_dct_stream(*dct_stream(t), r.width, r.height, ref.stored, codec_, weights,
-                           tile.data(), where, ref.mask);
-      } else {
-        relight_coded_tile(ref.payload.data() + ref.body, ref.payload.size() - ref.body, r.width,
-                           r.height, ref.stored, codec_, weights, tile.data(), where, ref.mask);
-      }
-    } catch (const std::exception& e) {
-#pragma omp critical
-      if (!failed.exchange(true)) failure = e.what();
-      continue;
-    }
-    for (int y = std::max(r.y0, w.y0); y < std::min(r.y0 + r.height, w.y0 + w.height); ++y)
-      for (int x = std::max(r.x0, w.x0); x < std::min(r.x0 + r.width, w.x0 + w.width); ++x)
-        for (int c = 0; c < 3; ++c)
-          out.at(x - w.x0, y - w.y0, c) = tile[(size_t(y - r.y0) * r.width + (x - r.x0)) * 3 + c];
-  }
-  if (failed) throw Error(failure);
+  relight_tiles(
+      touched, weights, nullptr, threads, [&](int, const PifTileRect& r, const float* tile) {
+        const int x0 = std::max(r.x0, w.x0), x1 = std::min(r.x0 + r.width, w.x0 + w.width);
+        for (int y = std::max(r.y0, w.y0); y < std::min(r.y0 + r.height, w.y0 + w.height); ++y)
+          std::copy(tile + (size_t(y - r.y0) * r.width + (x0 - r.x0)) * 3,
+                    tile + (size_t(y - r.y0) * r.width + (x1 - r.x0)) * 3,
+                    &out.at(x0 - w.x0, y - w.y0, 0));
+      });
   return out;
+}
+
+void CompressedRelightable::relight_pixels(const ChannelWeights& weights, const uint8_t* needed,
+                                           Image& out, int threads) {
+  if (out.width != header_.width || out.height != header_.height || out.channels != 3)
+    out = Image(header_.width, header_.height, 3);
+  std::vector<int> touched;
+  for (int t = 0; t < header_.tile_count(); ++t) {
+    const PifTileRect r = header_.tile_rect(t);
+    bool any = !needed;
+    for (int y = r.y0; y < r.y0 + r.height && !any; ++y)
+      for (int x = r.x0; x < r.x0 + r.width && !any; ++x)
+        any = needed[size_t(y) * header_.width + x];
+    if (any) touched.push_back(t);
+  }
+  relight_tiles(touched, weights, needed, threads,
+                [&](int, const PifTileRect& r, const float* tile) {
+                  for (int y = 0; y < r.height; ++y)
+                    std::copy_n(tile + size_t(y) * r.width * 3, size_t(r.width) * 3,
+                                &out.at(r.x0, r.y0 + y, 0));
+                });
 }
 
 }  // namespace plenillum

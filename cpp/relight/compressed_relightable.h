@@ -1,8 +1,9 @@
 // A relightable image kept compressed in memory (the seed's future work, §VIII): the .pif's tile
-// payloads are held as they are in the file, and a relight decodes only the tiles its window
-// touches — DCT tiles are relit in the DCT domain, never decoded to maps. A bounded LRU cache
-// keeps the unpacked (post-zstd) streams of recently used DCT tiles. Memory in use is the
-// payloads plus the cache: a small multiple of the compressed size, not of the decoded maps.
+// payloads are read the first time a relight needs them and held as they are in the file, and a
+// relight decodes only the tiles its window (or a view's pixels) touches — DCT tiles are relit
+// in the DCT domain, never decoded to maps. A bounded LRU cache keeps the unpacked (post-zstd)
+// streams of recently used DCT tiles. Memory in use is the payloads read plus the cache: a small
+// multiple of the compressed size, not of the decoded maps.
 #pragma once
 
 #include <filesystem>
@@ -15,7 +16,8 @@
 #include "container/constant_pixels.h"
 #include "container/pif.h"
 #include "image/image.h"
-#include "relight/lights.h"
+#include "light/lights.h"
+#include "relight/relight.h"
 
 namespace plenillum {
 
@@ -38,14 +40,23 @@ class CompressedRelightable {
   // Relights the window (default: everything) under directional lights; the image has the
   // window's size. Tiles are relit in parallel on `threads` threads (0: OpenMP's default).
   Image relight(std::span<const Light> lights, PixelWindow window = {}, int threads = 0);
+  // Relights, by `weights`, the pixels where needed[y·width + x] is 1 (null: every pixel) into
+  // `out` (the image's size, RGB; made so when it is not): only the tiles with a needed pixel
+  // are read and relit, and in them only the needed pixels' blocks (DCT) or row spans (raw).
+  // Other pixels of `out` hold unspecified values.
+  void relight_pixels(const ChannelWeights& weights, const uint8_t* needed, Image& out,
+                      int threads = 0);
   const RelightStats& last_stats() const { return stats_; }
+  // The open file, for its depth and shadow sections.
+  PifReader& reader() { return reader_; }
 
-  size_t compressed_bytes() const { return compressed_bytes_; }
+  size_t compressed_bytes() const { return compressed_bytes_; }  // payloads read so far
   size_t memory_in_use() const;  // payloads + unpacked masks + cache
   void clear_cache();
 
  private:
   struct TileRef {
+    bool loaded = false;
     int stored = 0;
     std::vector<uint8_t> payload;  // tile header included, CRC already verified
     size_t body = 0;               // offset of the codec's body (after header and mask)
@@ -53,8 +64,18 @@ class CompressedRelightable {
   };
   // The tile's unpacked DCT stream, from the cache or freshly unpacked (and then cached).
   std::shared_ptr<const std::vector<uint8_t>> dct_stream(int tile);
+  // Reads the payloads of `tiles` not read yet (one thread: the reader is a stream).
+  void load_tiles(const std::vector<int>& tiles);
+  // Relights tile t by `weights` into `rgb` ([y][x][3] of the tile); `needed` as for
+  // relight_coded_tile.
+  void relight_tile(int t, const ChannelWeights& weights, const uint8_t* needed, float* rgb);
+  // Relights `tiles` in parallel; put(t, rect, rgb) copies each tile's result out.
+  template <class Put>
+  void relight_tiles(const std::vector<int>& tiles, const ChannelWeights& weights,
+                     const uint8_t* needed, int threads, Put put);
 
   std::string source_;
+  PifReader reader_;
   PifHeader header_;
   CodecConfig codec_;
   std::vector<TileRef> tiles_;

@@ -1,6 +1,8 @@
 // Relighting under any mix of lights (see scene_relight.h).
 #include "relight/scene_relight.h"
 
+#include <algorithm>
+
 #include "capture/manifest.h"
 #include "relight/environment.h"
 #include "shadow/shadow_layer.h"
@@ -40,7 +42,8 @@ WorldFrame world_frame_of_meta(const nlohmann::json& meta, const std::string& so
 }
 
 SurfacePoints surface_points_from_meta(const json& meta, int width, int height,
-                                       std::span<const float> depth, const std::string& source) {
+                                       std::span<const float> depth, const std::string& source,
+                                       const uint8_t* only) {
   if (depth.empty())
     throw Error(source + " has no depth: a point, spot, projector or area light lights each "
                 "pixel from its surface point (eye + ray direction × depth, the seed's eq. 6), so "
@@ -53,7 +56,19 @@ SurfacePoints surface_points_from_meta(const json& meta, int width, int height,
   // Maps made in Python may carry no frame: their points are in POV-Ray's (the core's) frame.
   const WorldFrame frame =
       meta.contains("world_frame") ? world_frame_of_meta(meta, source) : povray_frame();
-  return surface_points(camera_from_meta(meta, source), frame, width, height, depth);
+  return surface_points(camera_from_meta(meta, source), frame, width, height, depth, only);
+}
+
+void require_points(std::span<const Light> lights, const SurfacePoints* points,
+                    const std::string& source) {
+  if (points && !points->empty()) return;
+  for (size_t i = 0; i < lights.size(); ++i)
+    if (is_positional(lights[i].type))
+      throw Error(source + ": light " + std::to_string(i) + " is a " + to_string(lights[i].type) +
+                  " light, which needs depth: it lights each pixel from its surface point "
+                  "(eye + ray direction × depth, the seed's eq. 6), and " + source +
+                  " has none. Capture with `plenillum capture povray --depth` and encode "
+                  "again; directional and environment lights need no depth.");
 }
 
 namespace {
@@ -94,27 +109,41 @@ std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lm
   return out;
 }
 
-// out += Σ_samples V_s ⊙ (the maps relit by sample s alone), V_s its visibility per pixel.
-void add_shadowed_distant(const CoefficientMaps& maps, std::span<const Light> lights,
-                          const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
-  ShBasis basis(maps.lmax);
+// out = Σ_samples V_s ⊙ (relit by sample s alone), V_s its visibility per pixel, at the pixels
+// `only` marks (null: all). `relight(w, image)` relights those pixels by one weight vector:
+// from whole maps, or from a .pif's compressed tiles.
+template <class Relight>
+void shadowed_distant(Relight relight, int lmax, std::span<const Light> lights,
+                      const SurfacePoints& points, const ShadowLayer& layer, const uint8_t* only,
+                      Image& out) {
+  ShBasis basis(lmax);
   std::vector<double> y(basis.count());
-  Image relit(maps.width, maps.height, 3);
+  const long n = long(points.width) * points.height;
+  if (out.width != points.width || out.height != points.height || out.channels != 3)
+    out = Image(points.width, points.height, 3);
+  std::fill(out.pixels.begin(), out.pixels.end(), 0.f);
+  // Visibility is traced where the layer says so and a pixel is wanted; 1 elsewhere.
+  std::vector<uint8_t> traced(layer.traced);
+  if (only)
+    for (long p = 0; p < n; ++p) traced[size_t(p)] &= only[p];
+  Image relit(points.width, points.height, 3);
   std::vector<float> visibility;
-  for (const DistantSample& s : distant_samples(lights, maps.lmax)) {
+  for (const DistantSample& s : distant_samples(lights, lmax)) {
     ChannelWeights w;
-    w.lmax = maps.lmax;
+    w.lmax = lmax;
     basis.eval(s.dir, y.data());
     for (int c = 0; c < 3; ++c) {
       w.w[c].resize(basis.count());
       for (int k = 0; k < basis.count(); ++k) w.w[c][k] = float(s.rgb[c] * y[k]);
     }
-    apply_weights(maps, w, relit);
-    directional_visibility(layer, points.xyz, s.dir, visibility);
-    const long n = long(maps.pixels());
+    relight(w, relit);
+    hull_visibility(layer.hull, points.xyz, s.dir, traced.data(), visibility);
 #pragma omp parallel for schedule(static)
-    for (long p = 0; p < n; ++p)
-      for (int c = 0; c < 3; ++c) out.pixels[size_t(p) * 3 + c] += visibility[p] * relit.pixels[size_t(p) * 3 + c];
+    for (long p = 0; p < n; ++p) {
+      if (only && !only[p]) continue;
+      for (int c = 0; c < 3; ++c)
+        out.pixels[size_t(p) * 3 + c] += visibility[p] * relit.pixels[size_t(p) * 3 + c];
+    }
   }
 }
 
@@ -129,24 +158,31 @@ Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
     throw Error(source + ": its shadow layer traces from each pixel's surface point, and it has "
                 "no depth");
   if (shadowed)
-    add_shadowed_distant(maps, lights, *points, *shadows, out);
+    shadowed_distant([&](const ChannelWeights& w, Image& im) { apply_weights(maps, w, im); },
+                     maps.lmax, lights, *points, *shadows, nullptr, out);
   else
     apply_weights(maps, fold_distant_lights(lights, maps.lmax), out);
   if (!any_positional(lights)) return out;
-  if (!points || points->empty()) {
-    for (size_t i = 0; i < lights.size(); ++i)
-      if (is_positional(lights[i].type))
-        throw Error(source + ": light " + std::to_string(i) + " is a " +
-                    to_string(lights[i].type) +
-                    " light, which needs depth: it lights each pixel from its surface point "
-                    "(eye + ray direction × depth, the seed's eq. 6), and " + source +
-                    " has none. Capture with `plenillum capture povray --depth` and encode "
-                    "again; directional and environment lights need no depth.");
-  }
+  require_points(lights, points, source);
   std::vector<Image> slides;
   std::vector<Emitter> emitters = make_emitters(lights, slides);
   add_emitters(maps, emitters, *points, out, nullptr, shadowed ? shadows : nullptr);
   return out;
+}
+
+void relight_distant_pixels(CompressedRelightable& pif, std::span<const Light> lights,
+                            const SurfacePoints* points, const ShadowLayer* shadows,
+                            const uint8_t* needed, const std::string& source, Image& out) {
+  const int lmax = pif.header().lmax;
+  if (!shadows || shadows->empty()) {
+    pif.relight_pixels(fold_distant_lights(lights, lmax), needed, out);
+    return;
+  }
+  if (!points || points->empty())
+    throw Error(source + ": its shadow layer traces from each pixel's surface point, and it has "
+                "no depth");
+  shadowed_distant([&](const ChannelWeights& w, Image& im) { pif.relight_pixels(w, needed, im); },
+                   lmax, lights, *points, *shadows, needed, out);
 }
 
 }  // namespace plenillum

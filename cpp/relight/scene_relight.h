@@ -8,6 +8,7 @@
 #include <span>
 #include <string>
 
+#include "relight/compressed_relightable.h"
 #include "relight/positional.h"
 
 namespace plenillum {
@@ -21,9 +22,14 @@ CameraModel camera_from_meta(const nlohmann::json& meta, const std::string& sour
 WorldFrame world_frame_of_meta(const nlohmann::json& meta, const std::string& source);
 
 // Surface points from a .pif's meta and depth; throws Error naming `source` when the depth is
-// missing (a positional light needs it) or of the wrong size.
+// missing (a positional light needs it) or of the wrong size. `only` as for surface_points.
 SurfacePoints surface_points_from_meta(const nlohmann::json& meta, int width, int height,
-                                       std::span<const float> depth, const std::string& source);
+                                       std::span<const float> depth, const std::string& source,
+                                       const uint8_t* only = nullptr);
+
+// Throws the Error relight_scene gives when a light is positional and there are no points.
+void require_points(std::span<const Light> lights, const SurfacePoints* points,
+                    const std::string& source);
 
 // `points` may be null when no light is positional; otherwise a positional light throws an Error
 // saying why depth is needed and how to get it. `source` names the input in messages.
@@ -33,5 +39,13 @@ SurfacePoints surface_points_from_meta(const nlohmann::json& meta, int width, in
 Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
                     const SurfacePoints* points, const std::string& source,
                     const ShadowLayer* shadows = nullptr);
+
+// The distant lights of `lights` (positional ones are left out) straight from a .pif's compressed
+// tiles, at the pixels where needed[y·width + x] is 1 (null: all), into `out` (the image's size;
+// other pixels unspecified). With a shadow layer (non-empty; `points` then needed) as
+// relight_scene draws it; `source` names the input in messages.
+void relight_distant_pixels(CompressedRelightable& pif, std::span<const Light> lights,
+                            const SurfacePoints* points, const ShadowLayer* shadows,
+                            const uint8_t* needed, const std::string& source, Image& out);
 
 }  // namespace plenillum

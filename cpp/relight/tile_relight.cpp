@@ -66,7 +66,8 @@ struct Scratch {
   std::vector<Acc3> main, high;  // high: k ≥ 1 terms of partly masked blocks
   std::vector<uint8_t> touched;  // per block: 1 main has a term, 2 main has AC, 4 high has one
   std::vector<uint8_t> stream;   // an unpacked stream when none is given
-  std::vector<float> planes;     // decoded planes of a raw (masked) or VQ tile
+  std::vector<uint8_t> body;     // an unpacked raw or VQ body (a tile with constant pixels)
+  std::vector<float> planes;     // decoded planes of a VQ tile
 };
 Scratch& scratch() {
   static thread_local Scratch s;
@@ -236,15 +237,23 @@ void relight_coded_tile(const uint8_t* data, size_t size, int width, int height,
     if (size != floats * sizeof(float))
       throw Error(where + ": raw payload has " + std::to_string(size) + " bytes, expected " +
                   std::to_string(floats * sizeof(float)));
+  } else if (cfg.kind == CodecKind::raw) {
+    // Unpacked in place of the masked values (zeros); the floats are then read where they are.
+    pif::unpack_body_into(data, size, PifTileRect{0, 0, width, height}, stored, cfg, mask,
+                          s.body, where);
+    if (s.body.size() != floats * sizeof(float))
+      throw Error(where + ": raw payload has " + std::to_string(s.body.size()) +
+                  " bytes, expected " + std::to_string(floats * sizeof(float)));
+    planes = reinterpret_cast<const float*>(s.body.data());
   } else {
-    PifTileRect rect{0, 0, width, height};
     s.planes.resize(floats);
     if (mask.empty()) {
       decode_tile_planes(data, size, width, height, stored, cfg, s.planes.data(), where);
     } else {
-      auto full = pif::unpack_body(data, size, rect, stored, cfg, mask, where);
-      decode_tile_planes(full.data(), full.size(), width, height, stored, cfg, s.planes.data(),
-                         where);
+      pif::unpack_body_into(data, size, PifTileRect{0, 0, width, height}, stored, cfg, mask,
+                            s.body, where);
+      decode_tile_planes(s.body.data(), s.body.size(), width, height, stored, cfg,
+                         s.planes.data(), where);
       pif::zero_constant_pixels(s.planes.data(), cfg.channels, stored, mask);
     }
     planes = s.planes.data();

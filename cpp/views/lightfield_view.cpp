@@ -5,11 +5,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "camera/camera_model.h"
-#include "container/pif.h"
-#include "relight/scene_relight.h"
-#include "shadow/shadow_layer.h"
+#include "relight/pif_scene.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -24,19 +23,18 @@ constexpr int kFixedPointSteps = 12;
 // this parallax in its view (pixels), sees a surface the novel ray never reaches: it is hidden
 // behind a nearer one.
 constexpr double kOcclusionParallax = 1.0;
-constexpr float kBackgroundDepth = 1e9f;  // depth files hold 1e10 where a ray hits nothing
 
 // A view's pinhole projection without clipping to its frame (the fixed point may wander
 // outside while it converges). Same mapping as camera_model's perspective pixel_position.
 struct Pinhole {
   CameraModel camera;
   CameraBasis basis;
-  CameraVectors vectors;  // POV-Ray's, computed once (ray_direction recomputes them per call)
+  CameraRays rays;  // the camera's pixel → ray mapping, set up once
   int width = 0, height = 0;
   double scale_x = 0, scale_y = 0;  // image units per unit of tangent
 
   Pinhole(const CameraModel& c, int w, int h)
-      : camera(c), basis(camera_basis(c)), vectors(camera_vectors(c, w, h)), width(w), height(h) {
+      : camera(c), basis(camera_basis(c)), rays(c, w, h), width(w), height(h) {
     double t = std::tan(c.fov_deg * kPi / 360);
     scale_x = 0.5 / t * w;  // x0 = tan_x / (2t), px = (x0 + ½)·W
     scale_y = 0.5 / t * w;  // square pixels: the same scale in y
@@ -53,12 +51,7 @@ struct Pinhole {
   bool inside(double px, double py) const {
     return px >= 0 && px <= width && py >= 0 && py <= height;
   }
-  // ray_direction's perspective formula with the vectors kept (a novel eye at a captured view
-  // reproduces it exactly only if the two agree: tests/cpp/lightfield_test.cpp).
-  Vec3 ray(double px, double py) const {
-    return normalize(vectors.direction + vectors.right * (px / width - 0.5) +
-                     vectors.up * (0.5 - py / height));
-  }
+  Vec3 ray(double px, double py) const { return rays.ray(px, py); }
 };
 
 // A view's depth as inverse planar depth 1/z (z along the view's forward): affine across the
@@ -71,7 +64,7 @@ std::vector<float> inverse_planar_depth(const Pinhole& c, const std::vector<floa
       float d = depth[size_t(y) * c.width + x];
       double cosine = dot(c.ray(x + 0.5, y + 0.5), c.basis.forward);
       out[size_t(y) * c.width + x] =
-          d >= kBackgroundDepth || !(d > 0) ? 0.f : float(1 / (d * cosine));
+          d >= kNoSurfaceThreshold || !(d > 0) ? 0.f : float(1 / (d * cosine));
     }
   return out;
 }
@@ -140,6 +133,39 @@ double focal_lambda(const TwoPlaneGeometry& g, double focus, Vec3 eye, Vec3 ray)
   double along = dot(ray, g.forward), height = dot(eye - g.center, g.forward);
   double lambda = along > 1e-6 ? (focus - height) / along : -1;
   return lambda > 0 ? lambda : 1e6 * focus;
+}
+
+// The four pixels (and bilinear weights) a tap samples in a w × h view; edges clamp.
+struct TapFootprint {
+  int x0, x1, y0, y1;
+  float tx, ty;
+};
+TapFootprint tap_footprint(const BlendTap& t, int w, int h) {
+  const float fx = std::clamp(t.px - 0.5f, 0.f, float(w - 1));
+  const float fy = std::clamp(t.py - 0.5f, 0.f, float(h - 1));
+  TapFootprint f;
+  f.x0 = int(fx);
+  f.y0 = int(fy);
+  f.x1 = std::min(f.x0 + 1, w - 1);
+  f.y1 = std::min(f.y0 + 1, h - 1);
+  f.tx = fx - float(f.x0);
+  f.ty = fy - float(f.y0);
+  return f;
+}
+
+// Per view, the pixels some tap of the plan samples ([y][x], 1 = sampled; empty for views no
+// tap uses).
+std::vector<std::vector<uint8_t>> sampled_pixels(const BlendPlan& plan, int views, int w, int h) {
+  std::vector<std::vector<uint8_t>> out(static_cast<size_t>(views));
+  for (const BlendTap& t : plan.taps) {
+    if (t.view < 0) continue;
+    std::vector<uint8_t>& mask = out[size_t(t.view)];
+    if (mask.empty()) mask.assign(size_t(w) * h, 0);
+    const TapFootprint f = tap_footprint(t, w, h);
+    for (int y : {f.y0, f.y1})
+      for (int x : {f.x0, f.x1}) mask[size_t(y) * w + x] = 1;
+  }
+  return out;
 }
 
 }  // namespace
@@ -230,7 +256,7 @@ BlendPlan plan_blend(const LightField& lf, const NovelView& v,
             if (!c.project(cam.eye + ray * lambda[k], qx, qy)) break;
             float w = sample_inverse_depth(d, g.width, g.height, qx, qy, edge_scale);
             Vec3 r = c.ray(qx, qy);
-            double distance = w > 0 ? 1 / (w * dot(r, c.basis.forward)) : 1e10;
+            double distance = w > 0 ? 1 / (w * dot(r, c.basis.forward)) : double(kNoSurfaceDepth);
             Vec3 q = c.camera.eye + r * distance;
             double next = dot(q - cam.eye, ray);
             residual = length(q - (cam.eye + ray * next)) / std::max(next, 1e-12);
@@ -301,11 +327,9 @@ Image blend_views(const BlendPlan& plan, std::span<const Image> views) {
         const BlendTap& t = taps[k];
         if (t.view < 0) continue;
         const Image& im = views[size_t(t.view)];
-        float fx = std::clamp(t.px - 0.5f, 0.f, float(im.width - 1));
-        float fy = std::clamp(t.py - 0.5f, 0.f, float(im.height - 1));
-        int x0 = int(fx), y0 = int(fy);
-        int x1 = std::min(x0 + 1, im.width - 1), y1 = std::min(y0 + 1, im.height - 1);
-        float tx = fx - float(x0), ty = fy - float(y0);
+        const TapFootprint f = tap_footprint(t, im.width, im.height);
+        const int x0 = f.x0, x1 = f.x1, y0 = f.y0, y1 = f.y1;
+        const float tx = f.tx, ty = f.ty;
         for (int c = 0; c < 3; ++c) {
           float top = im.at(x0, y0, c) * (1 - tx) + im.at(x1, y0, c) * tx;
           float bottom = im.at(x0, y1, c) * (1 - tx) + im.at(x1, y1, c) * tx;
@@ -333,33 +357,35 @@ Image relight_light_field_view(const fs::path& index, std::span<const Light> lig
   auto ms = [](Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double, std::milli>(b - a).count();
   };
-  std::vector<Image> relit(lf.views.size());
+  // The needed views' depth first: the plan says which of their pixels the blend samples, and
+  // only those are relit.
+  std::vector<std::optional<PifScene>> scenes(lf.views.size());
   std::vector<std::vector<float>> depth(lf.views.size());
-  const bool positional = any_positional(lights);
+  auto t_read = Clock::now();
   for (int i : r.views_relit) {
-    fs::path file = dir / lf.views[size_t(i)].path;
-    auto t_read = Clock::now();
-    PifContents pif = read_pif(file);
-    auto t_relight = Clock::now();
-    r.load_ms += ms(t_read, t_relight);
-    if (pif.maps.width != lf.geometry.width || pif.maps.height != lf.geometry.height)
-      throw Error(file.string() + ": is " + std::to_string(pif.maps.width) + "x" +
-                  std::to_string(pif.maps.height) + ", the light-field index says " +
+    const fs::path file = dir / lf.views[size_t(i)].path;
+    PifScene& scene = scenes[size_t(i)].emplace(file);
+    const PifHeader& h = scene.header();
+    if (h.width != lf.geometry.width || h.height != lf.geometry.height)
+      throw Error(file.string() + ": is " + std::to_string(h.width) + "x" +
+                  std::to_string(h.height) + ", the light-field index says " +
                   std::to_string(lf.geometry.width) + "x" + std::to_string(lf.geometry.height));
-    const ShadowLayer shadows = shadow_layer_from_sections(
-        pif.visibility_hull, pif.shadow_selector, pif.maps.pixels(), file.string());
-    SurfacePoints points;
-    if ((positional || !shadows.empty()) && !pif.depth.empty())
-      points = surface_points_from_meta(pif.header.meta, pif.maps.width, pif.maps.height, pif.depth,
-                                        file.string());
-    relit[size_t(i)] = relight_scene(pif.maps, lights, &points, file.string(), &shadows);
-    r.relight_ms += ms(t_relight, Clock::now());
-    depth[size_t(i)] = std::move(pif.depth);
+    depth[size_t(i)] = scene.depth();
   }
-  auto t1 = Clock::now();
+  auto t_plan = Clock::now();
+  r.load_ms = ms(t_read, t_plan);
   BlendPlan plan = plan_blend(lf, view, depth);
+  const std::vector<std::vector<uint8_t>> sampled =
+      sampled_pixels(plan, int(lf.views.size()), lf.geometry.width, lf.geometry.height);
+  auto t_relight = Clock::now();
+  std::vector<Image> relit(lf.views.size());
+  for (int i : r.views_relit)  // a view whose every tap was dropped is not relit at all
+    if (!sampled[size_t(i)].empty())
+      relit[size_t(i)] = scenes[size_t(i)]->relight(lights, sampled[size_t(i)].data());
+  auto t_blend = Clock::now();
+  r.relight_ms = ms(t_relight, t_blend);
   Image out = blend_views(plan, relit);
-  r.blend_ms = ms(t1, Clock::now());
+  r.blend_ms = ms(t_plan, t_relight) + ms(t_blend, Clock::now());
   plan.taps.clear();
   r.plan = std::move(plan);
   if (report) *report = std::move(r);

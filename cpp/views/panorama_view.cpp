@@ -6,10 +6,8 @@
 #include <numbers>
 
 #include "camera/camera_model.h"
-#include "container/pif.h"
-#include "relight/environment.h"
+#include "relight/pif_scene.h"
 #include "relight/scene_relight.h"
-#include "shadow/shadow_layer.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -74,11 +72,13 @@ ViewWarp view_warp(const CameraModel& panorama, int pano_width, int pano_height,
   w.pano_height = pano_height;
   w.px.resize(size_t(view.width) * view.height);
   w.py.resize(w.px.size());
+  const CameraRays view_rays(cam, view.width, view.height);
+  const CameraRays pano_rays(panorama, pano_width, pano_height);
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < view.height; ++y)
     for (int x = 0; x < view.width; ++x) {
-      Vec3 ray = ray_direction(cam, view.width, view.height, x + 0.5, y + 0.5);
-      auto pos = pixel_position(panorama, pano_width, pano_height, ray);
+      Vec3 ray = view_rays.ray(x + 0.5, y + 0.5);
+      auto pos = pano_rays.position(ray);
       size_t i = size_t(y) * view.width + x;
       w.px[i] = pos ? float(pos->px) : NAN;
       w.py[i] = pos ? float(pos->py) : NAN;
@@ -118,61 +118,16 @@ Image sample_view(const Image& pano, const ViewWarp& w) {
 
 Image relight_view(const std::filesystem::path& file, std::span<const Light> lights,
                    const ViewSpec& view, ViewReport* report) {
-  PifReader reader(file);
-  const PifHeader& h = reader.header();
-  const std::string source = file.string();
-  CameraModel pano = camera_from_meta(h.meta, source);
-  ViewWarp warp = view_warp(pano, h.width, h.height, view);
-  std::vector<uint8_t> mask = needed_pixels(warp);
-
-  CoefficientMaps maps(h.width, h.height, h.lmax, h.channels);
-  std::vector<uint8_t> tile_needed(size_t(h.tile_count()), 0);
-  for (int y = 0; y < h.height; ++y)
-    for (int x = 0; x < h.width; ++x)
-      if (mask[size_t(y) * h.width + x])
-        tile_needed[size_t(y / h.tile_size) * h.tiles_x() + x / h.tile_size] = 1;
+  PifScene scene(file);
+  const PifHeader& h = scene.header();
+  const ViewWarp warp = view_warp(camera_from_meta(h.meta, file.string()), h.width, h.height, view);
+  const std::vector<uint8_t> mask = needed_pixels(warp);
+  const Image relit = scene.relight(lights, mask.data());
   ViewReport r;
   r.tiles_total = h.tile_count();
-  for (int t = 0; t < h.tile_count(); ++t)
-    if (tile_needed[t]) {
-      reader.decode_tile(t, maps);
-      ++r.tiles_decoded;
-    }
-
-  if (reader.has_shadow_layer()) {  // shadows traced through the hull from every surface point
-    std::vector<float> depth = reader.read_depth();
-    SurfacePoints points = surface_points_from_meta(h.meta, h.width, h.height, depth, source);
-    const ShadowLayer layer = shadow_layer_from_sections(
-        reader.read_hull_section(), reader.read_selector_section(), maps.pixels(), source);
-    Image relit = relight_scene(maps, lights, &points, source, &layer);
-    for (uint8_t m : mask) r.pixels_relit += m;
-    r.pixels_total = long(maps.pixels());
-    if (report) *report = r;
-    return sample_view(relit, warp);
-  }
-  // Distant lights: one dot product per needed pixel and channel.
-  ChannelWeights weights = fold_distant_lights(lights, h.lmax);
-  Image relit(h.width, h.height, 3);
-  const int K = maps.count(), channels = std::min(h.channels, 3);
-  const long pixels = long(maps.pixels());
-#pragma omp parallel for schedule(static)
-  for (long p = 0; p < pixels; ++p) {
-    if (!mask[p]) continue;
-    for (int c = 0; c < channels; ++c) {
-      float acc = 0;
-      for (int k = 0; k < K; ++k) acc += weights.w[c][k] * maps.map(c, k)[p];
-      relit.pixels[p * 3 + c] = acc;
-    }
-  }
-  if (any_positional(lights)) {
-    std::vector<float> depth = reader.read_depth();
-    SurfacePoints points = surface_points_from_meta(h.meta, h.width, h.height, depth, source);
-    std::vector<Image> slides;
-    std::vector<Emitter> emitters = make_emitters(lights, slides);
-    add_emitters(maps, emitters, points, relit, mask.data());
-  }
+  r.tiles_decoded = scene.tiles_touched();
   for (uint8_t m : mask) r.pixels_relit += m;
-  r.pixels_total = pixels;
+  r.pixels_total = long(h.width) * h.height;
   if (report) *report = r;
   return sample_view(relit, warp);
 }

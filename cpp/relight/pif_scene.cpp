@@ -1,0 +1,57 @@
+// PifScene (see pif_scene.h).
+#include "relight/pif_scene.h"
+
+#include "relight/scene_relight.h"
+
+namespace plenillum {
+
+PifScene::PifScene(const std::filesystem::path& path) : source_(path.string()), pif_(path) {
+  PifReader& reader = pif_.reader();
+  if (reader.has_shadow_layer())
+    layer_ = shadow_layer_from_sections(reader.read_hull_section(), reader.read_selector_section(),
+                                        size_t(header().width) * header().height, source_);
+}
+
+const std::vector<float>& PifScene::depth() {
+  if (!depth_) depth_ = pif_.reader().read_depth();
+  return *depth_;
+}
+
+void PifScene::decode_tiles(const uint8_t* needed) {
+  const PifHeader& h = header();
+  if (!maps_) {
+    maps_.emplace(h.width, h.height, h.lmax, h.channels);
+    decoded_.assign(size_t(h.tile_count()), 0);
+  }
+  for (int t = 0; t < h.tile_count(); ++t) {
+    if (decoded_[size_t(t)]) continue;
+    const PifTileRect r = h.tile_rect(t);
+    bool any = !needed;
+    for (int y = r.y0; y < r.y0 + r.height && !any; ++y)
+      for (int x = r.x0; x < r.x0 + r.width && !any; ++x) any = needed[size_t(y) * h.width + x];
+    if (!any) continue;
+    pif_.reader().decode_tile(t, *maps_);
+    decoded_[size_t(t)] = 1;
+  }
+}
+
+Image PifScene::relight(std::span<const Light> lights, const uint8_t* needed) {
+  const PifHeader& h = header();
+  const bool positional = any_positional(lights);
+  SurfacePoints points;
+  // Without depth the relight says why a shadow layer or a positional light needs it.
+  if ((!layer_.empty() || positional) && pif_.reader().has_depth())
+    points = surface_points_from_meta(h.meta, h.width, h.height, depth(), source_, needed);
+  require_points(lights, &points, source_);
+  Image out;
+  relight_distant_pixels(pif_, lights, &points, &layer_, needed, source_, out);
+  tiles_touched_ = pif_.last_stats().tiles_touched;
+  if (!positional) return out;
+  decode_tiles(needed);
+  std::vector<Image> slides;
+  const std::vector<Emitter> emitters = make_emitters(lights, slides);
+  add_emitters(*maps_, emitters, points, out, needed, layer_.empty() ? nullptr : &layer_);
+  return out;
+}
+
+}  // namespace plenillum

@@ -1,0 +1,49 @@
+// A .pif relit under any mix of lights at the pixels a caller needs (a window, a view's bilinear
+// footprints): the distant lights straight from the compressed tiles that hold a needed pixel
+// (CompressedRelightable), shadows through the file's shadow layer at the needed pixels' surface
+// points, positional lights from the maps of those tiles alone. What relight_scene does for
+// whole decoded maps; the views and the CLI's relight of a .pif go through here. What it read
+// (payloads, depth, shadow layer, decoded tiles) is kept for the next call.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "relight/compressed_relightable.h"
+#include "relight/positional.h"
+#include "shadow/shadow_layer.h"
+
+namespace plenillum {
+
+class PifScene {
+ public:
+  explicit PifScene(const std::filesystem::path& path);
+
+  const PifHeader& header() const { return pif_.header(); }
+  CompressedRelightable& tiles() { return pif_; }
+
+  // The relit image (the file's size, RGB) at the pixels where needed[y·width + x] is 1 (null:
+  // every pixel); other pixels hold unspecified values. Errors name the file.
+  Image relight(std::span<const Light> lights, const uint8_t* needed = nullptr);
+  // Tiles the last relight read or relit (those with a needed pixel).
+  int tiles_touched() const { return tiles_touched_; }
+  // The depth section (read once; empty when the file has none).
+  const std::vector<float>& depth();
+
+ private:
+  // Decodes the tiles with a needed pixel into maps_ (once per tile).
+  void decode_tiles(const uint8_t* needed);
+
+  std::string source_;
+  CompressedRelightable pif_;
+  ShadowLayer layer_;
+  std::optional<std::vector<float>> depth_;
+  std::optional<CoefficientMaps> maps_;  // positional lights: the decoded tiles
+  std::vector<uint8_t> decoded_;         // per tile: already in maps_
+  int tiles_touched_ = 0;
+};
+
+}  // namespace plenillum
