@@ -72,6 +72,11 @@ BenchReport run_bench(const BenchOptions& options) {
                    " logical cores, " + std::to_string(omp_get_max_threads()) +
                    " OpenMP threads, kernels " +
                    (kernel::kernel_uses_avx2() ? "AVX2/FMA/F16C" : "generic x86-64");
+  if (options.views_only) {
+    bench_views(options, report.bandwidth, report);
+    report.summary["load_average"] = load_average();
+    return report;
+  }
   if (options.log) options.log("measuring read bandwidth");
   const double load_at_start = load_average();
   // The kernel part several times, keeping each row's best time and the best bandwidth: on a
@@ -114,6 +119,8 @@ BenchReport run_bench(const BenchOptions& options) {
   sm["speedup_vs_seed_f16"] = 661.0 / sm["relight_1024x256_l4_f16_best_ms"].get<double>();
   if (options.log) options.log("positional lights on synthetic maps");
   bench_positional(report.bandwidth, report);
+  if (options.log) options.log("views of a panorama and of a light field");
+  bench_views(options, report.bandwidth, report);
   if (!options.kernels_only) bench_methods(options, report.bandwidth, report);
   mark_pareto(report.rows);
   nlohmann::json vs;

@@ -44,6 +44,8 @@ struct BenchOptions {
   int width = 256, height = 128;                // capture size
   bool quick = false;                           // skip the 400/800-direction captures
   bool kernels_only = false;                    // bandwidth, scaling and reference rows only
+  bool views_only = false;                      // the view rows only
+  std::filesystem::path view_pif;               // also time a view of this panorama .pif
   int kernel_repeats = 3;  // kernel rows and bandwidth: best of this many passes (shared machine)
   std::function<void(const std::string&)> log;
 };
@@ -61,6 +63,7 @@ BenchReport run_bench(const BenchOptions& options);
 struct BenchScene;
 void bench_methods(const BenchOptions& options, const Bandwidth& bw, BenchReport& report);
 void bench_scaling(const Bandwidth& bw, BenchReport& report);
+void bench_views(const BenchOptions& options, const Bandwidth& bw, BenchReport& report);
 
 // Marks pareto / pareto_bytes on the method rows.
 void mark_pareto(std::vector<BenchRow>& rows);

@@ -16,7 +16,8 @@ namespace {
 
 struct BenchArgs {
   std::string out_dir = "out/bench", json, plot, python = "/usr/bin/python3";
-  bool quick = false, no_plot = false, kernels_only = false;
+  std::string view_pif;
+  bool quick = false, no_plot = false, kernels_only = false, views_only = false;
 };
 
 void write_text(const std::filesystem::path& path, const std::string& text) {
@@ -35,6 +36,8 @@ void run_bench_command(const BenchArgs& a) {
   o.out_dir = a.out_dir;
   o.quick = a.quick;
   o.kernels_only = a.kernels_only;
+  o.views_only = a.views_only;
+  o.view_pif = a.view_pif;
   o.log = [](const std::string& m) { std::fprintf(stderr, "bench: %s\n", m.c_str()); };
   BenchReport report = run_bench(o);
   std::printf("machine: %s; read bandwidth %.2f GB/s\n%s", report.machine.c_str(),
@@ -42,7 +45,7 @@ void run_bench_command(const BenchArgs& a) {
   const std::string json_path = a.json.empty() ? a.out_dir + "/bench.json" : a.json;
   write_text(json_path, to_json(report).dump(1) + "\n");
   std::printf("rows: %s\n", json_path.c_str());
-  if (a.no_plot || a.kernels_only) return;
+  if (a.no_plot || a.kernels_only || a.views_only) return;
   const std::string plot = a.plot.empty() ? a.out_dir + "/bench.png" : a.plot;
   const std::string script = std::string(PLENILLUM_SOURCE_DIR) + "/bench/plot.py";
   const std::string cmd = quoted(a.python) + " " + quoted(script) + " " + quoted(json_path) + " " +
@@ -65,6 +68,10 @@ void add_bench_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--quick", a->quick, "Skip the 392- and 800-direction captures");
   cmd->add_flag("--no-plot", a->no_plot, "Do not draw the plot");
+  cmd->add_flag("--views-only", a->views_only, "Only the panorama and light-field view rows");
+  cmd->add_option("--view-pif", a->view_pif,
+                  "Also time a 1024x768 view of this panorama .pif (e.g. out/demo/attic.pif)")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--kernels-only", a->kernels_only,
                 "Only the bandwidth, kernel scaling and reference rows (no captures; no plot)");
   cmd->callback([a] { run_bench_command(*a); });

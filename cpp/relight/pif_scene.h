@@ -23,6 +23,7 @@ class PifScene {
   explicit PifScene(const std::filesystem::path& path);
 
   const PifHeader& header() const { return pif_.header(); }
+  const std::string& source() const { return source_; }
   CompressedRelightable& tiles() { return pif_; }
 
   // The relit image (the file's size, RGB) at the pixels where needed[y·width + x] is 1 (null:

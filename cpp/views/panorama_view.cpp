@@ -2,6 +2,7 @@
 #include "views/panorama_view.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -34,6 +35,35 @@ inline Footprint footprint(float px, float py, int w, int h) {
   f.y[0] = y0;
   f.y[1] = std::min(y0 + 1, h - 1);
   return f;
+}
+
+// view_warp for an equirect panorama, in float (the positions are floats): each view ray
+// unnormalised (its angles do not need the length), longitude and latitude by atan2, i.e.
+// CameraRays::position's asin(d·up) as atan2(d·up, |d − (d·up)·up|). Most of a view's time
+// was here, in double and through the general mapping.
+void equirect_warp(const CameraVectors& view, const CameraBasis& pano, ViewWarp& w) {
+  auto f3 = [](Vec3 v) { return std::array<float, 3>{float(v.x), float(v.y), float(v.z)}; };
+  auto dot3 = [](const std::array<float, 3>& a, const std::array<float, 3>& b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  };
+  const auto d = f3(view.direction), r = f3(view.right), u = f3(view.up);
+  const auto pr = f3(pano.right), pu = f3(pano.up), pf = f3(pano.forward);
+  const float inv_two_pi = float(0.5 / std::numbers::pi), inv_pi = float(1 / std::numbers::pi);
+  const float pw = float(w.pano_width), ph = float(w.pano_height);
+#pragma omp parallel for schedule(static)
+  for (int y = 0; y < w.height; ++y) {
+    const float y0 = 0.5f - (y + 0.5f) / float(w.height);
+    for (int x = 0; x < w.width; ++x) {
+      const float x0 = (x + 0.5f) / float(w.width) - 0.5f;
+      const std::array<float, 3> ray{d[0] + r[0] * x0 + u[0] * y0, d[1] + r[1] * x0 + u[1] * y0,
+                                     d[2] + r[2] * x0 + u[2] * y0};
+      const float a = dot3(ray, pr), b = dot3(ray, pf), c = dot3(ray, pu);
+      const float lon = std::atan2(a, b), lat = std::atan2(c, std::sqrt(a * a + b * b));
+      const size_t i = size_t(y) * w.width + x;
+      w.px[i] = (lon * inv_two_pi + 0.5f) * pw;
+      w.py[i] = (0.5f - lat * inv_pi) * ph;
+    }
+  }
 }
 
 }  // namespace
@@ -72,6 +102,10 @@ ViewWarp view_warp(const CameraModel& panorama, int pano_width, int pano_height,
   w.pano_height = pano_height;
   w.px.resize(size_t(view.width) * view.height);
   w.py.resize(w.px.size());
+  if (panorama.model == "equirect") {
+    equirect_warp(camera_vectors(cam, view.width, view.height), camera_basis(panorama), w);
+    return w;
+  }
   const CameraRays view_rays(cam, view.width, view.height);
   const CameraRays pano_rays(panorama, pano_width, pano_height);
 #pragma omp parallel for schedule(static)
@@ -119,8 +153,13 @@ Image sample_view(const Image& pano, const ViewWarp& w) {
 Image relight_view(const std::filesystem::path& file, std::span<const Light> lights,
                    const ViewSpec& view, ViewReport* report) {
   PifScene scene(file);
+  return relight_view(scene, lights, view, report);
+}
+
+Image relight_view(PifScene& scene, std::span<const Light> lights, const ViewSpec& view,
+                   ViewReport* report) {
   const PifHeader& h = scene.header();
-  const ViewWarp warp = view_warp(camera_from_meta(h.meta, file.string()), h.width, h.height, view);
+  const ViewWarp warp = view_warp(camera_from_meta(h.meta, scene.source()), h.width, h.height, view);
   const std::vector<uint8_t> mask = needed_pixels(warp);
   const Image relit = scene.relight(lights, mask.data());
   ViewReport r;

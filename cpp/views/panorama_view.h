@@ -55,5 +55,9 @@ struct ViewReport {
 // needed panorama pixels only, warps. Throws Error for other camera models.
 Image relight_view(const std::filesystem::path& pif, std::span<const Light> lights,
                    const ViewSpec& view, ViewReport* report = nullptr);
+// The same from a .pif already open (an interactive viewer's case: what it read is kept).
+class PifScene;
+Image relight_view(PifScene& scene, std::span<const Light> lights, const ViewSpec& view,
+                   ViewReport* report = nullptr);
 
 }  // namespace plenillum
