@@ -156,6 +156,10 @@ void write_exr(const fs::path& file, const fs::path& target, const Image& image,
   with_exr_errors(target, "cannot write pixels", [&] {
     Imf::Header header(image.width, image.height);
     header.compression() = Imf::ZIP_COMPRESSION;
+    // zlib's fastest level: a relight's output is written in a third of the time (a quarter of a
+    // 512×256 relight's wall time went to deflate at the default level), and float radiance
+    // compresses little better at higher levels.
+    header.zipCompressionLevel() = 1;
     const Imf::PixelType type = as_half ? Imf::HALF : Imf::FLOAT;
     for (const std::string& name : names) header.channels().insert(name, Imf::Channel(type));
     // OpenEXR converts pixel types on reading only: half output is written from halves.
