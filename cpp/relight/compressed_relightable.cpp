@@ -83,6 +83,18 @@ std::shared_ptr<const std::vector<uint8_t>> CompressedRelightable::dct_stream(in
   return stream;
 }
 
+std::shared_ptr<const std::vector<uint8_t>> CompressedRelightable::cached_dct_stream(int tile) {
+  {
+    std::lock_guard<std::mutex> lock(cache_mutex_);
+    TileRef& ref = tiles_[tile];
+    if (!ref.relit) {
+      ref.relit = true;
+      return nullptr;
+    }
+  }
+  return dct_stream(tile);
+}
+
 void CompressedRelightable::relight_tile(int t, const ChannelWeights& weights,
                                          const uint8_t* needed, float* rgb) {
   const TileRef& ref = tiles_[t];
@@ -90,8 +102,8 @@ void CompressedRelightable::relight_tile(int t, const ChannelWeights& weights,
   const std::string where = "tile " + std::to_string(t) + " of " + source_;
   if (ref.stored == 0)
     std::fill(rgb, rgb + size_t(r.width) * r.height * 3, 0.f);  // black under every light
-  else if (codec_.kind == CodecKind::dct)
-    relight_dct_stream(*dct_stream(t), r.width, r.height, ref.stored, codec_, weights, rgb, where,
+  else if (auto stream = codec_.kind == CodecKind::dct ? cached_dct_stream(t) : nullptr)
+    relight_dct_stream(*stream, r.width, r.height, ref.stored, codec_, weights, rgb, where,
                        ref.mask, needed);
   else
     relight_coded_tile(ref.payload.data() + ref.body, ref.payload.size() - ref.body, r.width,

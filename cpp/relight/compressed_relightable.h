@@ -57,6 +57,7 @@ class CompressedRelightable {
  private:
   struct TileRef {
     bool loaded = false;
+    bool relit = false;  // relit at least once (its DCT stream is cached from the second time)
     int stored = 0;
     std::vector<uint8_t> payload;  // tile header included, CRC already verified
     size_t body = 0;               // offset of the codec's body (after header and mask)
@@ -64,6 +65,10 @@ class CompressedRelightable {
   };
   // The tile's unpacked DCT stream, from the cache or freshly unpacked (and then cached).
   std::shared_ptr<const std::vector<uint8_t>> dct_stream(int tile);
+  // The cached stream of a DCT tile, or null when the tile was never relit before (its first
+  // relight unpacks into the thread's scratch instead: a single relight allocates nothing per
+  // tile, and only tiles relit again are worth their cache memory).
+  std::shared_ptr<const std::vector<uint8_t>> cached_dct_stream(int tile);
   // Reads the payloads of `tiles` not read yet (one thread: the reader is a stream).
   void load_tiles(const std::vector<int>& tiles);
   // Relights tile t by `weights` into `rgb` ([y][x][3] of the tile); `needed` as for

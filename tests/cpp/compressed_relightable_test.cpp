@@ -85,6 +85,9 @@ TEST(CompressedRelightable, MemoryStaysNearTheCompressedSizeAndTheCacheIsBounded
     cr.relight(two_lights());
     EXPECT_LE(cr.memory_in_use(), cr.compressed_bytes() + limit);
     EXPECT_LT(cr.memory_in_use(), decoded / 2);
+    // A tile's first relight unpacks into scratch, its second caches the stream, the third hits.
+    cr.relight(two_lights());
+    EXPECT_EQ(cr.last_stats().cache_hits, 0);
     cr.relight(two_lights());
     if (limit > 1000) EXPECT_GT(cr.last_stats().cache_hits, 0);   // everything fits
     else EXPECT_EQ(cr.last_stats().cache_hits, 0);                // nothing fits
