@@ -50,9 +50,27 @@ void interleave_generic(const float* __restrict r, const float* __restrict g,
 }
 
 float half_to_float(uint16_t h) {
+#ifdef __FLT16_MAX__
   _Float16 v;
   std::memcpy(&v, &h, 2);
   return float(v);
+#else  // compilers without _Float16 on x86 (clang 14, the fuzz build): by the bits
+  const uint32_t sign = uint32_t(h & 0x8000) << 16, exponent = (h >> 10) & 0x1f,
+                 mantissa = h & 0x3ff;
+  uint32_t bits;
+  if (exponent == 0x1f) {
+    bits = sign | 0x7f800000u | (mantissa << 13);  // inf, NaN
+  } else if (exponent != 0) {
+    bits = sign | ((exponent + 112) << 23) | (mantissa << 13);
+  } else {  // zero and subnormals: mantissa · 2⁻²⁴, exact in float
+    const float v = float(mantissa) * (1.0f / 16777216.0f);
+    std::memcpy(&bits, &v, 4);
+    bits |= sign;
+  }
+  float f;
+  std::memcpy(&f, &bits, 4);
+  return f;
+#endif
 }
 
 void weighted_sum_f16_generic(float* acc, const uint16_t* const* maps, const float* w, int count,
@@ -122,8 +140,12 @@ __attribute__((target("avx2,fma,f16c"))) void weighted_sum_f16_avx2(float* acc,
 }
 
 bool cpu_has_avx2() {
+#ifdef __clang__  // clang 14 knows no "f16c" here; every AVX2 CPU has it
+  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
   static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
                           __builtin_cpu_supports("f16c");
+#endif
   return has;
 }
 #else
