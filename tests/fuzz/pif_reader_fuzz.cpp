@@ -79,7 +79,8 @@ void relight_every_tile(plenillum::PifReader& reader) {
     std::vector<float> rgb(size_t(rect.width) * rect.height * 3);
     std::vector<uint8_t> needed(size_t(rect.width) * rect.height);
     for (size_t i = 0; i < needed.size(); ++i) needed[i] = i % 2;
-    for (const uint8_t* mask : {static_cast<const uint8_t*>(nullptr), needed.data()})
+    const uint8_t* masks[] = {nullptr, needed.data()};
+    for (const uint8_t* mask : masks)
       plenillum::relight_coded_tile(tile.body, tile.body_size, rect.width, rect.height,
                                     tile.header.stored, reader.codec(), weights, rgb.data(), where,
                                     tile.mask, mask);
