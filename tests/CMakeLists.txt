@@ -8,7 +8,8 @@ set(OIIO_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cpp/capture_test.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/cpp/stream_encode_test.cpp)
 list(REMOVE_ITEM TEST_SOURCES ${OIIO_TEST_SOURCES})
 add_executable(plenillum_tests ${TEST_SOURCES})
-target_link_libraries(plenillum_tests PRIVATE plenillum_core GTest::gtest GTest::gtest_main)
+target_link_libraries(plenillum_tests PRIVATE plenillum_bench plenillum_core GTest::gtest
+                      GTest::gtest_main)
 add_executable(plenillum_oiio_tests ${OIIO_TEST_SOURCES})
 target_link_libraries(plenillum_oiio_tests PRIVATE plenillum_core GTest::gtest GTest::gtest_main
                       OpenImageIO::OpenImageIO)

@@ -4,6 +4,7 @@
 // library still runs on any x86-64.
 #include "relight/relight_kernel.h"
 
+#include <algorithm>
 #include <cstring>
 
 #if defined(__x86_64__)
@@ -49,9 +50,27 @@ void interleave_generic(const float* __restrict r, const float* __restrict g,
 }
 
 float half_to_float(uint16_t h) {
+#ifdef __FLT16_MAX__
   _Float16 v;
   std::memcpy(&v, &h, 2);
   return float(v);
+#else  // compilers without _Float16 on x86 (clang 14, the fuzz build): by the bits
+  const uint32_t sign = uint32_t(h & 0x8000) << 16, exponent = (h >> 10) & 0x1f,
+                 mantissa = h & 0x3ff;
+  uint32_t bits;
+  if (exponent == 0x1f) {
+    bits = sign | 0x7f800000u | (mantissa << 13);  // inf, NaN
+  } else if (exponent != 0) {
+    bits = sign | ((exponent + 112) << 23) | (mantissa << 13);
+  } else {  // zero and subnormals: mantissa · 2⁻²⁴, exact in float
+    const float v = float(mantissa) * (1.0f / 16777216.0f);
+    std::memcpy(&bits, &v, 4);
+    bits |= sign;
+  }
+  float f;
+  std::memcpy(&f, &bits, 4);
+  return f;
+#endif
 }
 
 void weighted_sum_f16_generic(float* acc, const uint16_t* const* maps, const float* w, int count,
@@ -121,8 +140,12 @@ __attribute__((target("avx2,fma,f16c"))) void weighted_sum_f16_avx2(float* acc,
 }
 
 bool cpu_has_avx2() {
+#ifdef __clang__  // clang 14 knows no "f16c" here; every AVX2 CPU has it
+  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
   static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
                           __builtin_cpu_supports("f16c");
+#endif
   return has;
 }
 #else
@@ -152,6 +175,52 @@ void interleave_rgb(const float* r, const float* g, const float* b, float* dst, 
   if (cpu_has_avx2()) return interleave_avx2(r, g, b, dst, n);
 #endif
   interleave_generic(r, g, b, dst, n);
+}
+
+namespace {
+
+void weighted_sum(float* acc, const float* const* maps, const float* w, int count, long n) {
+  weighted_sum_f32(acc, maps, w, count, n);
+}
+void weighted_sum(float* acc, const uint16_t* const* maps, const float* w, int count, long n) {
+  weighted_sum_f16(acc, maps, w, count, n);
+}
+
+template <class T>
+void weighted_sum_rgb_chunks(const RgbTerms<T>& terms, long first, long pixels, float* rgb,
+                             bool parallel) {
+  // Three accumulators of a chunk (12 KiB) stay in L1 while the maps stream by. Chunks are
+  // handed out dynamically: on a busy machine a thread that loses its core does not hold the
+  // image back, the other takes its share.
+  constexpr long kChunk = 1024;
+  const long chunks = (pixels + kChunk - 1) / kChunk;
+#pragma omp parallel if (parallel && chunks > 1)
+  {
+    alignas(64) float acc[3][kChunk];
+    std::vector<const T*> ptrs[3];
+    for (int c = 0; c < 3; ++c) ptrs[c].resize(terms.maps[c].size());
+#pragma omp for schedule(dynamic, 8)
+    for (long chunk = 0; chunk < chunks; ++chunk) {
+      const long p0 = chunk * kChunk, n = std::min(kChunk, pixels - p0);
+      for (int c = 0; c < 3; ++c) {
+        for (size_t j = 0; j < ptrs[c].size(); ++j) ptrs[c][j] = terms.maps[c][j] + first + p0;
+        weighted_sum(acc[c], ptrs[c].data(), terms.w[c].data(), int(ptrs[c].size()), n);
+      }
+      interleave_rgb(acc[0], acc[1], acc[2], rgb + p0 * 3, n);
+    }
+  }
+}
+
+}  // namespace
+
+void weighted_sum_rgb(const RgbTerms<float>& terms, long first, long n, float* rgb,
+                      bool parallel) {
+  weighted_sum_rgb_chunks(terms, first, n, rgb, parallel);
+}
+
+void weighted_sum_rgb(const RgbTerms<uint16_t>& terms, long first, long n, float* rgb,
+                      bool parallel) {
+  weighted_sum_rgb_chunks(terms, first, n, rgb, parallel);
 }
 
 }  // namespace plenillum::kernel

@@ -1,6 +1,8 @@
 // Relighting under any mix of lights (see scene_relight.h).
 #include "relight/scene_relight.h"
 
+#include <algorithm>
+
 #include "capture/manifest.h"
 #include "relight/environment.h"
 #include "shadow/shadow_layer.h"
@@ -42,7 +44,8 @@ WorldFrame world_frame_of_meta(const nlohmann::json& meta, const std::string& so
 }
 
 SurfacePoints surface_points_from_meta(const json& meta, int width, int height,
-                                       std::span<const float> depth, const std::string& source) {
+                                       std::span<const float> depth, const std::string& source,
+                                       const uint8_t* only) {
   if (depth.empty())
     throw Error(source + " has no depth: a point, spot, projector or area light lights each "
                 "pixel from its surface point (eye + ray direction × depth, the seed's eq. 6), so "
@@ -55,7 +58,19 @@ SurfacePoints surface_points_from_meta(const json& meta, int width, int height,
   // Maps made in Python may carry no frame: their points are in POV-Ray's (the core's) frame.
   const WorldFrame frame =
       meta.contains("world_frame") ? world_frame_of_meta(meta, source) : povray_frame();
-  return surface_points(camera_from_meta(meta, source), frame, width, height, depth);
+  return surface_points(camera_from_meta(meta, source), frame, width, height, depth, only);
+}
+
+void require_points(std::span<const Light> lights, const SurfacePoints* points,
+                    const std::string& source) {
+  if (points && !points->empty()) return;
+  for (size_t i = 0; i < lights.size(); ++i)
+    if (is_positional(lights[i].type))
+      throw Error(source + ": light " + std::to_string(i) + " is a " + to_string(lights[i].type) +
+                  " light, which needs depth: it lights each pixel from its surface point "
+                  "(eye + ray direction × depth, the seed's eq. 6), and " + source +
+                  " has none. Capture with `plenillum capture povray --depth` and encode "
+                  "again; directional and environment lights need no depth.");
 }
 
 namespace {
@@ -111,24 +126,24 @@ std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lm
   return out;
 }
 
-// Sample s's SH weights per channel: its radiance times the basis at its direction.
-ChannelWeights sample_weights(const DistantSample& s, const ShBasis& basis) {
+// out = Σ_samples V_s ⊙ (relit by sample s alone), V_s its visibility per pixel, plus the relight
+// by an environment's unshadowed remainder (its bands above the sky's, split_environment), at
+// the pixels `only` marks (null: all). `relight(w, image)` relights those pixels by one weight
+// vector: from whole maps, or from a .pif's compressed tiles.
+template <class Relight>
+void shadowed_distant(Relight relight, int lmax, std::span<const Light> lights,
+                      const SurfacePoints& points, const ShadowLayer& layer, const uint8_t* only,
+                      Image& out) {
+  ShBasis basis(lmax);
   std::vector<double> y(basis.count());
-  basis.eval(s.dir, y.data());
-  ChannelWeights w;
-  w.lmax = basis.lmax();
-  for (int c = 0; c < 3; ++c) {
-    w.w[c].resize(basis.count());
-    for (int k = 0; k < basis.count(); ++k) w.w[c][k] = float(s.rgb[c] * y[k]);
-  }
-  return w;
-}
-
-// out += Σ_samples V_s ⊙ (the maps relit by sample s alone): one weighted sum of the maps and
-// one visibility image per sample.
-void add_each_shadowed(const CoefficientMaps& maps, std::span<const DistantSample> samples,
-                       const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
-  ShBasis basis(maps.lmax);
+  const long n = long(points.width) * points.height;
+  if (out.width != points.width || out.height != points.height || out.channels != 3)
+    out = Image(points.width, points.height, 3);
+  std::fill(out.pixels.begin(), out.pixels.end(), 0.f);
+  // Visibility is traced where the layer says so and a pixel is wanted; 1 elsewhere.
+  std::vector<uint8_t> traced(layer.traced);
+  if (only)
+    for (long p = 0; p < n; ++p) traced[size_t(p)] &= only[p];
   // Kept between relights on this thread: fresh megabyte buffers each time cost page faults
   // comparable to the relight itself.
   // (References: inside the parallel loops a thread_local name would be each worker's own.)
@@ -136,102 +151,40 @@ void add_each_shadowed(const CoefficientMaps& maps, std::span<const DistantSampl
   static thread_local std::vector<float> kept_visibility;
   Image& relit = kept_relit;
   std::vector<float>& visibility = kept_visibility;
-  const long n = long(maps.pixels());
-  for (const DistantSample& s : samples) {
-    apply_weights(maps, sample_weights(s, basis), relit);
-    directional_visibility(layer, points.xyz, s.dir, visibility);
-#pragma omp parallel for schedule(static)
-    for (long p = 0; p < n; ++p)
-      for (int c = 0; c < 3; ++c) out.pixels[size_t(p) * 3 + c] += visibility[p] * relit.pixels[size_t(p) * 3 + c];
-  }
-}
-
-// The same sum for directional lights, which mostly agree: a pixel that every sample reaches
-// gets the maps relit by all of them folded into one weight vector (one weighted sum for the
-// whole image instead of one per sample), one that none reaches nothing, and only the pixels
-// in between (penumbrae) sum per sample, in a second pass that repeats the visibility look-ups
-// rather than keeping every sample's visibility image. Where the samples disagree over much of
-// the image (lights from far-apart directions), the per-pixel sums would cost more than
-// add_each_shadowed's streamed ones, so that does the work.
-void add_directional_shadowed(const CoefficientMaps& maps, std::span<const DistantSample> samples,
-                              const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
-  ShBasis basis(maps.lmax);
-  std::vector<ChannelWeights> weights;
-  ChannelWeights folded;
-  folded.lmax = maps.lmax;
-  for (int c = 0; c < 3; ++c) folded.w[c].assign(basis.count(), 0.f);
-  for (const DistantSample& s : samples) {
-    weights.push_back(sample_weights(s, basis));
-    for (int c = 0; c < 3; ++c)
-      for (int k = 0; k < basis.count(); ++k) folded.w[c][k] += weights.back().w[c][k];
-  }
-  const long n = long(maps.pixels());
-  const int total = int(samples.size());
-  std::vector<int> seen(size_t(n), 0);  // how many samples reach each pixel
-  std::vector<float> visibility;
-  for (const DistantSample& s : samples) {
-    directional_visibility(layer, points.xyz, s.dir, visibility);
-#pragma omp parallel for schedule(static)
-    for (long p = 0; p < n; ++p) seen[size_t(p)] += visibility[size_t(p)] > 0.5f;
-  }
-  long between = 0;
-#pragma omp parallel for schedule(static) reduction(+ : between)
-  for (long p = 0; p < n; ++p) between += seen[size_t(p)] > 0 && seen[size_t(p)] < total;
-  if (4 * between > n) return add_each_shadowed(maps, samples, points, layer, out);
-
-  Image all(maps.width, maps.height, 3);
-  apply_weights(maps, folded, all);
-#pragma omp parallel for schedule(static)
-  for (long p = 0; p < n; ++p)
-    if (seen[size_t(p)] == total)
-      for (int c = 0; c < 3; ++c) out.pixels[size_t(p) * 3 + c] += all.pixels[size_t(p) * 3 + c];
-  if (between == 0) return;
-  const int channels = std::min(maps.channels, 3), count = std::min(basis.count(), maps.count());
-  for (size_t s = 0; s < samples.size(); ++s) {
-    directional_visibility(layer, points.xyz, samples[s].dir, visibility);
-    const ChannelWeights& w = weights[s];
-#pragma omp parallel for schedule(static)
-    for (long p = 0; p < n; ++p) {
-      const int reached = seen[size_t(p)];
-      if (reached == 0 || reached == total || visibility[size_t(p)] <= 0.5f) continue;
-      for (int c = 0; c < channels; ++c) {
-        float sum = 0;
-        for (int k = 0; k < count; ++k) sum += w.w[c][k] * maps.map(c, k)[p];
-        out.pixels[size_t(p) * 3 + c] += sum;
-      }
-    }
-  }
-}
-
-
-// out += Σ_samples V_s ⊙ (the maps relit by sample s alone), V_s its visibility per pixel, plus
-// the maps relit by an environment's unshadowed remainder (its bands above the sky's). An
-// environment's nodes span the sphere, so every pixel sees some and not others: they are summed
-// one by one; directional lights go the folded way.
-void add_shadowed_distant(const CoefficientMaps& maps, std::span<const Light> lights,
-                          const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
-  std::vector<Light> directional, environments;
-  for (const Light& l : lights) {
-    if (l.type == LightType::directional) directional.push_back(l);
-    if (l.type == LightType::environment) environments.push_back(l);
-  }
+  if (relit.width != points.width || relit.height != points.height || relit.channels != 3)
+    relit = Image(points.width, points.height, 3);
   ChannelWeights unshadowed;
-  const std::vector<DistantSample> sun = distant_samples(directional, maps.lmax, unshadowed);
-  if (!sun.empty()) add_directional_shadowed(maps, sun, points, layer, out);
-  if (environments.empty()) return;
-  const std::vector<DistantSample> env = distant_samples(environments, maps.lmax, unshadowed);
+  const std::vector<DistantSample> samples = distant_samples(lights, lmax, unshadowed);
   bool any_unshadowed = false;
   for (const auto& w : unshadowed.w)
     for (float v : w) any_unshadowed = any_unshadowed || v != 0;
   if (any_unshadowed) {
-    Image relit(maps.width, maps.height, 3);
-    apply_weights(maps, unshadowed, relit);
-    const long n = long(maps.pixels());
+    relight(unshadowed, relit);
 #pragma omp parallel for schedule(static)
-    for (long p = 0; p < n * 3; ++p) out.pixels[size_t(p)] += relit.pixels[size_t(p)];
+    for (long p = 0; p < n; ++p) {
+      if (only && !only[p]) continue;
+      for (int c = 0; c < 3; ++c) out.pixels[size_t(p) * 3 + c] += relit.pixels[size_t(p) * 3 + c];
+    }
   }
-  add_each_shadowed(maps, env, points, layer, out);
+  for (const DistantSample& s : samples) {
+    ChannelWeights w;
+    w.lmax = lmax;
+    basis.eval(s.dir, y.data());
+    for (int c = 0; c < 3; ++c) {
+      w.w[c].resize(basis.count());
+      for (int k = 0; k < basis.count(); ++k) w.w[c][k] = float(s.rgb[c] * y[k]);
+    }
+    relight(w, relit);
+    hull_visibility(layer.hull, points.xyz, s.dir, traced.data(), visibility);
+#pragma omp parallel for schedule(static)
+    for (long p = 0; p < n; ++p) {
+      if (only && !only[p]) continue;
+      for (int c = 0; c < 3; ++c)
+        out.pixels[size_t(p) * 3 + c] += visibility[p] * relit.pixels[size_t(p) * 3 + c];
+    }
+  }
 }
+
 }  // namespace
 
 Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
@@ -243,24 +196,31 @@ Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
     throw Error(source + ": its shadow layer traces from each pixel's surface point, and it has "
                 "no depth");
   if (shadowed)
-    add_shadowed_distant(maps, lights, *points, *shadows, out);
+    shadowed_distant([&](const ChannelWeights& w, Image& im) { apply_weights(maps, w, im); },
+                     maps.lmax, lights, *points, *shadows, nullptr, out);
   else
     apply_weights(maps, fold_distant_lights(lights, maps.lmax), out);
   if (!any_positional(lights)) return out;
-  if (!points || points->empty()) {
-    for (size_t i = 0; i < lights.size(); ++i)
-      if (is_positional(lights[i].type))
-        throw Error(source + ": light " + std::to_string(i) + " is a " +
-                    to_string(lights[i].type) +
-                    " light, which needs depth: it lights each pixel from its surface point "
-                    "(eye + ray direction × depth, the seed's eq. 6), and " + source +
-                    " has none. Capture with `plenillum capture povray --depth` and encode "
-                    "again; directional and environment lights need no depth.");
-  }
+  require_points(lights, points, source);
   std::vector<Image> slides;
   std::vector<Emitter> emitters = make_emitters(lights, slides);
   add_emitters(maps, emitters, *points, out, nullptr, shadowed ? shadows : nullptr);
   return out;
+}
+
+void relight_distant_pixels(CompressedRelightable& pif, std::span<const Light> lights,
+                            const SurfacePoints* points, const ShadowLayer* shadows,
+                            const uint8_t* needed, const std::string& source, Image& out) {
+  const int lmax = pif.header().lmax;
+  if (!shadows || shadows->empty()) {
+    pif.relight_pixels(fold_distant_lights(lights, lmax), needed, out);
+    return;
+  }
+  if (!points || points->empty())
+    throw Error(source + ": its shadow layer traces from each pixel's surface point, and it has "
+                "no depth");
+  shadowed_distant([&](const ChannelWeights& w, Image& im) { pif.relight_pixels(w, needed, im); },
+                   lmax, lights, *points, *shadows, needed, out);
 }
 
 }  // namespace plenillum

@@ -2,15 +2,13 @@
 #include "views/panorama_view.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
 #include "camera/camera_model.h"
-#include "container/pif.h"
-#include "relight/environment.h"
+#include "relight/pif_scene.h"
 #include "relight/scene_relight.h"
-#include "relight/static_layer.h"
-#include "shadow/shadow_layer.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -37,6 +35,35 @@ inline Footprint footprint(float px, float py, int w, int h) {
   f.y[0] = y0;
   f.y[1] = std::min(y0 + 1, h - 1);
   return f;
+}
+
+// view_warp for an equirect panorama, in float (the positions are floats): each view ray
+// unnormalised (its angles do not need the length), longitude and latitude by atan2, i.e.
+// CameraRays::position's asin(d·up) as atan2(d·up, |d − (d·up)·up|). Most of a view's time
+// was here, in double and through the general mapping.
+void equirect_warp(const CameraVectors& view, const CameraBasis& pano, ViewWarp& w) {
+  auto f3 = [](Vec3 v) { return std::array<float, 3>{float(v.x), float(v.y), float(v.z)}; };
+  auto dot3 = [](const std::array<float, 3>& a, const std::array<float, 3>& b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  };
+  const auto d = f3(view.direction), r = f3(view.right), u = f3(view.up);
+  const auto pr = f3(pano.right), pu = f3(pano.up), pf = f3(pano.forward);
+  const float inv_two_pi = float(0.5 / std::numbers::pi), inv_pi = float(1 / std::numbers::pi);
+  const float pw = float(w.pano_width), ph = float(w.pano_height);
+#pragma omp parallel for schedule(static)
+  for (int y = 0; y < w.height; ++y) {
+    const float y0 = 0.5f - (y + 0.5f) / float(w.height);
+    for (int x = 0; x < w.width; ++x) {
+      const float x0 = (x + 0.5f) / float(w.width) - 0.5f;
+      const std::array<float, 3> ray{d[0] + r[0] * x0 + u[0] * y0, d[1] + r[1] * x0 + u[1] * y0,
+                                     d[2] + r[2] * x0 + u[2] * y0};
+      const float a = dot3(ray, pr), b = dot3(ray, pf), c = dot3(ray, pu);
+      const float lon = std::atan2(a, b), lat = std::atan2(c, std::sqrt(a * a + b * b));
+      const size_t i = size_t(y) * w.width + x;
+      w.px[i] = (lon * inv_two_pi + 0.5f) * pw;
+      w.py[i] = (0.5f - lat * inv_pi) * ph;
+    }
+  }
 }
 
 }  // namespace
@@ -75,11 +102,17 @@ ViewWarp view_warp(const CameraModel& panorama, int pano_width, int pano_height,
   w.pano_height = pano_height;
   w.px.resize(size_t(view.width) * view.height);
   w.py.resize(w.px.size());
+  if (panorama.model == "equirect") {
+    equirect_warp(camera_vectors(cam, view.width, view.height), camera_basis(panorama), w);
+    return w;
+  }
+  const CameraRays view_rays(cam, view.width, view.height);
+  const CameraRays pano_rays(panorama, pano_width, pano_height);
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < view.height; ++y)
     for (int x = 0; x < view.width; ++x) {
-      Vec3 ray = ray_direction(cam, view.width, view.height, x + 0.5, y + 0.5);
-      auto pos = pixel_position(panorama, pano_width, pano_height, ray);
+      Vec3 ray = view_rays.ray(x + 0.5, y + 0.5);
+      auto pos = pano_rays.position(ray);
       size_t i = size_t(y) * view.width + x;
       w.px[i] = pos ? float(pos->px) : NAN;
       w.py[i] = pos ? float(pos->py) : NAN;
@@ -119,63 +152,21 @@ Image sample_view(const Image& pano, const ViewWarp& w) {
 
 Image relight_view(const std::filesystem::path& file, std::span<const Light> lights,
                    const ViewSpec& view, ViewReport* report) {
-  PifReader reader(file);
-  const PifHeader& h = reader.header();
-  const std::string source = file.string();
-  CameraModel pano = camera_from_meta(h.meta, source);
-  ViewWarp warp = view_warp(pano, h.width, h.height, view);
-  std::vector<uint8_t> mask = needed_pixels(warp);
+  PifScene scene(file, view.static_layer);
+  return relight_view(scene, lights, view, report);
+}
 
-  CoefficientMaps maps(h.width, h.height, h.lmax, h.channels);
-  std::vector<uint8_t> tile_needed(size_t(h.tile_count()), 0);
-  for (int y = 0; y < h.height; ++y)
-    for (int x = 0; x < h.width; ++x)
-      if (mask[size_t(y) * h.width + x])
-        tile_needed[size_t(y / h.tile_size) * h.tiles_x() + x / h.tile_size] = 1;
+Image relight_view(PifScene& scene, std::span<const Light> lights, const ViewSpec& view,
+                   ViewReport* report) {
+  const PifHeader& h = scene.header();
+  const ViewWarp warp = view_warp(camera_from_meta(h.meta, scene.source()), h.width, h.height, view);
+  const std::vector<uint8_t> mask = needed_pixels(warp);
+  const Image relit = scene.relight(lights, mask.data());
   ViewReport r;
   r.tiles_total = h.tile_count();
-  for (int t = 0; t < h.tile_count(); ++t)
-    if (tile_needed[t]) {
-      reader.decode_tile(t, maps);
-      ++r.tiles_decoded;
-    }
-
-  if (reader.has_shadow_layer()) {  // shadows traced through the hull from every surface point
-    std::vector<float> depth = reader.read_depth();
-    SurfacePoints points = surface_points_from_meta(h.meta, h.width, h.height, depth, source);
-    const ShadowLayer layer = shadow_layer_from_sections(
-        reader.read_hull_section(), reader.read_selector_section(), maps.pixels(), source);
-    Image relit = relight_scene(maps, lights, &points, source, &layer);
-    if (view.static_layer) add_static_layer(relit, reader.read_static_layer(), h.width);
-    for (uint8_t m : mask) r.pixels_relit += m;
-    r.pixels_total = long(maps.pixels());
-    if (report) *report = r;
-    return sample_view(relit, warp);
-  }
-  // Distant lights: one dot product per needed pixel and channel.
-  ChannelWeights weights = fold_distant_lights(lights, h.lmax);
-  Image relit(h.width, h.height, 3);
-  const int K = maps.count(), channels = std::min(h.channels, 3);
-  const long pixels = long(maps.pixels());
-#pragma omp parallel for schedule(static)
-  for (long p = 0; p < pixels; ++p) {
-    if (!mask[p]) continue;
-    for (int c = 0; c < channels; ++c) {
-      float acc = 0;
-      for (int k = 0; k < K; ++k) acc += weights.w[c][k] * maps.map(c, k)[p];
-      relit.pixels[p * 3 + c] = acc;
-    }
-  }
-  if (any_positional(lights)) {
-    std::vector<float> depth = reader.read_depth();
-    SurfacePoints points = surface_points_from_meta(h.meta, h.width, h.height, depth, source);
-    std::vector<Image> slides;
-    std::vector<Emitter> emitters = make_emitters(lights, slides);
-    add_emitters(maps, emitters, points, relit, mask.data());
-  }
-  if (view.static_layer) add_static_layer(relit, reader.read_static_layer(), h.width);
+  r.tiles_decoded = scene.tiles_touched();
   for (uint8_t m : mask) r.pixels_relit += m;
-  r.pixels_total = pixels;
+  r.pixels_total = long(h.width) * h.height;
   if (report) *report = r;
   return sample_view(relit, warp);
 }
