@@ -23,7 +23,8 @@ set(PLENILLUM_PUBLIC_HEADERS
   codec/coefficient_maps.h codec/color_transform.h codec/dct_codec.h codec/tile_codec.h
   codec/vq_codebook.h container/pif.h encode/encoder.h image/image.h image/image_io.h
   camera/camera.h light/environment_image.h light/lights.h relight/positional.h
-  relight/relight.h relight/scene_relight.h
+  relight/compressed_relightable.h relight/relight.h relight/relight_kernel.h
+  relight/scene_relight.h container/constant_pixels.h
   sh/basis.h sh/projection.h sphere/direction.h sphere/grid.h sphere/vec3.h
   sphere/world_frame.h util/error.h util/progress.h)
 foreach(header ${PLENILLUM_PUBLIC_HEADERS})

@@ -75,6 +75,7 @@ py::dict encode_capture(const std::string& capture_dir, const std::string& pif_p
   r["nonfinite_replaced"] = rep.nonfinite_replaced;
   r["shadow_layer"] = rep.shadow_layer;
   r["traced_pixels"] = rep.shadows.traced_pixels;
+  r["plain_fits_better"] = rep.shadows.plain_fits_better;
   return r;
 }
 
@@ -124,7 +125,7 @@ a capture folder of its own); shadows=False gives the seed's plain SH. Returns a
 "codec", "tiles", "reduced_order_tiles", "empty_tiles", "constant_pixels", "lmax", "fit",
 "condition_number", "design_condition", "width", "height",
 "directions", "load_seconds", "project_seconds", "write_seconds", "seconds", "strips",
-"band_rows", "passes", "buffer_bytes", "nonfinite_replaced", "shadow_layer", "traced_pixels"}.)doc");
+"band_rows", "passes", "buffer_bytes", "nonfinite_replaced", "shadow_layer", "traced_pixels", "plain_fits_better"}.)doc");
 }
 
 }  // namespace plenillum::python

@@ -73,10 +73,12 @@ void encode_one(const EncodeArgs& a) {
                  "layer needs it whole (docs/shadows.md); the .pif is the seed's plain SH\n");
   if (r.shadow_layer)
     std::fprintf(stderr, "shadow layer: hull %dx%dx%d of %.4g units, %llu of %llu pixels traced "
-                 "(mean agreement with the capture's shadows %.3f); hull %.2f s, agreement %.2f s\n",
+                 "(mean agreement with the capture's shadows %.3f; %llu more agreed but plain SH fits "
+                 "their samples better); hull %.2f s, agreement %.2f s\n",
                  r.shadows.hull_nx, r.shadows.hull_ny, r.shadows.hull_nz, r.shadows.hull_cell,
                  static_cast<unsigned long long>(r.shadows.traced_pixels),
                  static_cast<unsigned long long>(r.shadows.pixels), r.shadows.mean_agreement,
+                 static_cast<unsigned long long>(r.shadows.plain_fits_better),
                  r.shadows.hull_seconds, r.shadows.agreement_seconds);
   const PifWriteReport& w = r.written;
   const int count = r.projector.options.lmax >= 0 ? sh_count(r.projector.options.lmax) : 0;

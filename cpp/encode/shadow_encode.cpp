@@ -8,6 +8,7 @@
 
 #include "camera/camera_model.h"
 #include "encode/encoder.h"
+#include "sh/basis.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -187,6 +188,79 @@ std::vector<float> hull_agreement(const CaptureStack& f, const std::vector<uint8
   return agreement;
 }
 
+// Each map's luminance, [k][pixel].
+std::vector<float> luminance_maps(const CoefficientMaps& maps) {
+  const size_t pixels = maps.pixels();
+  std::vector<float> out(size_t(maps.count()) * pixels);
+  const float weight[3] = {0.2126f, 0.7152f, 0.0722f};
+  for (int k = 0; k < maps.count(); ++k)
+    for (int c = 0; c < std::min(maps.channels, 3); ++c) {
+      const float* m = maps.map(c, k);
+      float* o = out.data() + size_t(k) * pixels;
+      for (size_t p = 0; p < pixels; ++p) o[p] += weight[c] * m[p];
+    }
+  return out;
+}
+
+// Never worse than plain SH on a pixel's own samples: each traced pixel's squared luminance
+// error over the captured directions, as the layer relights it (hull visibility × S's SH) and as
+// plain SH does (f's SH). V·S drops what lights a pixel inside its shadow (Cycles' bounce light),
+// which plain SH keeps: where the pixel's shadowed samples hold such light and plain SH fits
+// better by `margin` × N/(N − K) (its in-sample error is biased low by what its K coefficients
+// fit of the N samples), the pixel is untraced. Measured (docs/shadows.md, "Never worse"):
+// Blender's soft light scene gets its Sun, Spot and square area light back to within 0.3 dB of
+// plain SH (from 1-1.4 dB under), the attic and the posts scene keep their figures. Returns how
+// many pixels it untraced.
+// A pixel's shadowed samples hold light worth keeping when they sum to more than this share of
+// its lit ones (the posts scene, POV-Ray without radiosity: none; Cycles' bounce light: more).
+constexpr double kLightInShadow = 0.05;
+
+uint64_t untrace_where_plain_fits_better(const CaptureStack& f, const CoefficientMaps& plain,
+                                         const CoefficientMaps& s, const VisibilityHull& hull,
+                                         const SurfacePoints& points, double margin,
+                                         std::vector<uint8_t>& traced) {
+  const long pixels = long(f.pixels());
+  const int K = plain.count();
+  const std::vector<float> lum_f = luminance_maps(plain), lum_s = luminance_maps(s);
+  std::vector<double> err_layer(size_t(pixels), 0), err_plain(size_t(pixels), 0);
+  // Light the capture holds where the hull shadows the pixel, and where it does not.
+  std::vector<double> in_shadow(size_t(pixels), 0), in_light(size_t(pixels), 0);
+  ShBasis basis(plain.lmax);
+  std::vector<float> y(static_cast<size_t>(K)), visibility;
+  for (int i = 0; i < f.grid.size(); ++i) {
+    const Vec3 d = f.grid.direction(i);
+    basis.eval(float(d.x), float(d.y), float(d.z), y.data());
+    hull_visibility(hull, points.xyz, d, traced.data(), visibility);
+    const float* frame = f.frame(i);
+#pragma omp parallel for schedule(static)
+    for (long p = 0; p < pixels; ++p) {
+      if (!traced[size_t(p)]) continue;
+      float fit_f = 0, fit_s = 0;
+      for (int k = 0; k < K; ++k) {
+        fit_f += y[size_t(k)] * lum_f[size_t(k) * pixels + p];
+        fit_s += y[size_t(k)] * lum_s[size_t(k) * pixels + p];
+      }
+      const float truth = luminance(frame + 3 * p);
+      const double el = visibility[size_t(p)] * fit_s - truth, ep = fit_f - truth;
+      err_layer[size_t(p)] += el * el;
+      err_plain[size_t(p)] += ep * ep;
+      (visibility[size_t(p)] > 0.5f ? in_light : in_shadow)[size_t(p)] += std::max(truth, 0.f);
+    }
+  }
+  // Plain SH's in-sample error is biased low by as much as its K coefficients fit of the N
+  // samples' noise and edges: the margin grows by N / (N − K).
+  const int n = f.grid.size();
+  margin *= n > K ? double(n) / double(n - K) : 1e30;
+  uint64_t untraced = 0;
+  for (long p = 0; p < pixels; ++p)
+    if (traced[size_t(p)] && in_shadow[size_t(p)] > kLightInShadow * in_light[size_t(p)] &&
+        err_layer[size_t(p)] > margin * err_plain[size_t(p)]) {
+      traced[size_t(p)] = 0;
+      ++untraced;
+    }
+  return untraced;
+}
+
 }  // namespace
 
 ShadowEncoding encode_shadow_layer(const CaptureStack& shadowed, CaptureStack unshadowed,
@@ -225,6 +299,11 @@ ShadowEncoding encode_shadow_layer(const CaptureStack& shadowed, CaptureStack un
 
   CoefficientMaps plain = project_capture(shadowed, projector);
   out.maps = project_capture(unshadowed, projector);  // now holds S
+  if (o.never_worse) {
+    out.report.plain_fits_better = untrace_where_plain_fits_better(
+        shadowed, plain, out.maps, out.layer.hull, points, o.plain_fit_margin, out.layer.traced);
+    out.report.traced_pixels -= out.report.plain_fits_better;
+  }
   const int K = out.maps.count();
   for (int c = 0; c < out.maps.channels; ++c)
     for (int k = 0; k < K; ++k) {

@@ -28,10 +28,13 @@ struct ShadowEncodeOptions {
   double min_agreement = 0.85;   // traced where the hull matches this share of the pixel's masks
   int min_samples = 8;           // ... over at least this many significant samples
   bool unshadowed_max = true;    // S = max(f, U); false: S = U alone (the bench's ablation)
+  bool never_worse = true;       // untraced where plain SH fits the pixel's own samples better
+  double plain_fit_margin = 2.25;  // ... by this factor × N/(N−K) in squared error
 };
 
 struct ShadowEncodeReport {
   uint64_t traced_pixels = 0, pixels = 0;
+  uint64_t plain_fits_better = 0;  // pixels the hull agreed on that plain SH explains better
   double mean_agreement = 0;  // over pixels with enough significant samples
   double hull_seconds = 0, agreement_seconds = 0;
   int hull_nx = 0, hull_ny = 0, hull_nz = 0;

@@ -287,6 +287,7 @@ StreamEncodeReport encode_with_shadow_layer(const fs::path& dir, const fs::path&
   nlohmann::json meta = pif_meta(m, report.projector);
   meta["shadows"] = {{"method", "visibility_hull"},
                      {"traced_pixels", enc.report.traced_pixels},
+                     {"plain_fits_better", enc.report.plain_fits_better},
                      {"hull", {{"cells", {enc.report.hull_nx, enc.report.hull_ny, enc.report.hull_nz}},
                                {"cell", enc.report.hull_cell}}},
                      {"min_agreement", o.shadow.min_agreement}};

@@ -166,17 +166,19 @@ def test_split_bake_by_two_processes_encodes_like_one(out, baked):
 # Each Blender light type and the World on the asymmetric light scene (tests/blender/
 # light_scene.py: 64x48 from its perspective camera, 8x16 grid, 16 samples, l_max 6, depth and
 # so the unshadowed pass and the shadow layer) against Cycles at 256 samples, no gain or shift
-# fitted. Measured (dB, shadow layer; plain SH before it in brackets): sun 31.2 (32.6), point
-# 32.7 (33.1), spot 30.0 (31.1), area square 33.3 (34.1), rectangle 30.1 (29.8), disk 35.0
-# (34.9), ellipse 32.2 (31.8), world colour 31.0 (32.3), world texture 30.7 (32.9); point_hard
-# (radius 0, hard shadows, not held to a floor) 35.1 (36.1). The shadow layer relights a traced
-# pixel as visibility x unshadowed shading, so the bounce light Cycles puts into shadows is lost:
-# on this soft-shadow scene with much indirect light that costs the Sun and the World 1-2 dB; the
-# rectangle close to the cube gains (its near-field shadow is traced, not band-limited). Floors
-# sit about 1 dB under the figures. Cycles with a fixed seed renders the same pixels run after run.
-LIGHT_FLOORS = {"sun": 30.2, "point": 31.7, "spot": 29.0, "area_square": 32.3,
-                "area_rectangle": 29.1, "area_disk": 34.0, "area_ellipse": 31.2,
-                "world_colour": 30.0, "world_hdri": 29.7}
+# fitted. Measured (dB, shadow layer; plain SH before it in brackets): sun 32.3 (32.6), point
+# 32.8 (33.1), spot 31.0 (31.1), area square 34.0 (34.1), rectangle 30.7 (29.8), disk 35.5
+# (34.9), ellipse 32.3 (31.8), world colour 30.9 (32.3), world texture 32.1 (32.9). The shadow
+# layer relights a traced pixel as visibility x unshadowed shading, which loses the bounce light
+# Cycles puts into shadows; the encoder untraces the pixels whose shadowed samples hold light and
+# whose own samples plain SH explains better (docs/shadows.md, "Never worse"). Without that rule
+# the Sun measured 31.2, the Spot 30.1 and the square 33.3, under the floors below; the World
+# still loses 0.8-1.4 dB to plain SH. The rectangle close to the cube gains (its near-field
+# shadow is traced, not band-limited). Floors sit about 0.4 dB under the figures. Cycles with a
+# fixed seed renders the same pixels run after run.
+LIGHT_FLOORS = {"sun": 31.9, "point": 32.4, "spot": 30.6, "area_square": 33.6,
+                "area_rectangle": 30.3, "area_disk": 35.0, "area_ellipse": 31.9,
+                "world_colour": 30.5, "world_hdri": 31.7}
 
 
 @pytest.fixture(scope="module")
