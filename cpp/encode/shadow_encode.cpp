@@ -66,42 +66,6 @@ std::vector<uint8_t> unshadowed_and_masks(const CaptureStack& f, CaptureStack& u
   return masks;
 }
 
-// Each pixel's surface normal from the surface points (core frame, facing the eye), or NaN where
-// no neighbour gives one. Per axis it takes the neighbour nearer in space, so a normal at an
-// object's silhouette comes from the object's own surface and not from the gap to the background.
-std::vector<Vec3> surface_normals(const SurfacePoints& points, Vec3 eye) {
-  const int W = points.width, H = points.height;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  std::vector<Vec3> normals(size_t(W) * H, Vec3{nan, nan, nan});
-  auto at = [&](int x, int y) {
-    const float* q = points.xyz.data() + 3 * (size_t(y) * W + x);
-    return Vec3{q[0], q[1], q[2]};
-  };
-  auto valid = [](Vec3 v) { return !std::isnan(v.x); };
-  // The shorter of the two one-sided differences along an axis (zero vector if neither).
-  auto tangent = [&](Vec3 c, int x0, int y0, int x1, int y1, bool has0, bool has1) {
-    Vec3 a = has0 ? at(x0, y0) : Vec3{nan, nan, nan}, b = has1 ? at(x1, y1) : Vec3{nan, nan, nan};
-    const bool va = valid(a), vb = valid(b);
-    if (va && (!vb || length(c - a) <= length(b - c))) return c - a;
-    if (vb) return b - c;
-    return Vec3{0, 0, 0};
-  };
-#pragma omp parallel for schedule(static)
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const Vec3 c = at(x, y);
-      if (!valid(c)) continue;
-      const Vec3 tx = tangent(c, x - 1, y, x + 1, y, x > 0, x + 1 < W);
-      const Vec3 ty = tangent(c, x, y - 1, x, y + 1, y > 0, y + 1 < H);
-      Vec3 n = cross(tx, ty);
-      const double len = length(n);
-      if (!(len > 0)) continue;
-      n = n * (1.0 / len);
-      normals[size_t(y) * W + x] = dot(n, eye - c) >= 0 ? n : n * -1.0;
-    }
-  return normals;
-}
-
 // Drops (marks 0) the samples whose surface faces away from the light: no direct light reaches
 // them, so whatever light they have is indirect, present in the shadowed frame and its twin
 // alike. Left in, such a sample reads as lit, and its "lit" ray towards the light runs through
@@ -109,14 +73,18 @@ std::vector<Vec3> surface_normals(const SurfacePoints& points, Vec3 eye) {
 // faces hollowed the cube and lost most of its shadow).
 void drop_back_facing(std::vector<uint8_t>& masks, const CaptureStack& f,
                       const SurfacePoints& points, Vec3 eye) {
-  const std::vector<Vec3> normals = surface_normals(points, eye);
+  // No depth-edge limit: at a silhouette the nearer neighbour is the object's own surface.
+  const std::vector<float> normals = surface_normals(points.xyz, points.width, points.height, eye,
+                                                     std::numeric_limits<double>::infinity());
   const long pixels = long(f.pixels());
   for (int i = 0; i < f.grid.size(); ++i) {
     const Vec3 d = f.grid.direction(i);
     uint8_t* m = masks.data() + size_t(i) * pixels;
 #pragma omp parallel for schedule(static)
     for (long p = 0; p < pixels; ++p)
-      if (m[p] != 0 && !std::isnan(normals[p].x) && dot(normals[p], d) <= 0) m[p] = 0;
+      if (m[p] != 0 && !std::isnan(normals[3 * p]) &&
+          normals[3 * p] * d.x + normals[3 * p + 1] * d.y + normals[3 * p + 2] * d.z <= 0)
+        m[p] = 0;
   }
 }
 

@@ -10,8 +10,6 @@
 #include "sphere/grid.h"
 #include "util/error.h"
 
-#include <algorithm>
-
 namespace plenillum {
 
 using nlohmann::json;
