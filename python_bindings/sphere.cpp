@@ -107,7 +107,7 @@ towards +z). POV-Ray coordinates are the core's as they are; Blender: core = (x,
           "matrix",
           [](const WorldFrame& f) {
             std::vector<double> r;
-            for (const Vec3& row : f.rows) r.insert(r.end(), {row.x, row.y, row.z});
+            for (const Vec3& row : f.to_core_matrix.rows) r.insert(r.end(), {row.x, row.y, row.z});
             return adopt_vector(std::move(r), {3, 3});
           },
           "The 3x3 matrix M with core = M @ renderer.")

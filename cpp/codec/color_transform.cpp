@@ -13,19 +13,23 @@ ColorSpace parse_color_space(const std::string& name, const std::string& field) 
   throw Error(field + ": unknown colour space '" + name + "' (expected rgb or ycocg)");
 }
 
-const Matrix3& forward_matrix(ColorSpace space) {
-  static const Matrix3 identity{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
-  static const Matrix3 ycocg{{{0.25f, 0.5f, 0.25f}, {0.5f, 0, -0.5f}, {-0.25f, 0.5f, -0.25f}}};
+const Mat3& forward_matrix(ColorSpace space) {
+  static const Mat3 identity;
+  static const Mat3 ycocg{{Vec3{0.25, 0.5, 0.25}, Vec3{0.5, 0, -0.5}, Vec3{-0.25, 0.5, -0.25}}};
   return space == ColorSpace::rgb ? identity : ycocg;
 }
 
-const Matrix3& inverse_matrix(ColorSpace space) {
-  static const Matrix3 identity{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
-  static const Matrix3 ycocg{{{1, 1, -1}, {1, 0, 1}, {1, -1, -1}}};
+const Mat3& inverse_matrix(ColorSpace space) {
+  static const Mat3 identity;
+  static const Mat3 ycocg{{Vec3{1, 1, -1}, Vec3{1, 0, 1}, Vec3{1, -1, -1}}};
   return space == ColorSpace::rgb ? identity : ycocg;
 }
 
-void transform_planes(const Matrix3& m, float* c0, float* c1, float* c2, size_t n) {
+void transform_planes(const Mat3& matrix, float* c0, float* c1, float* c2, size_t n) {
+  // In float, as the planes are: the YCoCg entries are exact in float.
+  float m[3][3];
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m[r][c] = float(matrix(r, c));
   for (size_t i = 0; i < n; ++i) {
     float a = c0[i], b = c1[i], c = c2[i];
     c0[i] = m[0][0] * a + m[0][1] * b + m[0][2] * c;

@@ -4,8 +4,9 @@
 // instead of being applied per pixel (see inverse_matrix).
 #pragma once
 
-#include <array>
 #include <string>
+
+#include "sphere/mat3.h"
 
 namespace plenillum {
 
@@ -13,13 +14,11 @@ enum class ColorSpace { rgb, ycocg };
 std::string to_string(ColorSpace space);
 ColorSpace parse_color_space(const std::string& name, const std::string& field);
 
-using Matrix3 = std::array<std::array<float, 3>, 3>;
-
 // rows: output channel; columns: input channel. forward: RGB → stored; inverse: stored → RGB.
-const Matrix3& forward_matrix(ColorSpace space);
-const Matrix3& inverse_matrix(ColorSpace space);
+const Mat3& forward_matrix(ColorSpace space);
+const Mat3& inverse_matrix(ColorSpace space);
 
 // Applies m to each pixel's three channel values across three planes of n floats.
-void transform_planes(const Matrix3& m, float* c0, float* c1, float* c2, size_t n);
+void transform_planes(const Mat3& m, float* c0, float* c1, float* c2, size_t n);
 
 }  // namespace plenillum

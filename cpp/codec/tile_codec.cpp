@@ -58,14 +58,14 @@ CodecConfig CodecConfig::from_json(const nlohmann::json& j, int channels, int co
 std::vector<float> steps_for_target_psnr(double peak, double target_db, int channels, int count,
                                          ColorSpace color) {
   double delta = peak * std::pow(10.0, -target_db / 20) / std::sqrt(count / (48 * std::numbers::pi));
-  // A stored plane j reaches RGB channel r with gain inv[r][j], so its noise adds
-  // g_j = Σ_r inv[r][j]² times to the RGB total. Equal g_j·σ_j² (the high-rate optimum) with
+  // A stored plane j reaches RGB channel r with gain inv(r, j), so its noise adds
+  // g_j = Σ_r inv(r, j)² times to the RGB total. Equal g_j·σ_j² (the high-rate optimum) with
   // the RGB mean kept at the target gives Δ_j = Δ/√g_j.
-  const Matrix3& inv = inverse_matrix(color);
+  const Mat3& inv = inverse_matrix(color);
   std::vector<float> steps(size_t(channels) * count);
   for (int c = 0; c < channels; ++c) {
     double gain = 0;
-    for (int r = 0; r < 3; ++r) gain += c < 3 ? double(inv[r][c]) * inv[r][c] : 1.0 / 3;
+    for (int r = 0; r < 3; ++r) gain += c < 3 ? double(inv(r, c)) * inv(r, c) : 1.0 / 3;
     for (int k = 0; k < count; ++k) steps[size_t(c) * count + k] = float(delta / std::sqrt(gain));
   }
   return steps;

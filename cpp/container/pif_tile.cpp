@@ -156,7 +156,7 @@ void decode_tile_payload(const uint8_t* data, size_t size, const PifTileRect& re
   const TileHeader& th = tile.header;
   const size_t pixels = size_t(rect.width) * rect.height;
   const std::vector<float> planes = decode_tile_body(tile, rect, codec, where);
-  const Matrix3& inv = inverse_matrix(codec.color);
+  const Mat3& inv = inverse_matrix(codec.color);
   const bool rgb = codec.color == ColorSpace::rgb || maps.channels != 3;
   for (int k = 0; k < maps.count(); ++k) {
     float* dst[3] = {};

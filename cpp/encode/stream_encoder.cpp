@@ -114,7 +114,7 @@ struct VqGather {
   // Takes the samples' pixels that lie in `strip` (rows y0 .. y0 + strip.height).
   void add(const CoefficientMaps& strip, int y0) {
     const int bw = (width + 3) / 4;
-    const Matrix3& m = forward_matrix(color);
+    const Mat3& m = forward_matrix(color);
     for (size_t s = 0; s < blocks.size(); ++s)
       for (int e = 0; e < 16; ++e) {
         const int bx = int(blocks[s] % bw), by = int(blocks[s] / bw);

@@ -52,7 +52,7 @@ json frames_json() {
   json frames = json::object();
   for (const char* name : {"povray", "blender", "core"}) {
     json rows = json::array();
-    for (const Vec3& r : world_frame_by_name(name, "frame").rows) rows.push_back(vec_json(r));
+    for (const Vec3& r : world_frame_by_name(name, "frame").to_core_matrix.rows) rows.push_back(vec_json(r));
     frames[name] = rows;
   }
   return frames;

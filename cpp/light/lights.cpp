@@ -82,47 +82,39 @@ Vec3 aim_field(const JsonFields& f, Vec3 position_renderer) {
   throw Error(f.source() + ": give \"point_at\" (a position) or \"axis\" (the way the light faces)");
 }
 
-// Row-major 3×3 product.
-std::array<double, 9> mul(const std::array<double, 9>& a, const std::array<double, 9>& b) {
-  std::array<double, 9> r{};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k) r[i * 3 + j] += a[i * 3 + k] * b[k * 3 + j];
-  return r;
-}
-
 // POV-Ray's rotate <x, y, z> (degrees; about x, then y, then z) as a column-vector matrix.
-std::array<double, 9> euler_rotation(Vec3 deg) {
+Mat3 euler_rotation(Vec3 deg) {
   const double k = 3.14159265358979323846 / 180;
   double cx = std::cos(deg.x * k), sx = std::sin(deg.x * k), cy = std::cos(deg.y * k),
          sy = std::sin(deg.y * k), cz = std::cos(deg.z * k), sz = std::sin(deg.z * k);
-  std::array<double, 9> rx{1, 0, 0, 0, cx, -sx, 0, sx, cx};
-  std::array<double, 9> ry{cy, 0, sy, 0, 1, 0, -sy, 0, cy};
-  std::array<double, 9> rz{cz, -sz, 0, sz, cz, 0, 0, 0, 1};
-  return mul(rz, mul(ry, rx));
+  const Mat3 rx{{Vec3{1, 0, 0}, Vec3{0, cx, -sx}, Vec3{0, sx, cx}}};
+  const Mat3 ry{{Vec3{cy, 0, sy}, Vec3{0, 1, 0}, Vec3{-sy, 0, cy}}};
+  const Mat3 rz{{Vec3{cz, -sz, 0}, Vec3{sz, cz, 0}, Vec3{0, 0, 1}}};
+  return rz * (ry * rx);
 }
 
 // A 3×3 rotation matrix given as three rows (renderer coordinates), row-major.
-std::array<double, 9> matrix_field(const JsonFields& f) {
+Mat3 matrix_field(const JsonFields& f) {
   const std::string field = f.field("rotation");
   const json& v = f.raw()["rotation"];
-  std::array<double, 9> r{};
+  Mat3 r;
   for (int i = 0; i < 3; ++i) {
     if (!v[i].is_array() || v[i].size() != 3)
       f.fail(field, "must be 3 degrees about x, y, z or 3 rows of 3 numbers");
+    double row[3];
     for (int k = 0; k < 3; ++k) {
       if (!v[i][k].is_number() || !std::isfinite(v[i][k].get<double>()))
         f.fail(field, "must hold finite numbers");
-      r[i * 3 + k] = v[i][k].get<double>();
+      row[k] = v[i][k].get<double>();
     }
+    r.rows[size_t(i)] = {row[0], row[1], row[2]};
   }
   for (int a = 0; a < 3; ++a)  // orthonormal rows, determinant +1: a rotation, nothing else
     for (int b = 0; b < 3; ++b) {
-      double d = r[a * 3] * r[b * 3] + r[a * 3 + 1] * r[b * 3 + 1] + r[a * 3 + 2] * r[b * 3 + 2];
+      double d = dot(r.rows[size_t(a)], r.rows[size_t(b)]);
       if (std::abs(d - (a == b ? 1 : 0)) > 1e-6) f.fail(field, "must be a rotation matrix");
     }
-  if (dot(cross(Vec3{r[0], r[1], r[2]}, Vec3{r[3], r[4], r[5]}), Vec3{r[6], r[7], r[8]}) < 0)
-    f.fail(field, "must be a rotation matrix (it is a reflection)");
+  if (determinant(r) < 0) f.fail(field, "must be a rotation matrix (it is a reflection)");
   return r;
 }
 
@@ -130,18 +122,17 @@ std::array<double, 9> matrix_field(const JsonFields& f) {
 // environment_direction gives them for POV-Ray's (centre +z, right +x, up +y); the matrix
 // takes those to the renderer's panorama_forward, its view right and its panorama_up, so a
 // Blender world texture lights a Blender capture the way Blender shows it.
-std::array<double, 9> environment_layout(const WorldFrame& frame) {
+Mat3 environment_layout(const WorldFrame& frame) {
   Vec3 f = frame.panorama_forward, u = frame.panorama_up;
-  Vec3 r = view_right(frame.right_handed, f, u);
-  return {r.x, u.x, f.x, r.y, u.y, f.y, r.z, u.z, f.z};
+  return Mat3::from_columns(view_right(frame.right_handed, f, u), u, f);
 }
 
 // "rotation": degrees about the renderer's up (POV-Ray y, Blender z), [x, y, z] degrees
 // (about x, then y, then z), or a 3×3 matrix (rows), all in the lights' renderer frame; returned
 // in the core frame with the renderer's image layout, M = C·R·E (C: renderer → core, E:
 // environment_layout).
-std::array<double, 9> rotation_field(const JsonFields& f, const WorldFrame& frame) {
-  std::array<double, 9> r{1, 0, 0, 0, 1, 0, 0, 0, 1};
+Mat3 rotation_field(const JsonFields& f, const WorldFrame& frame) {
+  Mat3 r;
   if (f.has("rotation")) {
     const json& v = f.raw()["rotation"];
     if (v.is_number()) {
@@ -153,16 +144,7 @@ std::array<double, 9> rotation_field(const JsonFields& f, const WorldFrame& fram
       r = euler_rotation(f.vec3<Vec3>("rotation"));
     }
   }
-  r = mul(r, environment_layout(frame));
-  std::array<double, 9> m{};
-  for (int col = 0; col < 3; ++col) {
-    Vec3 rv{r[col], r[3 + col], r[6 + col]};
-    Vec3 c = frame.to_core(rv);
-    m[0 * 3 + col] = c.x;
-    m[1 * 3 + col] = c.y;
-    m[2 * 3 + col] = c.z;
-  }
-  return m;
+  return frame.to_core_matrix * (r * environment_layout(frame));
 }
 
 void parse_area(const JsonFields& f, const WorldFrame& frame, Light& light) {

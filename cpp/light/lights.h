@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "sphere/mat3.h"
 #include "sphere/world_frame.h"
 
 namespace plenillum {
@@ -64,7 +65,7 @@ struct Light {
   bool one_sided = false;
   // environment: rotation applied to the image's directions (renderer frame, POV-Ray's
   // rotate <x, y, z> convention: about x, then y, then z, degrees), kept as a core-frame matrix.
-  std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major
+  Mat3 rotation;
 
   std::array<float, 3> radiance() const {  // colour × intensity, per channel
     return {float(color[0] * intensity), float(color[1] * intensity), float(color[2] * intensity)};

@@ -29,8 +29,7 @@ void fold_environment(const Light& light, const Image& image, ChannelWeights& we
         const double solid = environment_pixel_solid_angle(image.width, image.height, row);
         for (int col = 0; col < image.width; ++col) {
           Vec3 e = environment_direction(image.width, image.height, col + 0.5, row + 0.5);
-          Vec3 d{m[0] * e.x + m[1] * e.y + m[2] * e.z, m[3] * e.x + m[4] * e.y + m[5] * e.z,
-                 m[6] * e.x + m[7] * e.y + m[8] * e.z};
+          const Vec3 d = m * e;
           basis.eval(d, y.data());
           for (int c = 0; c < 3; ++c) {
             const double l = image.at(col, row, c) * solid;
@@ -76,9 +75,7 @@ EnvironmentSplit split_environment(const Light& light, int lmax, double sun_rati
     const double solid = environment_pixel_solid_angle(image.width, image.height, c.row);
     const Vec3 e = environment_direction(image.width, image.height, c.col + 0.5, c.row + 0.5);
     Light l;
-    l.direction = normalize({m[0] * e.x + m[1] * e.y + m[2] * e.z,
-                             m[3] * e.x + m[4] * e.y + m[5] * e.z,
-                             m[6] * e.x + m[7] * e.y + m[8] * e.z});
+    l.direction = normalize(m * e);
     for (int ch = 0; ch < 3; ++ch) {
       l.color[ch] = float(image.at(c.col, c.row, ch) * solid * rad[ch]);
       image.at(c.col, c.row, ch) = 0;

@@ -20,16 +20,16 @@ namespace plenillum {
 
 namespace {
 
-// Weight of stored plane (j, k) in RGB channel r: w_r[k]·inv[r][j].
+// Weight of stored plane (j, k) in RGB channel r: w_r[k]·inv(r, j).
 std::vector<std::array<float, 3>> plane_weights(const CodecConfig& cfg, int stored,
                                                 const ChannelWeights& w) {
-  const Matrix3& inv = inverse_matrix(cfg.color);
+  const Mat3& inv = inverse_matrix(cfg.color);
   std::vector<std::array<float, 3>> pw(size_t(cfg.channels) * stored);
   for (int j = 0; j < cfg.channels; ++j)
     for (int k = 0; k < stored; ++k)
       for (int r = 0; r < 3; ++r)
         pw[size_t(j) * stored + k][r] =
-            k < int(w.w[r].size()) ? w.w[r][k] * (j < 3 ? inv[r][j] : 0.f) : 0.f;
+            k < int(w.w[r].size()) ? w.w[r][k] * (j < 3 ? float(inv(r, j)) : 0.f) : 0.f;
   return pw;
 }
 

@@ -5,10 +5,10 @@
 
 namespace plenillum {
 
-WorldFrame povray_frame() { return {"povray", {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}}}; }
+WorldFrame povray_frame() { return {"povray", Mat3{}}; }
 
 WorldFrame blender_frame() {
-  return {"blender", {Vec3{1, 0, 0}, Vec3{0, 0, 1}, Vec3{0, -1, 0}}, true, Vec3{1, 0, 0},
+  return {"blender", Mat3{{Vec3{1, 0, 0}, Vec3{0, 0, 1}, Vec3{0, -1, 0}}}, true, Vec3{1, 0, 0},
           Vec3{0, 0, 1}};
 }
 

@@ -11,14 +11,15 @@
 #include <array>
 #include <string>
 
+#include "sphere/mat3.h"
 #include "sphere/vec3.h"
 
 namespace plenillum {
 
 struct WorldFrame {
   std::string name = "core";  // "povray", "blender" or "core"
-  // Rows of the 3×3 matrix taking renderer coordinates to core coordinates.
-  std::array<Vec3, 3> rows{Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}};
+  // Takes renderer coordinates to core coordinates.
+  Mat3 to_core_matrix;
   // How the renderer builds a view's right from its forward and up (renderer coordinates):
   // left-handed (POV-Ray) right = up × forward, right-handed (Blender) right = forward × up.
   bool right_handed = false;
@@ -26,9 +27,9 @@ struct WorldFrame {
   // of its equirectangular images and environment textures looks along, and their up.
   Vec3 panorama_forward{0, 0, 1}, panorama_up{0, 1, 0};
 
-  Vec3 to_core(Vec3 v) const { return {dot(rows[0], v), dot(rows[1], v), dot(rows[2], v)}; }
+  Vec3 to_core(Vec3 v) const { return to_core_matrix * v; }
   Vec3 from_core(Vec3 v) const {  // the transpose, since the matrix is orthogonal
-    return rows[0] * v.x + rows[1] * v.y + rows[2] * v.z;
+    return transpose(to_core_matrix) * v;
   }
 };
 

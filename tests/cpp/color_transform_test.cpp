@@ -7,12 +7,12 @@ namespace plenillum {
 namespace {
 
 TEST(ColorTransform, InverseUndoesForwardAndGreyHasNoChroma) {
-  const Matrix3& f = forward_matrix(ColorSpace::ycocg);
-  const Matrix3& g = inverse_matrix(ColorSpace::ycocg);
+  const Mat3& f = forward_matrix(ColorSpace::ycocg);
+  const Mat3& g = inverse_matrix(ColorSpace::ycocg);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
       float s = 0;
-      for (int k = 0; k < 3; ++k) s += g[i][k] * f[k][j];
+      for (int k = 0; k < 3; ++k) s += g(i, k) * f(k, j);
       EXPECT_FLOAT_EQ(s, i == j ? 1.f : 0.f);
     }
   float r[1] = {0.7f}, gr[1] = {0.7f}, b[1] = {0.7f};

@@ -27,13 +27,13 @@ TEST(TileRelight, DctDomainEqualsDecodeThenSum) {
       auto bytes = encode_tile_planes(planes.data(), w, h, K, cfg);
       std::vector<float> decoded(planes.size());
       decode_tile_planes(bytes.data(), bytes.size(), w, h, K, cfg, decoded.data(), "t");
-      const Matrix3& inv = inverse_matrix(color);
+      const Mat3& inv = inverse_matrix(color);
       std::vector<float> expect(size_t(w) * h * 3, 0.f), got(expect.size());
       for (int j = 0; j < 3; ++j)
         for (int k = 0; k < K; ++k)
           for (int i = 0; i < w * h; ++i)
             for (int r = 0; r < 3; ++r)
-              expect[size_t(i) * 3 + r] += weights.w[r][k] * inv[r][j] * decoded[(size_t(j) * K + k) * w * h + i];
+              expect[size_t(i) * 3 + r] += weights.w[r][k] * inv(r, j) * decoded[(size_t(j) * K + k) * w * h + i];
       relight_coded_tile(bytes.data(), bytes.size(), w, h, K, cfg, weights, got.data(), "t");
       for (size_t i = 0; i < got.size(); ++i)
         ASSERT_NEAR(got[i], expect[i], 2e-5) << to_string(kind) << " " << to_string(color) << " at " << i;
