@@ -127,6 +127,10 @@ VisibilityHull carve_hull(const CaptureStack& f, const std::vector<uint8_t>& mas
     carver.mark_shadowed_rays(f.grid.direction(i), points.xyz, shadowed);
     report_progress(progress, i + 1, f.grid.size(), "carving the visibility hull");
   }
+  // After the shadowed rays: it looks only at the voxels they left maybe solid.
+  const Manifest& m = f.manifest;
+  carver.carve_in_front_of_depth(eye, CameraRays(m.camera, m.width, m.height), m.world_frame,
+                                 m.width, m.height, points.xyz, rays);
   return carver.finish();
 }
 

@@ -18,7 +18,9 @@
 #include <string>
 #include <vector>
 
+#include "camera/camera_model.h"
 #include "sphere/vec3.h"
+#include "sphere/world_frame.h"
 
 namespace plenillum {
 
@@ -68,6 +70,15 @@ class HullCarver {
   // half), or through the whole grid where the pixel saw nothing (NaN point, `rays` gives the
   // direction). points and rays are [pixel][xyz].
   void carve_eye_rays(Vec3 eye, std::span<const float> points, std::span<const float> rays);
+  // The same free space read from the depth itself (shadow/depth_carving.cpp), voxel by voxel:
+  // carved when every pixel whose ray crosses its bounding sphere sees its surface more than
+  // `margin` voxels beyond the sphere (camera in renderer coordinates, `frame` taking them to
+  // the core's; points and unit rays as above, width × height). It reaches the voxels between
+  // sparse rays, which eye rays miss. Looks only at voxels marked maybe solid so far: call it
+  // after mark_shadowed_rays.
+  void carve_in_front_of_depth(Vec3 eye, const CameraRays& camera, const WorldFrame& frame,
+                               int width, int height, std::span<const float> points,
+                               std::span<const float> rays, double margin = 1.0);
   // One grid frame: from each lit pixel's surface point towards `direction` (unit), out of the
   // grid. lit is one byte per pixel.
   void carve_lit_rays(Vec3 direction, std::span<const float> points, std::span<const uint8_t> lit);
