@@ -1,7 +1,7 @@
 // The page's controls: the list of lights (add, remove, pick one), a sphere gizmo to drag the
 // picked directional light's direction (or move a point or spot light around the eye), its
 // colour and intensity, environment presets and
-// uploads, exposure, the lights as JSON (the CLI's --lights form, editable), and looking around
+// uploads, exposure, the static layer on or off, the lights as JSON (the CLI's --lights form, editable), and looking around
 // the 360° view (drag, wheel). Every change goes through viewer.setLights with the JSON list.
 
 const srgbToLinear = (v) => (v <= 0.04045 ? v / 12.92 : Math.pow((v + 0.055) / 1.055, 2.4));
@@ -40,6 +40,9 @@ export class Controls {
     $('color').oninput = (e) => this.edit((l) => { l[this.selected].color = hexToLinear(e.target.value); });
     $('intensity').oninput = (e) => this.edit((l) => { l[this.selected].intensity = +e.target.value; });
     $('exposure').oninput = (e) => { viewer.exposure = +e.target.value; $('exposure-value').textContent = `${(+e.target.value).toFixed(1)} EV`; viewer.requestDraw(); };
+    $('static-layer').disabled = !viewer.renderer.hasStaticLayer;
+    if (!viewer.renderer.hasStaticLayer) $('static-layer').title = 'the export has no static layer';
+    $('static-layer').onchange = (e) => { viewer.renderer.setStaticLayer(e.target.checked); viewer.requestDraw(); };
     $('apply-json').onclick = () => this.apply(() => JSON.parse($('json').value));
     $('below').onchange = () => this.sync();
     this.bindGizmo();
@@ -173,6 +176,7 @@ export class Controls {
     $('color').value = linearToHex((light && light.color) || [1, 1, 1]);
     $('intensity').value = light ? light.intensity ?? 1 : 1;
     $('json').value = JSON.stringify(lights, null, 1);
+    $('static-layer').checked = this.viewer.renderer.staticOn;
     this.drawGizmo();
   }
 }

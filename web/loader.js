@@ -1,4 +1,5 @@
-// Loads an export (docs/web.md): scene.json, checked field by field, then every plane, each
+// Loads an export (docs/web.md): scene.json, checked field by field, then every plane (and the
+// depth and static layer when there), each
 // checked against the byte size scene.json records and the panorama's size. Every failure is an
 // Error whose message names the file and what is wrong; nothing is fetched from anywhere else.
 
@@ -41,7 +42,11 @@ function checkScene(scene) {
         !p.scale.every(Number.isFinite))
       throw new LoadError(`scene.json: planes[${k}] needs "file" and a "scale" of 3 numbers`);
   });
-  for (const p of [...scene.planes, ...(scene.depth ? [scene.depth] : [])])
+  const layer = scene.static_layer;
+  if (layer && !(typeof layer.file === 'string' && Array.isArray(layer.scale) && layer.scale.length === 3 &&
+                 layer.scale.every((v) => Number.isFinite(v) && v >= 0)))
+    throw new LoadError('scene.json: field "static_layer" needs "file" and a "scale" of 3 numbers ≥ 0');
+  for (const p of [...scene.planes, ...(scene.depth ? [scene.depth] : []), ...(layer ? [layer] : [])])
     if (!(scene.files && Number.isInteger(scene.files[p.file])))
       throw new LoadError(`scene.json: field "files" does not give the size of ${p.file}`);
   if (!scene.camera || !['equirect', 'cylindrical', 'perspective'].includes(scene.camera.model))
@@ -98,4 +103,10 @@ export async function loadDepth(base, scene) {
   if (scene.depth && !(Number.isFinite(scene.depth.max) && scene.depth.max >= 0))
     throw new LoadError('scene.json: field "depth.max" must be a number ≥ 0');
   return loadPlane(base, scene, scene.depth);
+}
+
+// The static layer's plane (what the scene shows without the grid light), or null when the
+// export has none.
+export async function loadStaticLayer(base, scene) {
+  return loadPlane(base, scene, scene.static_layer || null);
 }

@@ -5,11 +5,13 @@
 //                                 resolved when the frame under the new lights is drawn
 //   window.plenillum.frameMs()    the last frame's GPU-and-draw time in milliseconds
 //   window.plenillum.setView(v)   {yaw, pitch, fov} of the 360° view, degrees
+//   window.plenillum.setStaticLayer(on)  adds the export's static layer or leaves it out
+//                                 (`plenillum relight --no-static-layer`); ?static=0 starts without
 // and, for tests and embedding, lights() (the current list), shBasis(lmax, dirs) and
 // weights() (the folded per-channel weights, [c·K + k]).
 // ?view=flat shows the flat image at its own resolution; the default is the 360° view.
 
-import { loadScene, loadPlanes, loadDepth, fetchText } from './loader.js';
+import { loadScene, loadPlanes, loadDepth, loadStaticLayer, fetchText } from './loader.js';
 import { parseLights, POSITIONAL } from './lights.js';
 import { ShBasis, foldDistantLights } from './sh.js';
 import { Renderer } from './renderer.js';
@@ -124,15 +126,17 @@ async function start() {
   showStatus('loading scene.json');
   const scene = await loadScene('./');
   mark('scene_json');
-  const [vertex, relight, display, planes, depth] = await Promise.all([
+  const [vertex, relight, display, planes, depth, staticLayer] = await Promise.all([
     fetchText('fullscreen.vert.glsl'), fetchText('relight.frag.glsl'), fetchText('display.frag.glsl'),
     loadPlanes('./', scene, (done, total) => showStatus(`loading coefficient planes ${done}/${total}`)),
-    loadDepth('./', scene),
+    loadDepth('./', scene), loadStaticLayer('./', scene),
   ]);
   mark('planes_decoded');
-  const renderer = new Renderer(canvas, { vertex, relight, display }, scene, planes, depth);
+  const renderer = new Renderer(canvas, { vertex, relight, display }, scene, planes, depth, staticLayer);
   planes.forEach((bitmap) => bitmap.close());
-  if (depth) depth.close();
+  for (const bitmap of [depth, staticLayer]) if (bitmap) bitmap.close();
+  // ?static=0 starts without the static layer, as `plenillum relight --no-static-layer`.
+  if (params.get('static') === '0') renderer.setStaticLayer(false);
   mark('textures_uploaded');
   const viewer = new Viewer(scene, renderer);
   const controls = new Controls(viewer, scene, PRESETS);
@@ -160,6 +164,15 @@ const api = {
     Object.assign(viewer, view);
     viewer.draw();
     return viewer.renderer.lastFrameMs;
+  },
+  // Adds the static layer (true) or leaves it out (false: the new lights alone, as
+  // --no-static-layer); draws now. Resolves with whether it is shown.
+  async setStaticLayer(on) {
+    const { viewer, controls } = await started;
+    viewer.renderer.setStaticLayer(on);
+    viewer.draw();
+    controls.sync();
+    return viewer.renderer.staticOn;
   },
   frameMs: () => NaN,
   lights: () => [],

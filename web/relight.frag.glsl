@@ -12,7 +12,8 @@
 // a power curve, c0 = s0·t^γ; plane k ≥ 1 the ratio c_k / c0 = s_k·(255t − 128)/127. So
 // Σ_k W_k c_k = c0·(W_0 + Σ_{k≥1} W_k r_k); for the distant weights the page folds s_k·255/127
 // into u_weights[k] and W_0 − Σ W_k s_k·128/127 into u_bias: one multiply-add per coefficient.
-// A later per-pixel visibility factor (hard shadows) multiplies `sum` as one more texture.
+// A later per-pixel visibility factor (hard shadows) multiplies `sum` as one more texture. The
+// static layer, when the export has one, is added last, as the core's add_static_layer does.
 //
 // The page compiles it twice, with POSITIONAL 0 and 1 defined after the first line: the
 // positional code, even unused, makes a software rasteriser's every pixel slower.
@@ -29,6 +30,12 @@ uniform vec3 u_scale0;            // s0 per channel
 uniform float u_gamma;            // the DC curve's γ
 uniform vec3 u_bias;
 uniform vec3 u_weights[MAX_COEFFS];  // index 0 unused
+// The static layer (what the scene shows without the grid light, cpp/relight/static_layer.h),
+// added to the relit sum; plane 0's power curve: u_static_scale·t^γ. u_static_on 0: left out
+// (the CLI's --no-static-layer), or the export has none.
+uniform sampler2D u_static;
+uniform vec3 u_static_scale;
+uniform int u_static_on;
 
 out vec4 o_radiance;
 
@@ -156,5 +163,8 @@ void main() {
     }
   }
 #endif
-  o_radiance = vec4(c0 * sum, 1.0);
+  vec3 radiance = c0 * sum;
+  if (u_static_on != 0)
+    radiance += u_static_scale * pow(texelFetch(u_static, p, 0).rgb, vec3(u_gamma));
+  o_radiance = vec4(radiance, 1.0);
 }

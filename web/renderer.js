@@ -1,6 +1,7 @@
 // WebGL2 side of the viewer: the coefficient planes as one texture array, a relight pass into a
 // float target at the panorama's resolution (relight.frag.glsl, the core's kernel), and a
-// display pass (display.frag.glsl: flat or 360°, exposure, sRGB). Relighting runs only when the
+// display pass (display.frag.glsl: flat or 360°, exposure, sRGB); the static layer, when the
+// export has one, is one more texture the relight pass adds. Relighting runs only when the
 // lights change; looking around re-runs the display pass alone.
 
 const MAX_COEFFS = 100;
@@ -33,8 +34,8 @@ function program(gl, vertex, fragment, name) {
 
 export class Renderer {
   // shaders: {vertex, relight, display} GLSL sources; scene: scene.json; planes: ImageBitmaps;
-  // depth: the depth plane's ImageBitmap, or null.
-  constructor(canvas, shaders, scene, planes, depth) {
+  // depth, staticLayer: the depth's and the static layer's ImageBitmaps, or null.
+  constructor(canvas, shaders, scene, planes, depth, staticLayer = null) {
     const gl = canvas.getContext('webgl2', { alpha: false, antialias: false, preserveDrawingBuffer: true });
     if (!gl) throw new Error('this browser has no WebGL2: the viewer relights on the GPU with WebGL2');
     if (!gl.getExtension('EXT_color_buffer_float'))
@@ -49,7 +50,11 @@ export class Renderer {
     this.displayPass = program(gl, shaders.vertex, shaders.display, 'display.frag.glsl');
     this.vao = gl.createVertexArray();
     this.uploadPlanes(planes);
-    this.depth = depth ? this.uploadDepth(depth) : null;
+    this.depth = depth ? this.uploadTexture2D(depth) : null;
+    // Without a layer a 1x1 black texture stands in: the sampler is bound either way.
+    this.staticLayer = this.uploadTexture2D(staticLayer || new ImageData(1, 1));
+    this.hasStaticLayer = !!staticLayer;
+    this.staticOn = this.hasStaticLayer;
     this.createTarget();
     this.weights = null;
     this.emitters = [];
@@ -78,9 +83,12 @@ export class Renderer {
     for (const p of [gl.TEXTURE_MIN_FILTER, gl.TEXTURE_MAG_FILTER]) gl.texParameteri(gl.TEXTURE_2D_ARRAY, p, gl.NEAREST);
   }
 
-  uploadDepth(bitmap) {
+  // A plane read texel by texel (the depth, the static layer), as stored: no colour conversion.
+  uploadTexture2D(bitmap) {
     const gl = this.gl, texture = gl.createTexture();
     gl.bindTexture(gl.TEXTURE_2D, texture);
+    gl.pixelStorei(gl.UNPACK_COLORSPACE_CONVERSION_WEBGL, gl.NONE);
+    gl.pixelStorei(gl.UNPACK_PREMULTIPLY_ALPHA_WEBGL, false);
     gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA8, bitmap.width, bitmap.height);
     gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, bitmap.width, bitmap.height, gl.RGBA, gl.UNSIGNED_BYTE, bitmap);
     for (const p of [gl.TEXTURE_MIN_FILTER, gl.TEXTURE_MAG_FILTER]) gl.texParameteri(gl.TEXTURE_2D, p, gl.NEAREST);
@@ -118,6 +126,12 @@ export class Renderer {
       }
     }
     this.weights = { w, bias };
+    this.dirty = true;
+  }
+
+  // Adds the static layer to the relit image (on) or leaves it out, as --no-static-layer does.
+  setStaticLayer(on) {
+    this.staticOn = !!on && this.hasStaticLayer;
     this.dirty = true;
   }
 
@@ -179,6 +193,12 @@ export class Renderer {
     gl.uniform1f(u.u_gamma, this.scene.dc_gamma);
     gl.uniform3fv(u.u_bias, this.weights.bias);
     gl.uniform3fv(u.u_weights, this.weights.w);
+    // Unit 2: samplers of different types must never share a unit (u_depth has unit 1).
+    gl.activeTexture(gl.TEXTURE2);
+    gl.bindTexture(gl.TEXTURE_2D, this.staticLayer);
+    gl.uniform1i(u.u_static, 2);
+    gl.uniform1i(u.u_static_on, this.staticOn ? 1 : 0);
+    gl.uniform3fv(u.u_static_scale, this.hasStaticLayer ? this.scene.static_layer.scale : [0, 0, 0]);
     this.setEmitterUniforms(u);
     gl.bindVertexArray(this.vao);
     gl.drawArrays(gl.TRIANGLES, 0, 3);

@@ -21,9 +21,10 @@ void run_export_web(const ExportWebArgs& a) {
   options.lmax = a.lmax;
   options.leave_out_static_layer = a.no_static_layer;
   WebExportReport r = export_web(a.input, a.output, options, progress_line("export web"));
-  std::printf("%s: %dx%d, l_max %d, %d planes%s; data %.2f MB, %.2f MB in all\n",
+  std::printf("%s: %dx%d, l_max %d, %d planes%s%s; data %.2f MB, %.2f MB in all\n",
               a.output.c_str(), r.width, r.height, r.lmax, r.planes,
               r.depth ? " and depth" : " (no depth: point and spot lights unavailable)",
+              r.static_layer ? ", static layer" : "",
               r.data_bytes / 1e6, r.total_bytes / 1e6);
   std::printf("serve it with e.g. `python3 -m http.server -d %s` and open "
               "http://127.0.0.1:8000/ (add ?view=flat for the flat image)\n",
@@ -43,8 +44,8 @@ void add_export_command(CLI::App& app) {
   web->add_option("--lmax", args->lmax, "Export only bands up to this l_max (at most 9)")
       ->check(CLI::Range(0, 64));
   web->add_flag("--no-static-layer", args->no_static_layer,
-                "Export a .pif that has a static layer without it (the page shows the new lights "
-                "alone; it cannot add the layer back yet)");
+                "Leave the .pif's static layer out of the export (the page shows the new lights "
+                "alone; with the layer, the page's \"static layer\" box does that)");
   web->callback([args] { run_export_web(*args); });
 }
 

@@ -106,8 +106,8 @@ void move_into_place(const fs::path& tmp, const fs::path& out_dir) {
   if (ec) throw Error(out_dir.string() + ": cannot move the export into place: " + ec.message());
 }
 
-json write_data(const PifContents& pif, int lmax, const fs::path& dir, const ProgressFn& progress,
-                WebExportReport& report) {
+json write_data(const PifContents& pif, int lmax, bool leave_out_static_layer, const fs::path& dir,
+                const ProgressFn& progress, WebExportReport& report) {
   json planes = json::array(), files = json::object();
   const int count = sh_count(lmax);
   for (int k = 0; k < count; ++k) {
@@ -126,8 +126,16 @@ json write_data(const PifContents& pif, int lmax, const fs::path& dir, const Pro
     depth = {{"file", "depth.png"}, {"max", d.max_depth}};
     files["depth.png"] = fs::file_size(dir / "depth.png");
   }
+  json layer = nullptr;
+  if (!pif.static_layer.empty() && !leave_out_static_layer) {
+    WebPlane s = quantise_web_static(pif.static_layer, pif.maps.width, pif.maps.height);
+    write_png_bytes(dir / "static.png", s.width, s.height, 3, s.rgb);
+    layer = {{"file", "static.png"}, {"scale", {s.scale[0], s.scale[1], s.scale[2]}}};
+    files["static.png"] = fs::file_size(dir / "static.png");
+    report.static_layer = true;
+  }
   for (auto& [name, size] : files.items()) report.data_bytes += size.get<uint64_t>();
-  return {{"planes", planes}, {"depth", depth}, {"files", files}};
+  return {{"planes", planes}, {"depth", depth}, {"static_layer", layer}, {"files", files}};
 }
 
 }  // namespace
@@ -152,10 +160,6 @@ WebExportReport export_web(const fs::path& pif_path, const fs::path& out_dir,
   if (!pif.visibility_hull.empty())
     throw Error(source + " has a shadow layer (docs/shadows.md), which the web viewer does not "
                 "trace yet: export a .pif encoded with --no-shadows (plain SH)");
-  if (!pif.static_layer.empty() && !options.leave_out_static_layer)
-    throw Error(source + " has a static layer (what the scene shows without the grid light: its "
-                "own lights, sky, emitters), which the web viewer cannot add back yet: export "
-                "with --no-static-layer to show the new lights alone");
   const int lmax = options.lmax < 0 ? pif.maps.lmax : options.lmax;
   if (lmax > pif.maps.lmax)
     throw Error(source + ": --lmax " + std::to_string(lmax) + " is above the file's l_max " +
@@ -188,7 +192,7 @@ WebExportReport export_web(const fs::path& pif_path, const fs::path& out_dir,
   WebExportReport report{pif.maps.width, pif.maps.height, lmax, sh_count(lmax),
                          !pif.depth.empty()};
   try {
-    scene.update(write_data(pif, lmax, tmp, progress, report));
+    scene.update(write_data(pif, lmax, options.leave_out_static_layer, tmp, progress, report));
     report.total_bytes = report.data_bytes + copy_assets(assets, tmp);
     std::string text = scene.dump(1);
     write_text(tmp / "scene.json", text);

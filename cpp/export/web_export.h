@@ -1,7 +1,8 @@
 // `plenillum export web`: a .pif as a folder a browser relights from any static file server,
 // offline (docs/web.md): the page's own files (the repository's web/ folder) plus the data —
 // scene.json (size, order, camera, frame, how to decode the planes) and one 8-bit PNG plane per
-// SH coefficient (export/web_planes.h), and the depth as 24-bit PNG when the .pif has it.
+// SH coefficient (export/web_planes.h), the depth as 24-bit PNG when the .pif has it, and the
+// static layer as static.png when it has one.
 #pragma once
 
 #include <cstdint>
@@ -19,14 +20,16 @@ constexpr int kWebMaxLmax = 9;
 struct WebExportOptions {
   int lmax = -1;  // bands to export (−1: the file's own l_max, which must be ≤ kWebMaxLmax)
   std::filesystem::path assets_dir;  // the page's files; empty: web_assets_dir()
-  // The page cannot add a static layer back yet: a .pif with one is refused unless this says to
-  // export the new lights alone.
+  // A .pif's static layer (what the scene shows without the grid light) is exported as
+  // static.png, which the page adds to every relit image (its "static layer" control leaves it
+  // out); this leaves it out of the export: the page shows the new lights alone.
   bool leave_out_static_layer = false;
 };
 
 struct WebExportReport {
   int width = 0, height = 0, lmax = 0, planes = 0;
   bool depth = false;
+  bool static_layer = false;  // static.png written
   uint64_t data_bytes = 0, total_bytes = 0;  // the planes and depth; everything written
 };
 

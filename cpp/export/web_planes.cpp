@@ -23,6 +23,18 @@ uint8_t ratio_byte(double r, double scale) {
   return uint8_t(128 + std::lround(127 * t));
 }
 
+// Writes n values (every `stride`-th of `v`) as bytes b = 255·(v/scale)^(1/γ) into every third
+// byte of `out`, scale the largest value (negative values as 0); returns the scale.
+double power_curve_bytes(const float* v, size_t stride, size_t n, uint8_t* out) {
+  double top = 0;
+  for (size_t p = 0; p < n; ++p) top = std::max(top, double(v[p * stride]));
+  for (size_t p = 0; p < n; ++p) {
+    double t = top > 0 ? std::max(0.0, double(v[p * stride])) / top : 0;
+    out[p * 3] = uint8_t(std::lround(255 * std::pow(t, 1 / kWebDcGamma)));
+  }
+  return top;
+}
+
 }  // namespace
 
 double sh_ratio_bound(int l, int m) {
@@ -55,11 +67,7 @@ WebPlane quantise_web_plane(const CoefficientMaps& maps, int k) {
     double dc_max = 0;
     for (size_t p = 0; p < n; ++p) dc_max = std::max(dc_max, double(dc[p]));
     if (k == 0) {
-      plane.scale[c] = dc_max;
-      for (size_t p = 0; p < n; ++p) {
-        double t = dc_max > 0 ? std::max(0.0, double(dc[p])) / dc_max : 0;
-        plane.rgb[p * 3 + c] = uint8_t(std::lround(255 * std::pow(t, 1 / kWebDcGamma)));
-      }
+      plane.scale[c] = power_curve_bytes(dc, 1, n, plane.rgb.data() + c);
       continue;
     }
     const float* ck = maps.map(c, k);
@@ -72,6 +80,21 @@ WebPlane quantise_web_plane(const CoefficientMaps& maps, int k) {
       plane.rgb[p * 3 + c] =
           dc[p] > floor ? ratio_byte(double(ck[p]) / dc[p], plane.scale[c]) : uint8_t(128);
   }
+  return plane;
+}
+
+WebPlane quantise_web_static(const std::vector<float>& layer, int width, int height) {
+  const size_t n = size_t(width) * size_t(height);
+  if (layer.size() != n * 3)
+    throw Error("web export: the static layer holds " + std::to_string(layer.size()) +
+                " values, not " + std::to_string(n * 3) + " (" + std::to_string(width) + "x" +
+                std::to_string(height) + " RGB)");
+  WebPlane plane;
+  plane.width = width;
+  plane.height = height;
+  plane.rgb.assign(n * 3, 0);
+  for (int c = 0; c < 3; ++c)
+    plane.scale[c] = power_curve_bytes(layer.data() + c, 3, n, plane.rgb.data() + c);
   return plane;
 }
 

@@ -29,6 +29,11 @@ double sh_ratio_bound(int l, int m);
 // Quantises coefficient k of every channel (maps must have 3 channels).
 WebPlane quantise_web_plane(const CoefficientMaps& maps, int k);
 
+// The static layer ([y][x][rgb], what the scene shows without the grid light, which the page
+// adds to the relit sum) through plane 0's power curve: v = scale·(b/255)^γ per channel, so its
+// error too is relative to the pixel's own brightness.
+WebPlane quantise_web_static(const std::vector<float>& layer, int width, int height);
+
 // What a page decodes from a plane's byte b (for tests and reports): c0 or the ratio.
 double decode_web_dc(uint8_t b, double scale);
 double decode_web_ratio(uint8_t b, double scale);

@@ -94,6 +94,27 @@ TEST(WebPlanes, DepthRoundTripsAndMarksTheBackground) {
   EXPECT_EQ(decode(3), 16777215u);
 }
 
+// The static layer through plane 0's power curve: each value back within half a byte step of
+// the curve, i.e. relative to its own brightness (γ/255/t² ≈ 0.4 % at a tenth of the peak).
+TEST(WebPlanes, StaticLayerRoundTripsRelativeToItsPixel) {
+  const int w = 5, h = 2;
+  std::vector<float> layer(w * h * 3);
+  for (size_t i = 0; i < layer.size(); ++i) layer[i] = float(0.01 + 0.3 * i);
+  layer[4] = -0.5f;  // below 0 (half-float rounding of a dark frame): stored as 0
+  WebPlane p = quantise_web_static(layer, w, h);
+  for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(float(p.scale[c]), layer[size_t(w * h - 1) * 3 + c]);
+  for (size_t i = 0; i < layer.size(); ++i) {
+    const double v = std::max(0.f, layer[i]), s = p.scale[i % 3];
+    const double t = std::pow(v / s, 1 / kWebDcGamma), step = 0.5 / 255;
+    const double lo = s * std::pow(std::max(0.0, t - step), kWebDcGamma);
+    const double hi = s * std::pow(std::min(1.0, t + step), kWebDcGamma);
+    const double got = decode_web_dc(p.rgb[i], s);
+    EXPECT_GE(got, lo - 1e-12) << i;
+    EXPECT_LE(got, hi + 1e-12) << i;
+  }
+  EXPECT_THROW(quantise_web_static(layer, w + 1, h), Error);
+}
+
 struct ExportScratch {
   TempFolder tmp;
   std::filesystem::path pif = tmp.path / "a.pif";

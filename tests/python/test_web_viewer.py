@@ -314,3 +314,96 @@ def test_exposure_is_a_gain_before_srgb(export, server, browser):
     cli = cli_png(export, [{**light, "intensity": 2}], "exposure")
     assert psnr8(page, cli) >= 35
     assert psnr8(page, cli_png(export, [light], "no_exposure")) < 30
+
+
+# A scene that lights itself: the bundled cube on its floor plus a light of its own and a sky,
+# unguarded, so its capture keeps them as the static layer (docs/povray.md, "Static layer").
+LIT_SCENE = """#declare CUBE_FLOOR = 1;
+#include "{cube}"
+light_source {{ <-3, 4, -2> color rgb <0.45, 0.4, 0.35> }}
+sky_sphere {{ pigment {{ gradient y color_map {{ [0 rgb <0.05, 0.08, 0.2>] [1 rgb <0.4, 0.6, 1>] }} }} }}
+"""
+STATIC_LIGHTS = [{"type": "directional", "direction": [0.5, 0.8, -0.3], "color": [1, 0.8, 0.6],
+                  "intensity": 0.8}]
+
+
+@pytest.fixture(scope="module")
+def static_export(tmp_path_factory):
+    """The scene captured (perspective 64x48, 6x12 grid), encoded, and exported twice: with its
+    static layer, and with --no-static-layer."""
+    base = tmp_path_factory.mktemp("web_static")
+    scene = base / "lit_cube.pov"
+    scene.write_text(LIT_SCENE.format(cube=os.path.join(ROOT, "povray_templates", "scenes", "cube.pov")))
+    run("capture", "povray", scene, "--grid", "6x12", "--camera", "perspective", "--fov", "60",
+        "--size", "64x48", "--eye", "2.5,1.5,-2", "--look-at", "0,0,0", "--no-unshadowed",
+        "-o", base / "capture")
+    run("encode", base / "capture", "--lmax", LMAX, "--no-shadows", "-o", base / "lit.pif")
+    out = run("export", "web", base / "lit.pif", "-o", base / "site")
+    assert "static layer" in out.stdout, out.stdout
+    run("export", "web", base / "lit.pif", "--no-static-layer", "-o", base / "site_without")
+    (base / "lights.json").write_text(json.dumps(STATIC_LIGHTS))
+    for flag, name in (([], "with"), (["--no-static-layer"], "without")):
+        run("relight", base / "lit.pif", "--lights", base / "lights.json", *flag,
+            "-o", base / f"cli_{name}.png")
+    return base
+
+
+def static_page(browser, site, query="?view=flat"):
+    s = StaticServer(site)
+    try:
+        assert "error" not in open_page(browser, s.url, query)
+        result = call_api(browser, "return await window.plenillum.setLights(args[0]);", STATIC_LIGHTS)
+        assert not (isinstance(result, dict) and "error" in result), result
+        return canvas_pixels(browser), s
+    except BaseException:
+        s.stop()
+        raise
+
+
+def test_static_layer_is_added_as_the_cli_adds_it(static_export, browser):
+    """The page adds the export's static layer (static.png) to the relit sum: its pixels match
+    `plenillum relight`'s; unticking "static layer" (or setStaticLayer(false), or ?static=0)
+    matches `relight --no-static-layer`. The two CLI images differ a lot, so the comparison can
+    tell one from the other."""
+    scene = json.loads((static_export / "site" / "scene.json").read_text())
+    assert scene["static_layer"]["file"] == "static.png" and max(scene["static_layer"]["scale"]) > 0.1
+    with_cli = np.asarray(Image.open(static_export / "cli_with.png").convert("RGB"))
+    without_cli = np.asarray(Image.open(static_export / "cli_without.png").convert("RGB"))
+    assert psnr8(with_cli, without_cli) < 25, "the scene's own light and sky must show"
+    page, server = static_page(browser, static_export / "site")
+    try:
+        assert page.shape == with_cli.shape == (48, 64, 3)
+        box = browser.find_element("id", "static-layer")
+        assert box.is_enabled() and box.is_selected()
+        print(f"static layer: page vs CLI {psnr8(page, with_cli):.1f} dB, "
+              f"max |diff| {np.abs(page.astype(int) - with_cli).max()}")
+        assert psnr8(page, with_cli) >= 35
+        box.click()  # the page's --no-static-layer
+        call_api(browser, "await new Promise((r) => requestAnimationFrame(() => setTimeout(r, 50)));")
+        assert not box.is_selected()
+        unticked = canvas_pixels(browser)
+        assert psnr8(unticked, without_cli) >= 35
+        assert call_api(browser, "return await window.plenillum.setStaticLayer(true);") is True
+        assert psnr8(canvas_pixels(browser), with_cli) >= 35 and box.is_selected()
+        assert call_api(browser, "return await window.plenillum.setStaticLayer(false);") is False
+        assert np.array_equal(canvas_pixels(browser), unticked)
+        assert "error" not in open_page(browser, server.url, "?view=flat&static=0")
+        call_api(browser, "await window.plenillum.setLights(args[0]);", STATIC_LIGHTS)
+        assert np.array_equal(canvas_pixels(browser), unticked)
+    finally:
+        server.stop()
+
+
+def test_export_without_the_static_layer(static_export, browser):
+    """`export web --no-static-layer`: no static.png, the box is disabled, the page shows the new
+    lights alone."""
+    site = static_export / "site_without"
+    scene = json.loads((site / "scene.json").read_text())
+    assert scene["static_layer"] is None and not (site / "static.png").exists()
+    page, server = static_page(browser, site)
+    try:
+        assert not browser.find_element("id", "static-layer").is_enabled()
+        without_cli = np.asarray(Image.open(static_export / "cli_without.png").convert("RGB"))
+        assert psnr8(page, without_cli) >= 35
+    finally:
+        server.stop()
