@@ -49,15 +49,26 @@ std::vector<std::string> povray_args(const PovrayInvocation& inv, const PovrayRu
                                 "-P",
                                 "-X",
                                 "-V",  // no display, anti-aliasing, pause, key abort, progress
-                                "+WT" + std::to_string(inv.threads),
-                                "+KFI" + std::to_string(run.first),
-                                "+KFF" + std::to_string(run.last)};
+                                "+WT" + std::to_string(inv.threads)};
+  if (run.first == run.last) {
+    // POV-Ray takes +KFI k +KFF k with k = 0 or 1 (its defaults) as "no animation" and renders
+    // frame_number 0: frame 1 alone came out as frame 0. A two-frame animation cut to its first
+    // frame (+SF/+EF) renders frame k as frame k, whatever k.
+    const std::string k = std::to_string(run.first);
+    for (const std::string& flag :
+         {"+KFI" + k, "+KFF" + std::to_string(run.first + 1), "+SF" + k, "+EF" + k})
+      a.push_back(flag);
+  } else {
+    a.push_back("+KFI" + std::to_string(run.first));
+    a.push_back("+KFF" + std::to_string(run.last));
+  }
   for (const auto& lib : inv.library_paths) a.push_back("+L" + lib.string());
   for (const auto& d : inv.declares) a.push_back("Declare=" + d);
   return a;
 }
 
-// POV-Ray does not number the file of a run 0-0 (it is not an animation then): f_.exr.
+// POV-Ray does not number the file of a run that is not an animation: f_.exr (every run is one
+// now, see povray_args; kept for POV-Ray builds that name a one-frame subset so).
 constexpr int kUnnumbered = -1;
 
 // The frame files POV-Ray has opened so far in `dir`, by frame number.

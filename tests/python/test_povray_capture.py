@@ -242,6 +242,64 @@ def test_probe_skips_directions_under_the_floor(tmp_path):
     assert rendered_count(r.stdout) == 0 and "8 skipped earlier" in r.stdout
 
 
+# The cube on its floor with a light of its own (so probes are measured against the dark frame),
+# seen from above: lights from below the floor light nothing the camera sees.
+LIT_FLOOR_SCENE = """#declare CUBE_FLOOR = 1;
+#include "{cube}"
+light_source {{ <-2, 4, -3> color rgb 0.3 }}
+"""
+
+
+def test_probe_skips_exactly_what_lights_nothing(tmp_path):
+    """--probe (group probes, docs/povray.md "Probe") against the same capture rendered whole:
+    every direction it skipped renders, at full size, as the dark frame (static.exr) to 1e-6,
+    so the encoder's zero for it is exact, and the relit image does not change. It must find the
+    directions from below the floor, and the quarter rows that are black around the horizon."""
+    scene = tmp_path / "lit_floor.pov"
+    scene.write_text(LIT_FLOOR_SCENE.format(cube=CUBE))
+    view = ("--grid", "6x8", "--size", "48x32", "--camera", "perspective", "--fov", "50",
+            "--eye", "0.4,3.5,-1.2", "--look-at", "0,0,0", "--no-unshadowed")
+    probed, whole = tmp_path / "probed", tmp_path / "whole"
+    r = plenillum("capture", "povray", scene, *view, "--probe", "-o", probed)
+    plenillum("capture", "povray", scene, *view, "-o", whole)
+    m = json.loads((probed / "manifest.json").read_text())
+    skipped = [f for f in m["frames"] if f.get("skipped")]
+    below = [f for f in m["frames"] if f["direction"][1] < 0]
+    assert len(skipped) >= len(below) == 24, r.stdout
+    assert all(f in skipped for f in below)
+    assert f"{len(skipped)} skipped (probe: black)" in r.stdout
+    dark = read_exr(whole / "static.exr")
+    assert dark.max() > 0.1  # the scene's own light: skipped means "equals the dark frame"
+    for f in skipped:
+        assert np.abs(read_exr(whole / f["file"]) - dark).max() < 1e-6, f
+    for f in m["frames"]:
+        if not f.get("skipped"):
+            assert np.abs(read_exr(whole / f["file"]) - dark).max() > 1e-3, f
+    light = tmp_path / "light.json"
+    light.write_text(json.dumps([{"type": "directional", "direction": [0.4, 0.7, -0.6]}]))
+    relit = []
+    for cap in (probed, whole):
+        plenillum("encode", cap, "--lmax", 3, "--no-shadows", "-o", cap / "s.pif")
+        plenillum("relight", cap / "s.pif", "--lights", light, "-o", cap / "relit.exr")
+        relit.append(read_exr(cap / "relit.exr"))
+    assert relit[0].max() > 0.1
+    np.testing.assert_allclose(relit[0], relit[1], rtol=0, atol=1e-6)
+
+
+def test_a_run_of_frame_1_alone_renders_frame_1(tmp_path):
+    """POV-Ray takes +KFI1 +KFF1 (its defaults) as no animation and renders frame_number 0: a
+    resume or share that left frame 1 alone to render got frame 0's image. Each single frame
+    must equal the same frame of a whole capture."""
+    whole = tmp_path / "whole"
+    capture_cube(whole, "--no-unshadowed")
+    for k in (0, 1, 2):
+        one = tmp_path / f"one{k}"
+        capture_cube(one, "--no-unshadowed", "--frames", f"{k}-{k}")
+        name = f"frame_{k:04d}.exr"
+        np.testing.assert_array_equal(read_exr(one / name), read_exr(whole / name))
+    assert np.abs(read_exr(whole / "frame_0001.exr") - read_exr(whole / "frame_0000.exr")).max() > 0.1
+
+
 def test_other_settings_in_the_same_folder_are_refused(tmp_path):
     out = tmp_path / "cap"
     capture_cube(out)
