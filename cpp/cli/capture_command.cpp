@@ -23,7 +23,7 @@ struct CaptureArgs {
   double fov = 0;  // 0: the model's default
   std::string views, plane;  // two_plane: SxT views, the plane's extent W,H between outer eyes
   double focus = 0;          // two_plane: focal-plane distance; 0: |look_at - eye|
-  int jobs = 2, frames_per_run = 0;
+  int jobs = 0, frames_per_run = 0;  // jobs 0: default_povray_jobs()
   bool probe = false, depth = false, no_unshadowed = false, check = false, no_static_layer = false;
   double depth_scale = kDefaultDepthScale;
   std::vector<std::string> declares;
@@ -94,7 +94,7 @@ void run_reference(const CaptureArgs& a) {
   PovrayReferenceOptions o;
   o.povray = settings_from(a);
   o.output = a.output;
-  o.threads = a.jobs;
+  o.threads = a.jobs > 0 ? a.jobs : povray_image_threads(default_povray_jobs());
   o.progress = progress_line("povray reference");
   std::vector<Light> lights = read_lights_file(a.reference, povray_frame());
   render_povray_reference(o, lights);
@@ -151,7 +151,7 @@ void run_farm(const CLI::App& cmd, const FarmArgs& farm, const CaptureArgs& a) {
   c.grid.layout = parse_grid_layout(a.layout, "--layout");
   parse_pair(a.size, c.width, c.height);
   c.output = a.output;
-  c.jobs = a.jobs;
+  c.jobs = a.jobs > 0 ? a.jobs : 2;  // Slurm CPUs per share
   c.depth = a.depth;
   run_farm_capture(cmd, farm, c);
 }
@@ -163,7 +163,7 @@ PovrayCaptureOptions capture_options(const CaptureArgs& a) {
   o.grid.layout = parse_grid_layout(a.layout, "--layout");
   o.output_dir = a.output;
   if (!a.frames.empty()) o.frames = parse_frame_range(a.frames, "--frames");
-  o.jobs = a.jobs;
+  o.jobs = a.jobs > 0 ? a.jobs : default_povray_jobs();
   o.probe = a.probe;
   o.depth = a.depth;
   o.depth_scale = a.depth_scale;
@@ -282,9 +282,12 @@ void add_capture_command(CLI::App& app) {
                   "|look-at - eye|)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--frames", a->frames, "Render only grid indices A-B (inclusive)");
-  cmd->add_option("--jobs", a->jobs, "POV-Ray processes at once (one thread each)")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
+  cmd->add_option("--jobs", a->jobs,
+                  "POV-Ray processes at once, one thread each (default: 4 per core, " +
+                      std::to_string(default_povray_jobs()) +
+                      " here: a frame's time is mostly POV-Ray's idle overhead); --reference: "
+                      "its threads (default: the cores)")
+      ->check(CLI::Range(1, 256));
   cmd->add_option("--frames-per-run", a->frames_per_run,
                   "Frames per POV-Ray process (default: automatic)")
       ->check(CLI::Range(1, 100000));

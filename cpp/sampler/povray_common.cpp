@@ -3,11 +3,13 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <fstream>
 #include <regex>
 #include <system_error>
+#include <thread>
 
 #include "camera/camera_model.h"
 #include "sampler/child_process.h"
@@ -97,6 +99,14 @@ TempDir::~TempDir() {
 }
 
 }  // namespace povray_detail
+
+int default_povray_jobs() {
+  return std::clamp(4 * int(std::max(1u, std::thread::hardware_concurrency())), 2, 32);
+}
+
+int povray_image_threads(int jobs) {
+  return std::clamp(jobs, 1, int(std::max(1u, std::thread::hardware_concurrency())));
+}
 
 fs::path povray_templates_dir(const PovraySettings& settings) {
   fs::path dir = settings.templates_dir;

@@ -99,7 +99,8 @@ PovrayCheckReport check_povray_scene(const PovrayCaptureOptions& o) {
   PovrayCheckReport r;
   const int pw = std::max(4, s.width / std::max(1, o.probe_divisor));
   const int ph = std::max(2, s.height / std::max(1, o.probe_divisor));
-  r.dark = povray_detail::render_dark_frame(s, pw, ph, work.path() / "dark.exr", o.jobs,
+  r.dark = povray_detail::render_dark_frame(s, pw, ph, work.path() / "dark.exr",
+                                            povray_image_threads(o.jobs),
                                             o.progress);
   PovrayReferenceOptions one;
   one.povray = s;

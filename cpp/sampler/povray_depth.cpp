@@ -72,7 +72,7 @@ void render_depth_pass(const PovrayCaptureOptions& o, const fs::path& exe, const
     write_text_atomically(dir / kDepthScene,
                           depth_scene(dir / kDepthInclude, fs::absolute(s.scene), wrap));
     TempDir work(dir);
-    PovrayPool pool(invocation_for(s, exe, dir / kDepthScene, std::max(1, o.jobs)), work.path(),
+    PovrayPool pool(invocation_for(s, exe, dir / kDepthScene, povray_image_threads(o.jobs)), work.path(),
                     1);
     Image image;
     pool.run(

@@ -14,6 +14,7 @@
 #include "image/image_io.h"
 #include "sampler/povray_internal.h"
 #include "sampler/povray_pool.h"
+#include "sampler/povray_probe.h"
 #include "sampler/povray_sdl.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
@@ -30,6 +31,8 @@ const char* kCaptureScene = "plenillum_capture.pov";
 const char* kSkipSuffix = kSkipMarkerSuffix;
 const char* kDepthFile = "depth.exr";
 const char* kStaticFile = "static.exr";
+const char* kGroupsInclude = "plenillum_groups.inc";
+const char* kGroupsScene = "plenillum_groups.pov";
 
 void note(const LogFn& log, const std::string& message) {
   if (log) log(message);
@@ -85,19 +88,6 @@ bool frame_is_valid(const fs::path& file, int width, int height, std::string& wh
   }
 }
 
-// The largest |value − dark| of an image (dark: the scene without the grid light at the same
-// size, or empty: zero), so a probe of a scene that lights itself is black where the grid light
-// adds nothing.
-float max_value(const Image& image, const Image& dark = {}) {
-  const bool minus = dark.pixels.size() == image.pixels.size();
-  float m = 0;
-  for (size_t i = 0; i < image.pixels.size(); ++i) {
-    const float v = image.pixels[i] - (minus ? dark.pixels[i] : 0.f);
-    m = std::max(m, std::isfinite(v) ? std::abs(v) : INFINITY);
-  }
-  return m;
-}
-
 Manifest manifest_for(const PovrayCaptureOptions& o, const SphereGrid& grid,
                       const std::string& version, const fs::path& templates) {
   Manifest m;
@@ -131,7 +121,8 @@ DarkFrameReport dark_frame(const PovrayCaptureOptions& o, const fs::path& dir, M
     TempDir work(dir);
     const int pw = std::max(4, s.width / std::max(1, o.probe_divisor));
     const int ph = std::max(2, s.height / std::max(1, o.probe_divisor));
-    DarkFrameReport d = render_dark_frame(s, pw, ph, work.path() / "dark.exr", o.jobs, o.progress);
+    DarkFrameReport d = render_dark_frame(s, pw, ph, work.path() / "dark.exr",
+                                          povray_image_threads(o.jobs), o.progress);
     d.left_in_frames = true;
     return d;
   }
@@ -236,6 +227,71 @@ std::vector<int> images_to_render(const Manifest& m, const fs::path& dir, int fi
   return todo;
 }
 
+// The dark frame at probe size and at full size (empty: the scene shows nothing on its own).
+void dark_images(const PovrayCaptureOptions& o, const fs::path& dir, const fs::path& work,
+                 const DarkFrameReport& dark, GroupProbe& p) {
+  if (!(dark.max_value > 0)) return;
+  const PovraySettings& s = o.povray;
+  render_dark_frame(s, p.probe_width, p.probe_height, work / "probe_dark.exr", 1, o.progress);
+  p.probe_dark = read_image(work / "probe_dark.exr");
+  if (dark.static_layer) {
+    p.dark = read_image(dir / kStaticFile);
+  } else {  // --no-static-layer: the dark frame was rendered at probe size only
+    render_dark_frame(s, s.width, s.height, work / "dark.exr", 1, o.progress);
+    p.dark = read_image(work / "dark.exr");
+  }
+}
+
+// --probe: group probes (povray_probe.h) over the frames still to render, then over the twins
+// of the frames found black (shadows can blacken a frame whose unshadowed twin is lit: a light
+// from below the floor still reaches the objects' sides). Black ones get a skip marker and
+// leave `todo`.
+void probe_groups(const PovrayCaptureOptions& o, const SphereGrid& grid, const fs::path& dir,
+                  const fs::path& exe, const fs::path& work, PovrayCaptureReport& report,
+                  Manifest& manifest, std::vector<int>& todo) {
+  const PovraySettings& s = o.povray;
+  const int n = grid.size();
+  std::vector<int> frames;
+  for (int k : todo)
+    if (k < n) frames.push_back(k);
+  GroupProbe p;
+  p.include = dir / kGroupsInclude;
+  p.grid_include = dir / kGridInclude;
+  write_text_atomically(dir / kGroupsScene,
+                        povray_wrapper_scene(p.include, fs::absolute(s.scene),
+                                             "group probes: several grid lights per frame_number"));
+  p.invocation = invocation_for(s, exe, dir / kGroupsScene, 1);
+  p.work_dir = work;
+  p.jobs = o.jobs;
+  p.probe_width = std::max(4, s.width / std::max(1, o.probe_divisor));
+  p.probe_height = std::max(2, s.height / std::max(1, o.probe_divisor));
+  p.width = s.width, p.height = s.height;
+  p.black_level = o.probe_black_level;
+  p.progress = o.progress;
+  dark_images(o, dir, work, report.dark, p);
+  auto skip = [&](const GroupProbeResult& r, FramePass pass, int& probed, int& skipped) {
+    probed += r.frames;
+    report.povray_runs += r.povray_runs;
+    for (int i : r.black) {
+      write_text_atomically(dir / (image_file(manifest, {i, pass}) + kSkipSuffix),
+                            "probe: black\n");
+      ++skipped;
+      std::erase(todo, frame_number({i, pass}, n));
+    }
+    apply_skip_markers(manifest, dir);
+    write_manifest(manifest, dir);
+  };
+  if (!frames.empty())
+    skip(probe_black_directions(p, grid, frames, false), FramePass::shadowed, report.probed,
+         report.skipped_black);
+  std::vector<int> twins;
+  for (int k : todo)
+    if (k >= n && manifest.frames[size_t(k - n)].skipped) twins.push_back(k - n);
+  if (!twins.empty())
+    skip(probe_black_directions(p, grid, twins, true), FramePass::unshadowed,
+         report.unshadowed.probed, report.unshadowed.skipped_black);
+}
+
 }  // namespace
 
 FrameRange parse_frame_range(const std::string& text, const std::string& field) {
@@ -308,58 +364,9 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
 
   TempDir work(dir);
   PovrayInvocation inv = invocation_for(s, exe, dir / kCaptureScene, 1);
-  int per_run =
+  if (o.probe && !todo.empty()) probe_groups(o, grid, dir, exe, work.path(), report, manifest, todo);
+  const int per_run =
       o.frames_per_run > 0 ? o.frames_per_run : automatic_frames_per_run(int(todo.size()), o.jobs);
-
-  // Probes `numbers` at reduced size: black ones get a skip marker and leave `todo`.
-  const int pw = std::max(4, s.width / std::max(1, o.probe_divisor));
-  const int ph = std::max(2, s.height / std::max(1, o.probe_divisor));
-  Image probe_dark;  // a scene that lights itself: probes are measured against it
-  if (o.probe && report.dark.max_value > 0 && !todo.empty()) {
-    render_dark_frame(s, pw, ph, work.path() / "probe_dark.exr", 1, o.progress);
-    probe_dark = read_image(work.path() / "probe_dark.exr");
-  }
-  auto probe = [&](const std::vector<int>& numbers) {
-    if (numbers.empty()) return;
-    PovrayPool pool(inv, work.path() / ("probe" + std::to_string(report.povray_runs)), o.jobs);
-    std::vector<int> black;
-    long done = 0, total = long(numbers.size());
-    pool.run(
-        split_into_runs(numbers, per_run, pw, ph),
-        [&](int k, const fs::path& file) {
-          PassImage p = pass_image(k, n);
-          bool twin = p.pass == FramePass::unshadowed;
-          if (max_value(read_image(file), probe_dark) < o.probe_black_level) {
-            write_text_atomically(dir / (image_file(manifest, p) + kSkipSuffix), "probe: black\n");
-            ++(twin ? report.unshadowed.skipped_black : report.skipped_black);
-            black.push_back(k);
-          }
-          ++done;
-          ++(twin ? report.unshadowed.probed : report.probed);
-        },
-        [&] { report_progress(o.progress, done, total, "probing"); });
-    report.povray_runs += pool.processes_started();
-    std::erase_if(todo,
-                  [&](int k) { return std::find(black.begin(), black.end(), k) != black.end(); });
-    apply_skip_markers(manifest, dir);
-    write_manifest(manifest, dir);
-  };
-  if (o.probe) {
-    probe([&] {
-      std::vector<int> frames;
-      for (int k : todo)
-        if (k < n) frames.push_back(k);
-      return frames;
-    }());
-    // A twin is probed only when its frame is black: shadows can blacken a frame whose
-    // unshadowed twin is lit (a light from below the floor still reaches the objects' sides).
-    probe([&] {
-      std::vector<int> twins;
-      for (int k : todo)
-        if (k >= n && manifest.frames[size_t(k - n)].skipped) twins.push_back(k);
-      return twins;
-    }());
-  }
 
   if (!todo.empty()) {
     PovrayPool pool(inv, work.path() / "render", o.jobs);

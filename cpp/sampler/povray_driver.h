@@ -41,12 +41,21 @@ struct PovraySettings {
   double light_distance = 1e5;          // see kDefaultPovrayLightDistance
 };
 
+// POV-Ray processes a capture runs at once by default: 4 per core (at most 32). A frame's time
+// is mostly POV-Ray's idle per-frame overhead (~0.25 s of waiting, ~0.01 s of CPU at 64×48),
+// so processes beyond the cores overlap it: a 200-frame 256×128 capture took 12.9 s with 8
+// processes on 2 cores against 30.8 s with 2 (docs/povray.md, "Processes").
+int default_povray_jobs();
+// Threads for one POV-Ray process that renders a single image (dark frame, depth pass,
+// reference) with `jobs` allowed: no more than the cores, whose threads would only wait.
+int povray_image_threads(int jobs);
+
 struct PovrayCaptureOptions {
   PovraySettings povray;
   GridSpec grid;
   std::filesystem::path output_dir;
   std::optional<FrameRange> frames;  // render only these grid indices (a render-farm share)
-  int jobs = 2;                      // POV-Ray processes at once, each with one thread
+  int jobs = default_povray_jobs();  // POV-Ray processes at once, each with one thread
   bool probe = false;                // skip directions whose low-resolution probe is black
   int probe_divisor = 8;             // probe size = size / divisor (at least 4 × 2)
   double probe_black_level = 1e-6;   // a probe whose largest value is below this is black

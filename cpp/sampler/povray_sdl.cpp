@@ -72,6 +72,30 @@ std::string povray_grid_include(const CameraModel& camera, int width, int height
   return s;
 }
 
+std::string povray_groups_include(const std::filesystem::path& grid_include,
+                                  const std::vector<std::vector<int>>& groups, bool shadowless) {
+  std::string s = header("the lights of each group probe, frame_number = group");
+  s += "#include " + povray_path_literal(grid_include) + "\n";
+  s += "#declare PL_Mode = \"groups\";\n";
+  s += "#declare PL_Group_Shadowless = " + std::string(shadowless ? "true" : "false") + ";\n";
+  s += "#declare PL_Group_Count = " + std::to_string(groups.size()) + ";\n";
+  std::string first, size, members;
+  int total = 0;
+  auto append = [](std::string& list, long v) {
+    if (!list.empty()) list += ", ";
+    list += std::to_string(v);
+  };
+  for (const auto& g : groups) {
+    append(first, total);
+    append(size, long(g.size()));
+    for (int i : g) append(members, i), ++total;
+  }
+  s += "#declare PL_Group_First = array[" + std::to_string(groups.size()) + "] {" + first + "}\n";
+  s += "#declare PL_Group_Size = array[" + std::to_string(groups.size()) + "] {" + size + "}\n";
+  s += "#declare PL_Group_Members = array[" + std::to_string(total) + "] {" + members + "}\n";
+  return s;
+}
+
 std::string povray_positional_light(const Light& l, const SlideFile& slide) {
   auto r = l.radiance();
   Vec3 color{r[0], r[1], r[2]};

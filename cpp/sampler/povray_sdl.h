@@ -57,6 +57,12 @@ std::string povray_lights_include(const CameraModel& camera, int width, int heig
 //   that far from other objects.
 std::string povray_positional_light(const Light& light, const SlideFile& slide = {});
 
+// A group probe's include (povray_probe.h): includes `grid_include` (the camera and every grid
+// direction), then PL_Mode = "groups": frame_number g lights the scene with the unit light of
+// every grid index of groups[g] at once (shadowless ones when `shadowless`).
+std::string povray_groups_include(const std::filesystem::path& grid_include,
+                                  const std::vector<std::vector<int>>& groups, bool shadowless);
+
 // The depth pass's include: camera, PL_Mode = "depth" and PL_Depth_Scale (plenillum_depth.inc).
 // `fog`: the fog's grey level, 1 (white) or 0 (black; the second pass of a scene that lights
 // itself, see render_depth_pass).

@@ -120,7 +120,7 @@ def test_resume_renders_only_the_missing_twins(tmp_path):
     before = {f: os.stat(f).st_mtime_ns for f in frames}
     # Adding the pass to a capture made without it renders the 8 twins and no frame, batched
     # (2 jobs, 2 frames per run: 4 POV-Ray runs, not 8).
-    r = capture_cube(out)
+    r = capture_cube(out, "--jobs", "2")
     assert rendered_count(r.stdout) == 0 and "8 already present" in r.stdout
     assert "unshadowed pass: 8 rendered, 0 already present" in r.stdout, r.stdout
     assert "4 POV-Ray runs" in r.stdout, r.stdout
