@@ -9,6 +9,8 @@
 //   PL_Light_Distance     how far out the parallel lights sit (must exceed the scene)
 //   PL_Mode               "grid":   one unit light towards PL_Grid_Directions[frame_number]
 //                                   (frame_number ≥ PL_Grid_Size: the same light, shadowless)
+//                         "groups": a group probe, the unit lights of every grid index in
+//                                   group frame_number at once (plenillum_groups.inc)
 //                         "lights": PL_Light_Count lights, PL_Light_Directions / PL_Light_Colors
 //                                   (other light types: light_source statements in the include)
 //                         "depth":  no light; a fog of distance PL_Depth_Scale (plenillum_depth.inc)

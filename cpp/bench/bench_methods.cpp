@@ -341,7 +341,8 @@ void bench_methods(const BenchOptions& options, const Bandwidth& bw, BenchReport
     report.rows.push_back(row("skip", "capture 200 directions, no probe", captures[2].seconds * 1e3,
                               full, sample_bytes(main), kNoValue, "SH l6 quadrature PSNR"));
     char note[200];
-    std::snprintf(note, sizeof note, "%d probes, %d of 200 renders skipped; PSNR cost %.3f dB",
+    std::snprintf(note, sizeof note,
+                  "%d group probe frames, %d of 200 renders skipped; PSNR cost %.3f dB",
                   probed.probed, probed.skipped, full - psnr);
     report.rows.push_back(row("skip", "capture 200 directions, probe", probed.seconds * 1e3, psnr,
                               sample_bytes(pc), kNoValue, note));

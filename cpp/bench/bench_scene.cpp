@@ -35,7 +35,7 @@ BenchCapture ensure_capture(const BenchOptions& options, GridSpec grid, bool pro
   o.povray = bench_povray_settings(options);
   o.grid = grid;
   o.output_dir = c.dir;
-  o.jobs = 2;
+  o.jobs = default_povray_jobs();  // what `capture povray` runs: its time is what users see
   o.probe = probe;
   o.depth = depth;
   if (options.log) o.log = options.log;

@@ -34,6 +34,14 @@ pytestmark = pytest.mark.skipif(
 SIZE = (64, 48)
 GRID = (8, 16)  # Gauss-Legendre rows: l_max up to 7
 LMAX = 7
+# lathe1a's new light casts a hard shadow of the lathe across its bright floor: plain SH at
+# l_max 7 blurs it to 26.8 dB (the error image is that shadow's outline). A 12x24 grid at l_max
+# 11 holds it (28.9 dB), and --probe skips the half of that grid below the floor (light from
+# there lights nothing: the floor plane shadows the lathe), so it costs about what 8x16 did.
+FINER = {"lathe1a": ((12, 24), 11)}
+# POV-Ray processes at once, the CLI's default (default_povray_jobs): a frame's time is mostly
+# POV-Ray's idle per-frame overhead, which processes beyond the cores overlap.
+JOBS = min(32, 4 * (os.cpu_count() or 1))
 # The new light: a warm directional light from a direction between the grid's samples.
 NEW_LIGHT = {"type": "directional", "direction": [0.45, 0.8, -0.39], "color": [1.0, 0.85, 0.7],
              "intensity": 1.0}
@@ -47,13 +55,10 @@ SCENES = {
     "lathe1a": ("objects/lathe1a.pov", (0, 7, -10), (0, -0.2, 0), 45),
     "woodbox": ("advanced/woodbox.pov", (-5, 10, -15), (0, 0, 0), 45),
 }
-# Measured (64x48, 8x16 grid, l_max 7, raw): blob1a 38.5 dB, focalblur 32.3, lathe1a 26.8,
-# metallicreflection 48.8, skysph1 84.0, woodbox 39.4; floors about 2 dB below. lathe1a falls
-# short of the issue's 28 dB: the new light casts a hard shadow of the lathe across the sunlit
-# floor, and plain SH at l_max 7 blurs it (the error image is that shadow's outline); the
-# hard-shadow layer (docs/shadows.md: --depth and the unshadowed pass, 2x the frames) measured
-# 26.1 dB on it, no better.
-PSNR_FLOORS = {"blob1a": 36.5, "focalblur": 30.5, "lathe1a": 25.0, "metallicreflection": 46.0,
+# Measured (64x48, 8x16 grid, l_max 7, raw): blob1a 38.5 dB, focalblur 32.3, metallicreflection
+# 48.8, skysph1 84.0, woodbox 39.4; lathe1a (12x24, l_max 11, --probe: FINER) 28.9; floors about
+# 2 dB below, lathe1a's at the issue's 28 dB.
+PSNR_FLOORS = {"blob1a": 36.5, "focalblur": 30.5, "lathe1a": 28.0, "metallicreflection": 46.0,
                "skysph1": 70.0, "woodbox": 37.5}
 
 
@@ -80,12 +85,15 @@ def relit(request, tmp_path_factory):
     name = request.param
     scene, v = view(name)
     out = tmp_path_factory.mktemp(name)
-    report = plenillum.capture_povray(scene, str(out / "cap"), grid=GRID, unshadowed=False, **v)
-    plenillum.encode_capture(str(out / "cap"), str(out / "s.pif"), lmax=LMAX)
+    grid, lmax = FINER.get(name, (GRID, LMAX))
+    report = plenillum.capture_povray(scene, str(out / "cap"), grid=grid, unshadowed=False,
+                                      jobs=JOBS, probe=name in FINER, **v)
+    plenillum.encode_capture(str(out / "cap"), str(out / "s.pif"), lmax=lmax)
     plenillum.render_povray_reference(scene, str(out / "ref.exr"), [NEW_LIGHT], threads=1, **v)
     maps = plenillum.load_pif(str(out / "s.pif"))
     return {
         "name": name,
+        "cap": str(out / "cap"),
         "report": report,
         "maps": maps,
         "reference": read_exr(out / "ref.exr"),
@@ -109,6 +117,29 @@ def test_the_pif_keeps_the_dark_frame_as_its_static_layer(relit):
     layer = relit["maps"].static_layer
     assert layer is not None and layer.shape == (SIZE[1], SIZE[0], 3)
     np.testing.assert_array_equal(layer, relit["dark"])  # half floats, stored as float32
+
+
+def test_probe_skips_only_frames_that_equal_the_dark_frame(relit):
+    """lathe1a's capture skipped the directions --probe found black: the lower half of its grid
+    (the floor plane shadows everything from below). Each is rendered here at full size: it
+    must be the dark frame to 1e-6, so the encoder's zero for it is exact."""
+    if relit["name"] not in FINER:
+        pytest.skip("captured without --probe")
+    import json
+
+    frames = json.load(open(os.path.join(relit["cap"], "manifest.json")))["frames"]
+    skipped = [i for i, f in enumerate(frames) if f.get("skipped")]
+    below = [i for i, f in enumerate(frames) if f["direction"][1] < -0.2]
+    assert set(below) <= set(skipped) and len(skipped) < len(frames) * 0.6, skipped
+    scene, v = view(relit["name"])
+    # A few of them, the nearest the horizon first: full renders under each alone.
+    nearest = sorted(skipped, key=lambda i: -frames[i]["direction"][1])[:3]
+    for i in nearest:
+        light = {"type": "directional", "direction": frames[i]["direction"], "color": [1, 1, 1],
+                 "intensity": 1}
+        out = os.path.join(relit["cap"], f"check_{i}.exr")
+        plenillum.render_povray_reference(scene, out, [light], threads=1, **v)
+        assert np.abs(read_exr(out) - relit["dark"]).max() < 1e-6, i
 
 
 def test_check_names_the_scene_lights_and_how_to_guard_them():
