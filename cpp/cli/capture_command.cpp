@@ -302,7 +302,8 @@ void add_capture_command(CLI::App& app) {
                 "Do not render the unshadowed pass (each direction again with a shadowless "
                 "light, unshadowed_NNNN.exr), which the hard-shadow relight needs");
   cmd->add_flag("--probe", a->probe,
-                "Render each direction small first; skip directions whose probe is black");
+                "Find the directions that light nothing the camera sees (group probes: several "
+                "grid lights per frame, each skip confirmed at full size) and skip them");
   cmd->add_flag("--check", a->check,
                 "Only look at the scene: render it without the grid light (probe size) and one "
                 "frame at full size, report what lights it on its own (file:line) and the time "
