@@ -364,7 +364,8 @@ PovrayCaptureReport capture_povray(const PovrayCaptureOptions& o) {
 
   TempDir work(dir);
   PovrayInvocation inv = invocation_for(s, exe, dir / kCaptureScene, 1);
-  if (o.probe && !todo.empty()) probe_groups(o, grid, dir, exe, work.path(), report, manifest, todo);
+  if (o.probe && !todo.empty())
+    probe_groups(o, grid, dir, exe, work.path(), report, manifest, todo);
   const int per_run =
       o.frames_per_run > 0 ? o.frames_per_run : automatic_frames_per_run(int(todo.size()), o.jobs);
 

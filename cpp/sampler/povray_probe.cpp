@@ -41,7 +41,9 @@ std::vector<bool> render_groups(const GroupProbe& p, const Groups& groups, bool 
   // Every run at once: the frames are cheap and their cost is POV-Ray's idle per-frame time.
   const int jobs = std::max(1, p.jobs);
   const int per_run = std::max<int>(1, (int(groups.size()) + jobs - 1) / jobs);
-  PovrayPool pool(p.invocation, p.work_dir / ("groups" + std::to_string(result.povray_runs)), jobs);
+  const std::string name = std::string(shadowless ? "twin" : "frame") + "_groups" +
+                           std::to_string(result.povray_runs) + (full_size ? "_full" : "_probe");
+  PovrayPool pool(p.invocation, p.work_dir / name, jobs);
   long done = 0;
   pool.run(
       split_into_runs(numbers, per_run, w, h),

@@ -22,11 +22,11 @@
 namespace plenillum::povray_detail {
 
 struct GroupProbe {
-  PovrayInvocation invocation;          // of the groups scene (the wrapper around `include`)
-  std::filesystem::path include;        // where povray_groups_include is written
-  std::filesystem::path grid_include;   // the capture's plenillum_grid.inc
-  std::filesystem::path work_dir;       // temporaries
-  int jobs = 2;                         // POV-Ray processes at once
+  PovrayInvocation invocation;         // of the groups scene (the wrapper around `include`)
+  std::filesystem::path include;       // where povray_groups_include is written
+  std::filesystem::path grid_include;  // the capture's plenillum_grid.inc
+  std::filesystem::path work_dir;      // temporaries
+  int jobs = 2;                        // POV-Ray processes at once
   int probe_width = 4, probe_height = 2, width = 4, height = 2;
   Image probe_dark, dark;  // the dark frame at each size; empty: the scene shows nothing alone
   double black_level = 1e-6;
