@@ -113,9 +113,20 @@ def test_cli_relight_and_view_add_it_back_or_leave_it_out(capture, tmp_path):
     np.testing.assert_allclose(read(tmp_path / "win.exr"), expected()[1:5, 2:7], atol=2e-5)
     info = json.loads(run("info", pif, "--json").stdout)
     assert "static_layer" in json.dumps(info)
-    r = subprocess.run([CLI, "export", "web", pif, "-o", tmp_path / "web"], capture_output=True,
-                       text=True)
-    assert r.returncode != 0 and "static layer" in r.stderr and "--no-static-layer" in r.stderr
+    # The web export carries it as static.png, through plane 0's power curve: within half a byte
+    # step of the curve of S (docs/web.md, "Data"); --no-static-layer leaves it out.
+    from PIL import Image
+
+    run("export", "web", pif, "-o", tmp_path / "web")
+    layer = json.loads((tmp_path / "web" / "scene.json").read_text())["static_layer"]
+    scale = np.array(layer["scale"])
+    png = np.asarray(Image.open(tmp_path / "web" / layer["file"]).convert("RGB")) / 255.0
+    static = fields()[0]
+    np.testing.assert_allclose(scale, static.reshape(-1, 3).max(0), rtol=1e-6)
+    t = (static / scale) ** (1 / 2.2)
+    assert np.abs(png - t).max() <= 0.5 / 255 + 1e-9
+    run("export", "web", pif, "--no-static-layer", "-o", tmp_path / "web_without")
+    assert json.loads((tmp_path / "web_without" / "scene.json").read_text())["static_layer"] is None
 
 
 def test_relight_from_raw_samples_adds_it_back(capture):
