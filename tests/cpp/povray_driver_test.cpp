@@ -89,6 +89,17 @@ TEST(PovrayDriver, GridIncludeHoldsEveryGridDirection) {
   EXPECT_EQ(seen, grid.size());
 }
 
+TEST(PovrayDriver, GroupsIncludeListsEachGroupsMembers) {
+  std::string inc = povray_groups_include("/tmp/g.inc", {{4, 5, 6}, {9}, {0, 2}}, true);
+  EXPECT_NE(inc.find("#include \"/tmp/g.inc\""), std::string::npos);
+  EXPECT_NE(inc.find("#declare PL_Mode = \"groups\";"), std::string::npos);
+  EXPECT_NE(inc.find("PL_Group_Shadowless = true;"), std::string::npos);
+  EXPECT_NE(inc.find("PL_Group_Count = 3;"), std::string::npos);
+  EXPECT_NE(inc.find("PL_Group_First = array[3] {0, 3, 4}"), std::string::npos);
+  EXPECT_NE(inc.find("PL_Group_Size = array[3] {3, 1, 2}"), std::string::npos);
+  EXPECT_NE(inc.find("PL_Group_Members = array[6] {4, 5, 6, 9, 0, 2}"), std::string::npos);
+}
+
 TEST(PovrayDriver, CancelKillsPovrayAndLeavesOnlyWholeFrames) {
   TempFolder tmp("cancel");
   PovrayCaptureOptions o = cube_capture(tmp.path / "cap");
