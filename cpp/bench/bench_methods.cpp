@@ -174,7 +174,7 @@ void bench_methods(const BenchOptions& options, const Bandwidth& bw, BenchReport
   // The 200-direction capture also gets its depth pass, for the positional-light rows.
   for (auto& d : densities)
     captures.push_back(ensure_capture(options, d.grid, false, d.name, d.name == "attic_10x20"));
-  BenchCapture probed = ensure_capture(options, {10, 20}, true, "attic_10x20_probe");
+  BenchCapture probed = ensure_capture(options, {10, 20}, true, "attic_10x20_group_probe");
   std::vector<ReferenceRender> refs = ensure_references(options);
 
   // Every method on the 200-direction capture.
