@@ -20,7 +20,8 @@ import pytest
 from PIL import Image
 
 import plenillum
-from web_browser import StaticServer, call_api, canvas_pixels, chromium, wait_ready
+from web_browser import StaticServer, call_api, chromium, wait_ready
+from web_browser import canvas_pixels as screenshot
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 CLI = os.environ.get("PLENILLUM_CLI", os.path.join(ROOT, "build", "bin", "plenillum"))
@@ -67,6 +68,13 @@ def browser():
     driver = chromium()
     yield driver
     driver.quit()
+
+
+def canvas_pixels(browser):
+    """The canvas once the page has presented its last draw: two animation frames first (under
+    load a screenshot taken at once could still show the frame before, the default light)."""
+    call_api(browser, "await new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));")
+    return screenshot(browser)
 
 
 def open_page(browser, url, query="?view=flat"):
