@@ -56,9 +56,11 @@ struct PovrayCaptureOptions {
   std::filesystem::path output_dir;
   std::optional<FrameRange> frames;  // render only these grid indices (a render-farm share)
   int jobs = default_povray_jobs();  // POV-Ray processes at once, each with one thread
-  bool probe = false;                // skip directions whose low-resolution probe is black
+  // Skip the directions whose frame would be the dark frame, found with group probes
+  // (povray_probe.h: several grid lights per frame, every skip confirmed at full size).
+  bool probe = false;
   int probe_divisor = 8;             // probe size = size / divisor (at least 4 × 2)
-  double probe_black_level = 1e-6;   // a probe whose largest value is below this is black
+  double probe_black_level = 1e-6;   // black: |frame − dark frame| below this everywhere
   int frames_per_run = 0;            // frames per POV-Ray process (animation); 0: automatic
   // Also render the depth pass (distance along each ray to the first surface) into depth.exr,
   // recorded as the manifest's depth_file. Distances are accurate to about 5e-4 relative
@@ -91,8 +93,8 @@ struct PovrayUnshadowedReport {
   bool recorded = false;      // the manifest records the pass (options.unshadowed)
   int already_present = 0;    // valid twins found and kept
   int already_skipped = 0;    // twins a previous probe found black
-  int probed = 0;             // twin probes rendered in this run (directions found black only)
-  int skipped_black = 0;      // of those, found black
+  int probed = 0;             // twin group probe frames (of directions whose frame is black)
+  int skipped_black = 0;      // twins found black by them
   std::vector<int> rendered;  // grid indices whose twin was rendered at full size in this run
 };
 
@@ -132,8 +134,8 @@ struct PovrayCaptureReport {
   int requested = 0;          // directions in the requested range
   int already_present = 0;    // valid frames found and kept
   int already_skipped = 0;    // directions a previous probe found black
-  int probed = 0;             // probes rendered in this run
-  int skipped_black = 0;      // of those, found black (not rendered at full size)
+  int probed = 0;             // group probe frames rendered in this run
+  int skipped_black = 0;      // directions found black by them (not rendered at full size)
   std::vector<int> rendered;  // grid indices rendered at full size in this run
   int povray_runs = 0;        // POV-Ray processes started
   bool depth_rendered = false;  // the depth pass was rendered in this run (not kept)
