@@ -41,15 +41,26 @@ struct PovraySettings {
   double light_distance = 1e5;          // see kDefaultPovrayLightDistance
 };
 
+// POV-Ray processes a capture runs at once by default: 4 per core (at most 32). A frame's time
+// is mostly POV-Ray's idle per-frame overhead (~0.25 s of waiting, ~0.01 s of CPU at 64×48),
+// so processes beyond the cores overlap it: a 200-frame 256×128 capture took 12.9 s with 8
+// processes on 2 cores against 30.8 s with 2 (docs/povray.md, "Processes").
+int default_povray_jobs();
+// Threads for one POV-Ray process that renders a single image (dark frame, depth pass,
+// reference) with `jobs` allowed: no more than the cores, whose threads would only wait.
+int povray_image_threads(int jobs);
+
 struct PovrayCaptureOptions {
   PovraySettings povray;
   GridSpec grid;
   std::filesystem::path output_dir;
   std::optional<FrameRange> frames;  // render only these grid indices (a render-farm share)
-  int jobs = 2;                      // POV-Ray processes at once, each with one thread
-  bool probe = false;                // skip directions whose low-resolution probe is black
+  int jobs = default_povray_jobs();  // POV-Ray processes at once, each with one thread
+  // Skip the directions whose frame would be the dark frame, found with group probes
+  // (povray_probe.h: several grid lights per frame, every skip confirmed at full size).
+  bool probe = false;
   int probe_divisor = 8;             // probe size = size / divisor (at least 4 × 2)
-  double probe_black_level = 1e-6;   // a probe whose largest value is below this is black
+  double probe_black_level = 1e-6;   // black: |frame − dark frame| below this everywhere
   int frames_per_run = 0;            // frames per POV-Ray process (animation); 0: automatic
   // Also render the depth pass (distance along each ray to the first surface) into depth.exr,
   // recorded as the manifest's depth_file. Distances are accurate to about 5e-4 relative
@@ -82,8 +93,8 @@ struct PovrayUnshadowedReport {
   bool recorded = false;      // the manifest records the pass (options.unshadowed)
   int already_present = 0;    // valid twins found and kept
   int already_skipped = 0;    // twins a previous probe found black
-  int probed = 0;             // twin probes rendered in this run (directions found black only)
-  int skipped_black = 0;      // of those, found black
+  int probed = 0;             // twin group probe frames (of directions whose frame is black)
+  int skipped_black = 0;      // twins found black by them
   std::vector<int> rendered;  // grid indices whose twin was rendered at full size in this run
 };
 
@@ -123,8 +134,8 @@ struct PovrayCaptureReport {
   int requested = 0;          // directions in the requested range
   int already_present = 0;    // valid frames found and kept
   int already_skipped = 0;    // directions a previous probe found black
-  int probed = 0;             // probes rendered in this run
-  int skipped_black = 0;      // of those, found black (not rendered at full size)
+  int probed = 0;             // group probe frames rendered in this run
+  int skipped_black = 0;      // directions found black by them (not rendered at full size)
   std::vector<int> rendered;  // grid indices rendered at full size in this run
   int povray_runs = 0;        // POV-Ray processes started
   bool depth_rendered = false;  // the depth pass was rendered in this run (not kept)
