@@ -108,6 +108,10 @@ is the capture's when it has one.)doc")
           "depth section), or None; point, spot, projector and area lights need it. Assign an "
           "array (or None) to replace it.")
       .def_property_readonly(
+          "has_shadow_layer", [](const MapsWithMeta& m) { return !m.shadows.empty(); },
+          "Whether relight() traces shadows through a shadow layer (docs/shadows.md); "
+          "relight(..., shadows=False) relights as plain SH.")
+      .def_property_readonly(
           "static_layer",
           [](const MapsWithMeta& m) -> py::object {
             if (m.static_layer.empty()) return py::none();

@@ -157,18 +157,19 @@ void require_depth(const MapsWithMeta& maps, std::span<const Light> lights) {
 // The CLI's relight of a whole .pif: relight_scene with the surface points from the maps' meta
 // (camera, world frame) and depth, computed only when a light is positional.
 py::array_t<float> relight_maps(MapsWithMeta& maps, const py::object& lights,
-                                const py::object& frame, bool static_layer) {
+                                const py::object& frame, bool static_layer, bool shadows) {
   std::vector<Light> ls = relight_lights(maps, lights, frame);
   require_depth(maps, ls);
   std::shared_ptr<const SurfacePoints> points = maps.points;  // read and written under the GIL
+  const ShadowLayer* shadow_layer = shadows && !maps.shadows.empty() ? &maps.shadows : nullptr;
   Image out;
   {
     py::gil_scoped_release nogil;
-    if ((any_positional(ls) || !maps.shadows.empty()) && !points)
+    if ((any_positional(ls) || shadow_layer) && !points)
       points = std::make_shared<const SurfacePoints>(surface_points_from_meta(
           maps.meta, maps.maps.width, maps.maps.height, maps.depth, maps.source));
     SurfacePoints none;
-    out = relight_scene(maps.maps, ls, points ? points.get() : &none, maps.source, &maps.shadows);
+    out = relight_scene(maps.maps, ls, points ? points.get() : &none, maps.source, shadow_layer);
     if (static_layer) add_static_layer(out, maps.static_layer, maps.maps.width);
   }
   if (points) maps.points = points;
@@ -188,7 +189,8 @@ void declare_relighting(py::module_& m) {
       py::arg("lights"), py::arg("lmax"), py::arg("frame") = "core",
       "The per-channel SH weights (3, K) that the lights fold into: w_c[k] = sum_i L_i,c Y_k(L_i).");
   m.def("relight", &relight_maps, py::arg("maps"), py::arg("lights"),
-        py::arg("frame") = py::none(), py::arg("static_layer") = true, R"doc(
+        py::arg("frame") = py::none(), py::arg("static_layer") = true,
+        py::arg("shadows") = true, R"doc(
 Relights coefficient maps under any lights the CLI's `relight --lights` takes (the seed's eq. 5
 and, for positional lights, eq. 6): returns linear float32 (H, W, 3), the same numbers as
 `plenillum relight FILE.pif --lights L.json`.
@@ -206,7 +208,11 @@ Directional and environment lights never touch the depth.
 
 static_layer: add the maps' static layer back (what the scene showed without the grid light:
 its own lights, sky, emitters; maps.static_layer, kept by the capture), as the CLI does unless
-`--no-static-layer`; False gives the new lights alone.)doc");
+`--no-static-layer`; False gives the new lights alone.
+
+shadows: use the maps' shadow layer when they have one (the default); False relights them as
+plain SH, the same numbers as a .pif encoded without it: the fast estimate a live preview shows
+while a light moves, before the shadowed relight.)doc");
   m.def(
       "relight_samples",
       [](const CaptureStack& capture, const py::object& lights, const std::string& interp,
