@@ -5,8 +5,10 @@ frame range a render farm can split. Every output is a file in the capture folde
 direction alone, so frames rendered by other processes join the capture by file name:
 `frame_0007.exr` when direction 7 was rendered, `frame_0007.skip.json` when the probe found it
 lights nothing, and likewise `unshadowed_0007.exr` for its unshadowed twin (the same Sun with
-its shadows off) when the bake records the unshadowed pass. The manifest is rebuilt from those
-files whenever it is written.
+its shadows off) when the bake records the unshadowed pass. `static.exr` is the static layer:
+the scene with no grid light (its emitters, and the World when the bake keeps it), which the
+core subtracts from every frame and relighting adds back; `static.skip.json` says it was black.
+The manifest is rebuilt from those files whenever it is written.
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ FRAME_OFFSET = 1           # Blender frame of grid direction 0 (farms and Blende
 CAPTURE_SUBDIR = "capture"
 PIF_NAME = "scene.pif"
 DEPTH_FILE = "depth.exr"
-WORLD_FILE = "world.exr"
+STATIC_FILE = "static.exr"
+STATIC_BLACK = "the scene shows nothing without the grid light: no static layer needed"
 PANORAMA_FORWARD = (1.0, 0.0, 0.0)  # the bake panorama looks along Blender +X …
 PANORAMA_UP = (0.0, 0.0, 1.0)       # … with +Z up, so its image is Blender's world-texture layout
 TWIN_OF_BLACK_FRAME = "its frame is black (probe): the light lights nothing the camera sees"
@@ -147,12 +150,15 @@ def missing_frames(capture_dir: Path, entries: Sequence[dict]) -> List[int]:
 
 def manifest_dict(*, blender_version: str, camera: dict, width: int, height: int,
                   n_theta: int, n_phi: int, layout: str, frames: List[dict],
-                  depth_file: Optional[str], sampler: dict) -> dict:
-    """The capture manifest in plenillum's JSON form (cpp/capture/manifest.cpp): version 2 when
-    the frames name unshadowed twins, 1 otherwise (as the core writes it)."""
-    return {
+                  depth_file: Optional[str], sampler: dict,
+                  static_file: Optional[str] = None) -> dict:
+    """The capture manifest in plenillum's JSON form (cpp/capture/manifest.cpp): version 3 with a
+    static layer, else 2 when the frames name unshadowed twins, 1 otherwise (as the core writes
+    it)."""
+    version = 3 if static_file else 2 if any("unshadowed" in f for f in frames) else 1
+    out = {
         "format": "plenillum-capture",
-        "version": 2 if any("unshadowed" in f for f in frames) else 1,
+        "version": version,
         "renderer": {"name": "blender", "version": blender_version},
         "world_frame": "blender",
         "camera": camera,
@@ -163,6 +169,9 @@ def manifest_dict(*, blender_version: str, camera: dict, width: int, height: int
         "frames": frames,
         "sampler": sampler,
     }
+    if static_file:
+        out["static_file"] = static_file
+    return out
 
 
 def panorama_camera(eye: Sequence[float]) -> dict:

@@ -53,9 +53,12 @@ class PlenillumSettings(bpy.types.PropertyGroup):
     probe: BoolProperty(name="Skip Unlit Directions", default=True,
                         description="Render each direction small first and skip those that light "
                         "nothing the camera sees (a light under the floor)")
-    bake_world: BoolProperty(name="World Light Layer", default=True,
-                             description="Render the world's own light once as a static layer "
-                             "that the relighting adds back")
+    bake_world: BoolProperty(
+        name="Keep World", default=False,
+        description="Render the frames with the World as it is and keep its light in the static "
+        "layer (exact, but fixed at bake time). Off: the frames see a black World and the "
+        "preview relights the World live from its colour or Environment Texture. Emissive "
+        "materials are always in the static layer")
     # Encoding
     lmax: IntProperty(name="SH Order (l max)", default=4, min=0, max=64,
                       description="Highest spherical-harmonic band of the fit")
@@ -80,11 +83,19 @@ class PlenillumSettings(bpy.types.PropertyGroup):
     preview_world: EnumProperty(
         name="World", default='LIVE',
         items=[('LIVE', "Relight Live", "Relight from the World (its colour, or its Environment "
-                "Texture with its Mapping) as an environment light, following its changes"),
-               ('BAKED', "Baked Layer", "Add the world's light as it was at bake time (rendered "
-                "once by the bake's World Light Layer)"),
+                "Texture with its Mapping) as an environment light, following its changes; a "
+                "bake that kept the World has it in the static layer instead"),
                ('NONE', "None", "The scene's lights only")],
         description="How the World lights the preview")
+    preview_static: BoolProperty(
+        name="Static Layer", default=True,
+        description="Add what the scene showed without the grid light (emissive materials, and "
+        "the World when the bake kept it), as `plenillum relight` does; off is its "
+        "--no-static-layer: the scene's lights alone")
+    preview_refine_delay: FloatProperty(
+        name="Refine After", default=0.3, min=0.0, max=10.0, subtype='TIME_ABSOLUTE', unit='TIME',
+        description="While a light moves the preview shows it as plain SH (fast); once nothing "
+        "has changed for this long it relights the moved lights with the shadow layer")
     preview_as_world: BoolProperty(name="Show as World", default=False, update=_toggle_world,
                                    description="Use the relit panorama as the World background")
     preview_in_camera: BoolProperty(name="Show in Camera View", default=False,

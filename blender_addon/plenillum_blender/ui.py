@@ -57,6 +57,8 @@ class PLENILLUM_PT_preview(bpy.types.Panel):
         layout.use_property_split = True
         layout.prop(p, "live_preview")
         layout.prop(p, "preview_world")
+        layout.prop(p, "preview_static")
+        layout.prop(p, "preview_refine_delay")
         layout.prop(p, "preview_as_world")
         if p.panorama_source == 'CAMERA':
             layout.prop(p, "preview_in_camera")

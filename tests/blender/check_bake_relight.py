@@ -1,5 +1,7 @@
-"""Bake the tiny demo scene, relight it from a Sun off the light grid and compare the preview
-image with Cycles' own render of the scene lit by that Sun. Also times the preview update.
+"""Bake the tiny demo scene keeping its World (so the World is the static layer), relight it from
+a Sun off the light grid and compare the preview image with Cycles' own render of the scene lit
+by that Sun, with the static layer (against the scene with its World) and without it (against
+the Sun alone). Also times the preview update.
 
 Usage: blender -b --factory-startup --python check_bake_relight.py -- OUT_DIR RESULTS_JSON
 """
@@ -26,11 +28,14 @@ def run():
     from plenillum_blender.core_path import import_plenillum
     from plenillum_blender.operators.bake_session import render_reference
     plenillum = import_plenillum()
-    scene = common.build_demo(out / "one")
+    scene = common.build_demo(out / "one", bake_world=True)
     t0 = time.perf_counter()
     assert bpy.ops.plenillum.bake() == {'FINISHED'}
     results = {"bake_seconds": time.perf_counter() - t0}
     assert (out / "one" / "scene.pif").is_file()
+    manifest = plenillum.read_manifest(str(out / "one" / "capture" / "manifest.json"))
+    results["static_file"] = manifest.get("static_file")
+    results["static_world"] = manifest["sampler"].get("static_world")
 
     grid = plenillum.SphereGrid(6, 12)
     grid_dirs = plenillum.world_frame("blender").from_core(np.asarray(grid.directions))
@@ -39,7 +44,7 @@ def run():
 
     common.set_sun(scene, OFF_GRID, energy=3.0, colour=(1.0, 0.9, 0.75))
     for with_world in (False, True):
-        scene.plenillum.preview_world = 'BAKED' if with_world else 'NONE'
+        scene.plenillum.preview_static = with_world  # the kept World is the static layer
         assert bpy.ops.plenillum.preview() == {'FINISHED'}
         relit = common.preview_pixels()
         ref_path = out / f"reference_world{int(with_world)}.exr"
@@ -51,14 +56,16 @@ def run():
         results[f"ref_peak_{key}"] = float(ref.max())
         np.save(out / f"relit_{key}.npy", relit)
         np.save(out / f"reference_{key}.npy", ref)
-    # For scale: the nearest grid direction's own frame, coloured like the Sun (no interpolation).
+    # For scale: the nearest grid direction's own frame, coloured like the Sun (no interpolation);
+    # the frames hold the kept World too, so the static layer is taken out first.
     frame = out / "one" / "capture" / f"frame_{nearest:04d}.exr"
     if frame.is_file():
-        near = common.read_exr(frame) * 3.0 * np.array([1.0, 0.9, 0.75], dtype=np.float32)
+        sun_only = common.read_exr(frame) - common.read_exr(out / "one" / "capture" / "static.exr")
+        near = np.maximum(sun_only, 0) * 3.0 * np.array([1.0, 0.9, 0.75], dtype=np.float32)
         results["psnr_nearest_grid_frame"] = common.psnr(near, np.load(out / "reference_sun.npy"))
     # Control: the same comparison with the Sun's azimuth turned by 30° must score far lower,
     # so the floor tells a right relighting from a plausible wrong one.
-    scene.plenillum.preview_world = 'NONE'
+    scene.plenillum.preview_static = False
     az = math.radians(230)
     common.set_sun(scene, (math.cos(math.radians(37)) * math.cos(az),
                            math.cos(math.radians(37)) * math.sin(az), math.sin(math.radians(37))),

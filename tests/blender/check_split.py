@@ -15,7 +15,7 @@ def run():
     a = common.args()
     out, stage, frames = Path(a[0]), a[1], a[2] if len(a) > 2 else ""
     common.enable_addon()
-    common.build_demo(out)
+    common.build_demo(out, bake_world=True)  # as check_bake_relight.py bakes it
     assert bpy.ops.plenillum.bake(stage=stage, frames=frames) == {'FINISHED'}
 
 

@@ -174,3 +174,22 @@ def world_hdri(scene, path, rotation_z_deg=40.0, strength=1.0):
     nt.nodes["Background"].inputs["Strength"].default_value = strength
     scene.world = w
     return w
+
+
+def add_lantern(scene):
+    """A small warm emissive box on the floor beside the cube: it lights the floor around it
+    whatever the lights do."""
+    bpy.ops.mesh.primitive_cube_add(size=0.4, location=(-0.2, -0.7, 0.2))
+    obj = bpy.context.active_object
+    obj.name = "Lantern"
+    m = bpy.data.materials.new("Lantern")
+    m.use_nodes = True
+    nt = m.node_tree
+    nt.nodes.clear()
+    emit = nt.nodes.new("ShaderNodeEmission")
+    emit.inputs["Color"].default_value = (1.0, 0.6, 0.25, 1)
+    emit.inputs["Strength"].default_value = 6.0
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    nt.links.new(emit.outputs["Emission"], out.inputs["Surface"])
+    obj.data.materials.append(m)
+    return obj

@@ -6,8 +6,9 @@ Prints the bake time, then the time of each preview update driven by moving the 
 the depsgraph handler, as when an artist drags it), split into relight and image upload. With
 `all`, the bake is from the active camera with depth (so with the unshadowed pass and the
 shadow layer) and the scene holds one light of each type (Sun, Point, Spot, square Area, disk
-Area) and a coloured World, all relit at every update; it also times each light alone with the
-shadow layer and as plain SH (a second encode of the capture, shadows=False).
+Area) and a coloured World; it also times each light alone with the shadow layer and as plain
+SH, and the cached update (preview_cache) when one light moves and when every light changes,
+both as the plain-SH estimate a window shows first and refined with the shadow layer.
 """
 import math
 import statistics
@@ -42,6 +43,7 @@ def run():
     bpy.ops.plenillum.preview()
     if every_type:
         _breakdown(scene, preview)
+        _cached_updates(scene, preview)
     relight_ms, total_ms = [], []
     for k in range(5):  # a shadow-layer update at 1024x512 takes seconds
         az = math.radians(10 + 17 * k)
@@ -64,6 +66,43 @@ def _median_ms(fn, n=5):
         fn()
         times.append((time.perf_counter() - t) * 1000)
     return statistics.median(times)
+
+
+def _cached_updates(scene, preview):
+    """The cached update's relight (the time a window's worker spends) when one light moved, and
+    when all changed (the cache emptied), as the first estimate (plain SH for what changed) and
+    with the shadow layer; each starts from a cache holding every light exactly."""
+    def timed(change, exact):
+        times = []
+        for k in range(3):
+            preview.relight_scene(scene)  # every entry exact and current
+            change(k)
+            req = preview.gather_relight(scene)
+            t = time.perf_counter()
+            preview.compute_relight(req, exact=exact)
+            times.append((time.perf_counter() - t) * 1000)
+        return statistics.median(times)
+
+    def move(name):
+        def change(k):
+            obj = scene.objects[name]
+            if obj.data.type == 'SUN':  # a Sun's place does not matter, its direction does
+                obj.rotation_euler.x += 0.03 * (k + 1)
+            else:
+                obj.location.x += 0.05 * (k + 1)
+            bpy.context.view_layer.update()
+        return change
+
+    def clear(k):
+        preview._lights.use_maps(None)
+        preview._lights.use_maps(preview._cache["key"])
+    for what, change in (("Sun", move("Sun")), ("point", move("point")),
+                         ("area_square", move("area_square")), ("every light", clear)):
+        if what != "every light" and what not in scene.objects:
+            continue
+        est, full = timed(change, False), timed(change, True)
+        print(f"MEASURE cached update, {what} changed: estimate (plain SH) {est:.1f} ms, "
+              f"with the shadow layer {full:.1f} ms")
 
 
 def _breakdown(scene, preview):

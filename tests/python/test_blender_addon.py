@@ -22,10 +22,11 @@ pytestmark = pytest.mark.skipif(
     BLENDER is None, reason="Blender is not installed (apt-get install blender): the add-on "
     "tests need Blender 3.4's own Python")
 
-# Preview vs a 256-sample Cycles render at a Sun 8.9° from the nearest 6x12 grid direction.
-# Measured 34.7 dB (Sun alone) and 35.1 dB (Sun + world layer) with the shadow layer the bake
-# now records (36.0 and 36.5 as plain SH, whose error is the band limit on the cube's shadow
-# edge): the 64x32 panorama's visibility hull is coarse (a voxel spans several pixels of the
+# Preview vs a 256-sample Cycles render at a Sun 8.9° from the nearest 6x12 grid direction, from
+# a bake that kept the World (so the World is the static layer, taken out of every frame).
+# Measured 35.9 dB (Sun alone: the static layer switched off) and 36.4 dB (Sun + the World's
+# static layer) with the shadow layer the bake records (a separate world layer added to frames
+# rendered black measured 34.7 and 35.1): the 64x32 panorama's visibility hull is coarse (a voxel spans several pixels of the
 # floor) and a traced shadow loses Cycles' bounce light; max error 0.41 of a 0.77 peak, on the
 # shadow's edge. Plus the bake's 16-sample noise. Cycles on the CPU with a fixed seed renders the
 # same pixels run after run, so the 2 dB margin only absorbs other CPUs' floating-point
@@ -85,7 +86,8 @@ def test_preview_matches_cycles_at_an_off_grid_sun(baked):
     assert baked["preview_image"]["is_float"]
     assert baked["preview_image"]["size"] == [64, 32]
     assert baked["psnr_sun"] >= PSNR_FLOOR
-    assert baked["psnr_world"] >= PSNR_FLOOR  # the world layer added back matches Cycles too
+    assert baked["psnr_world"] >= PSNR_FLOOR  # the World's static layer added back matches too
+    assert baked["static_file"] == "static.exr" and baked["static_world"] == "Sky"
     assert baked["psnr_sun_turned_30deg"] < PSNR_FLOOR  # the comparison can tell
 
 
@@ -256,6 +258,59 @@ def test_hard_shadow_of_an_off_grid_sun_beats_plain_sh(hard_shadows):
     # The comparison can tell: the same capture as plain SH fails both floors.
     assert r["plain_sh"]["psnr"] < HARD_SHADOW_PSNR_FLOOR, r
     assert r["plain_sh"]["within_5pct"] < HARD_SHADOW_WITHIN_FLOOR, r
+
+
+# The gallery .blend (issue 16): the light scene with an emissive box and an HDRI World, baked
+# as it is (World kept: 48x36 from its camera, 6x12 grid, 16 samples, l_max 4), relit under a
+# soft Sun the bake never saw, against Cycles at 256 samples (tests/blender/
+# check_static_gallery.py). Measured 32.5 dB, mean radiance 0.3 % above Cycles'; the same frames
+# encoded without the static layer (so the emitter and the World stay in every frame and the
+# relight scales them with the Sun) 16.3 dB.
+GALLERY_PSNR_FLOOR = 30.0
+
+
+@pytest.fixture(scope="module")
+def gallery(out):
+    return results_of("check_static_gallery.py", out / "gallery")
+
+
+def test_gallery_blend_relights_with_its_emitter_and_hdri_world(gallery):
+    r = gallery
+    print(json.dumps(r, indent=1))
+    assert r["manifest_version"] == 3 and r["static_file"] == "static.exr"
+    assert r["pif_has_static_layer"]
+    assert r["psnr"] >= GALLERY_PSNR_FLOOR, r
+    assert abs(r["mean_ratio"] - 1) < 0.05, r  # Cycles' units, no gain
+    assert r["psnr_without_static_layer"] < GALLERY_PSNR_FLOOR - 8, r  # the layer is what helps
+    # The Static Layer switch (--no-static-layer): the Sun alone is much darker than the scene.
+    assert r["static_off_mean_ratio"] < 0.8, r
+
+
+@pytest.fixture(scope="module")
+def preview_cache(out):
+    return results_of("check_preview_cache.py", out / "preview_cache")
+
+
+def test_preview_cache_relights_only_the_moved_light(preview_cache):
+    r = preview_cache
+    print(json.dumps(r, indent=1))
+    assert r["has_shadow_layer"] and r["has_static_layer"]
+    assert r["entries"] == ["area_square", "point", "static layer", "sun", "world"]
+    assert r["relights_after_moving_point"] == 1 and r["entries_changed"] == ["point"]
+    assert r["moved_entry_differs"] > 1e-3
+
+
+def test_preview_cache_sum_is_a_fresh_relight_of_every_light(preview_cache):
+    r = preview_cache
+    # Float32 sums in another order: measured within 3e-7 of the peak.
+    for key in ("sum_vs_fresh", "moved_sum_vs_fresh", "refined_vs_fresh", "static_off_vs_fresh"):
+        assert r[key] < 2e-6, (key, r)
+
+
+def test_preview_estimate_is_plain_sh_until_refined(preview_cache):
+    r = preview_cache
+    assert not r["estimate_exact"] and r["estimate_vs_plain_sh"] < 2e-6, r
+    assert r["refined_differs_from_estimate"] > 1e-3, r  # the shadow layer changes the image
 
 
 # ----- the bake with a window ----------------------------------------------------------------------

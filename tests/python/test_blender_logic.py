@@ -18,6 +18,7 @@ sys.path.insert(0, str(ADDON / "plenillum_blender"))
 import bake_plan as plan  # noqa: E402
 import core_path  # noqa: E402
 import light_mapping as lm  # noqa: E402
+import preview_cache  # noqa: E402
 from scene_state import StateRecord, snapshot  # noqa: E402
 
 
@@ -269,13 +270,84 @@ def test_unshadowed_twins_join_by_file_name_and_make_version_2(tmp_path):
 def test_manifest_dict_has_the_core_fields():
     m = plan.manifest_dict(blender_version="3.4.1", camera=plan.panorama_camera((1, 2, 3)),
                            width=64, height=32, n_theta=2, n_phi=3, layout="gauss_legendre",
-                           frames=[], depth_file=None, sampler={"world_layer": None})
+                           frames=[], depth_file=None, sampler={"static_world": None})
     assert m["format"] == "plenillum-capture" and m["version"] == 1
     assert m["renderer"] == {"name": "blender", "version": "3.4.1"}
     assert m["world_frame"] == "blender" and m["image"] == {"width": 64, "height": 32}
     assert m["camera"]["look_at"] == [2.0, 2.0, 3.0] and m["camera"]["up"] == [0.0, 0.0, 1.0]
     assert m["unit_light"]["strength"] == 1.0
+    assert "static_file" not in m
     json.dumps(m)
+
+
+def test_manifest_with_a_static_layer_is_version_3():
+    m = plan.manifest_dict(blender_version="3.4.1", camera=plan.panorama_camera((0, 0, 0)),
+                           width=4, height=2, n_theta=1, n_phi=3, layout="gauss_legendre",
+                           frames=[], depth_file=None, sampler={}, static_file=plan.STATIC_FILE)
+    assert m["version"] == 3 and m["static_file"] == "static.exr"
+
+
+# ----- preview cache -------------------------------------------------------------------------------
+def _fake_relight(calls):
+    """A linear stand-in for the core: each light adds its intensity times its (shadowed?) map."""
+    def relight(lights, shadows, static_layer):
+        calls.append((tuple(l["intensity"] for l in lights), shadows, static_layer))
+        out = np.full((2, 3, 3), 100.0 if static_layer else 0.0, np.float32)
+        for l in lights:
+            out += l["intensity"] * (0.5 if shadows else 1.0)
+        return out
+    return relight
+
+
+def _groups(a=1.0, b=2.0):
+    return {"Sun": [{"type": "directional", "direction": [0, 0, 1], "intensity": a}],
+            "Lamp": [{"type": "point", "position": [1, 2, 3], "intensity": b}]}
+
+
+def test_cache_relights_only_the_light_that_changed():
+    cache, calls = preview_cache.LightCache(), []
+    relight = _fake_relight(calls)
+    first = cache.update(_groups(), relight, exact=True, shadow_layer=True, static_layer=True)
+    assert len(calls) == 3  # two lights and the static layer
+    np.testing.assert_array_equal(first, 100 + 0.5 * 3)
+    lamp = cache.entries["Lamp"].image
+    calls.clear()
+    moved = cache.update(_groups(a=4.0), relight, exact=True, shadow_layer=True, static_layer=True)
+    assert calls == [((4.0,), True, False)]  # the Sun alone, with the shadow layer
+    assert cache.entries["Lamp"].image is lamp
+    np.testing.assert_array_equal(moved, 100 + 0.5 * 6)
+
+
+def test_cache_estimates_then_refines_and_drops_lights_that_went():
+    cache, calls = preview_cache.LightCache(), []
+    relight = _fake_relight(calls)
+    est = cache.update(_groups(), relight, exact=False, shadow_layer=True, static_layer=False)
+    np.testing.assert_array_equal(est, 3.0)  # plain SH estimates, no static layer
+    assert not cache.all_exact()
+    assert cache.missing({"Sun": preview_cache.light_key(_groups()["Sun"])}, exact=False) == []
+    calls.clear()
+    fine = cache.update(_groups(), relight, exact=True, shadow_layer=True, static_layer=False)
+    assert sorted(calls) == [((1.0,), True, False), ((2.0,), True, False)] and cache.all_exact()
+    np.testing.assert_array_equal(fine, 1.5)
+    cache.update({"Sun": _groups()["Sun"]}, relight, exact=True, shadow_layer=True,
+                 static_layer=False)
+    assert "Lamp" not in cache.entries
+
+
+def test_cache_stops_between_lights_when_cancelled():
+    cache, calls = preview_cache.LightCache(), []
+    assert cache.update(_groups(), _fake_relight(calls), exact=True, shadow_layer=True,
+                        static_layer=True, cancelled=lambda: len(calls) >= 1) is None
+    assert len(calls) == 1 and cache.entries == {}  # the stale result is not kept
+
+
+def test_cache_key_follows_an_image_rewritten_in_place(tmp_path):
+    img = tmp_path / "world.exr"
+    img.write_bytes(b"one")
+    light = [{"type": "environment", "image": str(img), "intensity": 1.0}]
+    k1 = preview_cache.light_key(light)
+    img.write_bytes(b"three")  # a new colour: same name, new contents
+    assert preview_cache.light_key(light) != k1
 
 
 # ----- core path -----------------------------------------------------------------------------------

@@ -3,7 +3,10 @@
 The bake never edits the user's scene settings: it renders a temporary copy of the scene
 (`Scene.copy()` shares the objects and collections and copies the settings), adds its own
 camera, Sun and black world to that copy only, and hides the user's lights through a
-`StateRecord`. `close()` puts every changed value back and removes every temporary datablock,
+`StateRecord`. What the scene shows with no grid light (emissive materials, and the World when
+the bake keeps it) is rendered once as the static layer; every frame is rendered with the same
+World so that the core's loader can take the layer out of each frame (the grid then measures the
+grid light alone) and every relight can add it back. `close()` puts every changed value back and removes every temporary datablock,
 whether the bake finished, failed or was cancelled.
 """
 
@@ -104,8 +107,8 @@ class BakeSession:
             first = not self.frames_text.strip() or 0 in indices
             if p.depth and first:
                 self.jobs.append(('depth', None))
-            if p.bake_world and first and self._user_world() is not None:
-                self.jobs.append(('world', None))
+            if first:
+                self.jobs.append(('static', None))
             self.jobs.append(('manifest', None))
         if self.stage in ('ALL', 'ENCODE'):
             if self.stage == 'ENCODE':
@@ -125,6 +128,10 @@ class BakeSession:
         rec.on_teardown("removing the black world",
                         lambda: bpy.data.worlds.remove(self.black_world))
         tmp.world = self.black_world
+        # The World the frames and the static layer are rendered with: the user's when the bake
+        # keeps it (then it is part of the static layer), else black (the preview relights it).
+        keep = self.props.bake_world and self._user_world() is not None
+        self.frame_world = self._user_world() if keep else self.black_world
         self._configure_render(tmp)
         for obj in tmp.objects:  # the user's lights are shared objects: hide them, restore later
             if obj.type == 'LIGHT' and hide_lights:
@@ -146,7 +153,10 @@ class BakeSession:
         r.use_compositing = False
         r.use_sequencer = False
         r.use_file_extension = False
-        r.use_persistent_data = False
+        # Cycles keeps the synced scene between the bake's renders and re-syncs only what changed
+        # (the Sun): same pixels bit for bit, and it spares every frame the scene's full sync. An
+        # HDRI World's importance map alone took 6-9 s per 48x36 frame without it, 0.04 s with.
+        r.use_persistent_data = True
         r.use_lock_interface = True
         s = r.image_settings
         s.file_format, s.color_depth, s.color_mode, s.exr_codec = 'OPEN_EXR', '32', 'RGB', 'ZIP'
@@ -338,7 +348,7 @@ class BakeSession:
                 plan.write_skip(self.capture_dir, file,
                                 "probe: the light lights nothing the camera sees")
                 return
-        self._render(out, frame, True, self.black_world, shadows=shadows)
+        self._render(out, frame, True, self.frame_world, shadows=shadows)
 
     def _job_depth(self):
         out = self.capture_dir / plan.DEPTH_FILE
@@ -379,10 +389,16 @@ class BakeSession:
     def _user_world(self):
         return user_world(self.scene)
 
-    def _job_world(self):
-        out = self.capture_dir / plan.WORLD_FILE
-        if not out.is_file():
-            self._render(out, plan.FRAME_OFFSET, False, self._user_world())
+    def _job_static(self):
+        """The static layer: the frames' scene and World with the bake Sun off. A black one (no
+        emitter, no World kept) is not recorded, so a plain scene's capture stays as it was."""
+        out = self.capture_dir / plan.STATIC_FILE
+        if out.is_file() or (self.capture_dir / plan.skip_file(plan.STATIC_FILE)).is_file():
+            return
+        self._render(out, plan.FRAME_OFFSET, False, self.frame_world)
+        if not np.any(np.asarray(self.core.read_image(str(out)))[..., :3]):
+            plan.write_skip(self.capture_dir, plan.STATIC_FILE, plan.STATIC_BLACK)
+            out.unlink()
 
     def _job_manifest(self):
         self.manifest = self._manifest()
@@ -392,7 +408,7 @@ class BakeSession:
         """The capture's manifest as the files in the capture folder say it now."""
         frames = plan.frame_status(self.capture_dir, self.entries)
         depth = plan.DEPTH_FILE if (self.capture_dir / plan.DEPTH_FILE).is_file() else None
-        world = plan.WORLD_FILE if (self.capture_dir / plan.WORLD_FILE).is_file() else None
+        static = plan.STATIC_FILE if (self.capture_dir / plan.STATIC_FILE).is_file() else None
         p = self.props
         camera = getattr(self, "camera_meta", None)
         if camera is None:  # ENCODE stage: the camera is the one the render stage recorded
@@ -402,8 +418,10 @@ class BakeSession:
             "name": "plenillum_blender", "engine": "CYCLES", "device": "CPU",
             "samples": p.samples, "seed": 0, "frame_offset": plan.FRAME_OFFSET,
             "panorama_source": p.panorama_source, "probe": p.probe,
-            "world_layer": world,
-            "world_name": self._user_world().name if (world and self._user_world()) else None,
+            # The World the frames were rendered with, so part of the static layer (None: black,
+            # and the preview relights the World live).
+            "static_world": self._user_world().name
+            if (p.bake_world and self._user_world() is not None) else None,
             "depth_pass": ("Cycles Z pass, as the distance along each pixel's ray (a perspective "
                            "camera's view-axis Z converted); 1e10 where no surface")
             if depth else None,
@@ -415,7 +433,7 @@ class BakeSession:
         return plan.manifest_dict(
             blender_version=bpy.app.version_string, camera=camera, width=self.width,
             height=self.height, n_theta=p.theta_steps, n_phi=p.phi_steps, layout=self.layout,
-            frames=frames, depth_file=depth, sampler=sampler)
+            frames=frames, depth_file=depth, sampler=sampler, static_file=static)
 
     def _job_encode(self):
         missing = plan.missing_frames(self.capture_dir, self.entries)

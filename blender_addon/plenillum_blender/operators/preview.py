@@ -4,11 +4,14 @@ The relit image goes to the linear float image "plenillum preview" (shown in an 
 on request becomes the World background through a separate "plenillum preview" world, and for a
 bake from the active camera the camera's background image. A depsgraph handler (persistent, so
 it outlives File > Open) relights again whenever a light or the World changes, so dragging a
-light around updates the image live. With a window that relight runs in a worker thread (the
-core releases the GIL) and the image follows when it is done, so a slow relight (a shadow layer
-traces every light) never holds up the drag; requests made meanwhile coalesce into one more.
-All relighting is plenillum.relight; this module only gathers lights (light_mapping turns them
-into plenillum's units) and moves pixels.
+light around updates the image live. Each light's relit image is cached (preview_cache), so an
+update relights only the lights that changed. With a window that relight runs in a worker
+thread (the core releases the GIL) and the image follows when it is done: first as plain SH (an
+estimate, fast), then, once nothing has moved for `preview_refine_delay`, with the bake's shadow
+layer; a light moved meanwhile cancels the refinement. Requests made while a relight runs
+coalesce into one more. The bake's static layer (emitters, and the World when the bake kept it)
+is added by the core's relight. All relighting is plenillum.relight; this module only gathers
+lights (light_mapping turns them into plenillum's units) and moves pixels.
 """
 
 from __future__ import annotations
@@ -25,13 +28,15 @@ from bpy.app.handlers import persistent
 from .. import bake_plan as plan
 from ..core_path import import_plenillum
 from ..light_mapping import lights_for_relight, world_light
+from ..preview_cache import LightCache
 from .bake_session import PREVIEW_WORLD, TEMP_TAG, user_world
 
 IMAGE_NAME = "plenillum preview"
 WORLD_NAME = PREVIEW_WORLD
 
-_cache = {"pif": None, "key": None, "maps": None, "world_key": None, "world": None,
+_cache = {"pif": None, "key": None, "maps": None, "manifest_key": None, "static_world": None,
           "rgba": None, "world_colour": None}
+_lights = LightCache()  # each light's relit image, by its converted parameters
 _state = {"baking": False, "busy": False}
 
 
@@ -58,23 +63,18 @@ def _load_maps(core, path: Path):
     return _cache["maps"]
 
 
-def _world_layer(core, path: Path):
-    """The baked world layer (H, W, 3) top row first, or None if the bake has none. The capture's
-    manifest names it (sampler.world_layer); it sits in the capture folder next to the .pif."""
-    capture = path.parent / plan.CAPTURE_SUBDIR
-    manifest = capture / "manifest.json"
+def _static_world(core, path: Path):
+    """The name of the World the bake kept in its static layer (the capture manifest's
+    sampler.static_world), or None when the bake rendered a black World."""
+    manifest = path.parent / plan.CAPTURE_SUBDIR / "manifest.json"
     if not manifest.is_file():
         return None
     st = manifest.stat()
     key = (str(manifest), st.st_mtime_ns)
-    if _cache["world_key"] != key:
-        name = (core.read_manifest(str(manifest)).get("sampler") or {}).get("world_layer")
-        world = None
-        if name and (capture / name).is_file():
-            px = np.asarray(core.read_image(str(capture / name)))[..., :3]
-            world = np.ascontiguousarray(px, dtype=np.float32)
-        _cache["world"], _cache["world_key"] = world, key
-    return _cache["world"]
+    if _cache["manifest_key"] != key:
+        sampler = core.read_manifest(str(manifest)).get("sampler") or {}
+        _cache["static_world"], _cache["manifest_key"] = sampler.get("static_world"), key
+    return _cache["static_world"]
 
 
 def _light_record(obj) -> dict:
@@ -154,34 +154,52 @@ def _constant_world(rgb, strength, path: Path):
     return {"image": str(f), "strength": strength}
 
 
+WORLD_ENTRY = "\x00world"  # the World's cache entry (no Blender light has this name)
+
+
 def gather_relight(scene):
-    """What a relight of `scene` needs, read from bpy (main thread only): (maps, lights,
-    names of lights not relit, the baked world layer to add or None)."""
+    """What a relight of `scene` needs, read from bpy (main thread only): {maps, groups (each
+    relit Blender light's, and the World's, plenillum lights, by name), ignored (what is not
+    relit), static (add the static layer)}."""
     core = import_plenillum()
     path = pif_path(scene)
     maps = _load_maps(core, path)
-    lights, ignored = lights_for_relight(scene_light_records(scene))
-    mode = scene.plenillum.preview_world
-    if mode == 'LIVE':
+    _lights.use_maps(_cache["key"])
+    groups, ignored = {}, []
+    for rec in scene_light_records(scene):
+        lights, not_relit = lights_for_relight([rec])
+        if lights:
+            groups[rec["name"]] = lights
+        ignored += not_relit
+    # A bake that kept the World has it in its static layer: relighting it too would count it
+    # twice, so the World then follows the Static Layer switch instead.
+    if scene.plenillum.preview_world == 'LIVE' and _static_world(core, path) is None:
         rec = _world_record(scene, path)
         if isinstance(rec, str):
             ignored.append(rec)
         elif world_light(rec) is not None:
-            lights.append(world_light(rec))
-    world = _world_layer(core, path) if mode == 'BAKED' else None
-    return maps, lights, ignored, world
+            groups[WORLD_ENTRY] = [world_light(rec)]
+    return {"maps": maps, "groups": groups, "ignored": ignored,
+            "static": scene.plenillum.preview_static}
 
 
-def compute_relight(maps, lights, world):
-    """The relit (H, W, 3) float32 image, top row first. No bpy: safe in a worker thread."""
-    rgb = np.asarray(import_plenillum().relight(maps, lights), dtype=np.float32)
-    return rgb + world if world is not None else rgb
+def compute_relight(req, exact=True, cancelled=lambda: False):
+    """The relit (H, W, 3) float32 image, top row first, from the cache, relighting the lights
+    that changed (`exact`: with the shadow layer; else plain SH estimates); None if
+    `cancelled()` turned true. No bpy: safe in a worker thread."""
+    core, maps = import_plenillum(), req["maps"]
+
+    def relight(lights, shadows, static_layer):
+        return core.relight(maps, lights, static_layer=static_layer, shadows=shadows)
+    return _lights.update(req["groups"], relight, exact=exact, cancelled=cancelled,
+                          shadow_layer=maps.has_shadow_layer, static_layer=req["static"])
 
 
 def relight_scene(scene):
     """(relit (H, W, 3) float32 top row first, lights used, names of lights not relit)."""
-    maps, lights, ignored, world = gather_relight(scene)
-    return compute_relight(maps, lights, world), lights, ignored
+    req = gather_relight(scene)
+    lights = [light for group in req["groups"].values() for light in group]
+    return compute_relight(req), lights, req["ignored"]
 
 
 def _rgba_buffer(h: int, w: int) -> np.ndarray:
@@ -229,51 +247,91 @@ def _show(scene, rgb, t0):
     return img, ms
 
 
-# The live preview's worker: one relight at a time off the UI thread.
-_job = {"thread": None, "scene": None, "t0": 0.0, "result": None, "error": None, "again": False}
+# The live preview's workers, off the UI thread: a fast estimate of what moved, and after a pause
+# its refinement with the shadow layer. `gen` counts light changes; a refinement started at an
+# older count is stale and stops at its next light.
+_job = {"estimate": None, "refine": None, "scene": None, "again": False, "gen": 0}
 
 
-def request_update(scene):
-    """Relights `scene` in a worker thread and shows the image when it is done (a timer on the
-    main thread moves it into bpy). A request while one runs makes one more relight after it,
-    from the scene as it is then, so a dragged light costs one relight at a time and its last
-    position is always shown."""
-    if _job["thread"] is not None:
-        _job["again"] = True
-        return
+def _run(kind, scene, exact, then):
+    """Starts worker `kind` relighting `scene` as it is now; `then(result, error, t0)` runs on
+    the main thread (a timer) once it is done."""
     t0 = time.perf_counter()
-    maps, lights, _ignored, world = gather_relight(scene)  # bpy: here, on the main thread
-    _job.update(scene=scene.name, t0=t0, result=None, error=None, again=False)
+    req = gather_relight(scene)  # bpy: here, on the main thread
+    gen = _job["gen"]
+    box = {}
 
     def work():
         try:
-            _job["result"] = compute_relight(maps, lights, world)
-        except BaseException as e:  # shown by _deliver, on the main thread
-            _job["error"] = e
-    _job["thread"] = threading.Thread(target=work, name="plenillum preview", daemon=True)
-    _job["thread"].start()
-    bpy.app.timers.register(_deliver, first_interval=0.002)
+            box["result"] = compute_relight(req, exact, cancelled=lambda: _job["gen"] != gen)
+        except BaseException as e:  # shown on the main thread
+            box["error"] = e
+    thread = threading.Thread(target=work, name=f"plenillum preview {kind}", daemon=True)
+    _job[kind], _job["scene"] = thread, scene.name
+    thread.start()
 
-
-def _deliver():
-    """Timer: once the worker is done, shows its image, then starts the coalesced request."""
-    thread = _job["thread"]
-    if thread is None:
+    def poll():
+        if thread.is_alive():
+            return 0.002
+        _job[kind] = None
+        try:
+            then(box.get("result"), box.get("error"), gen, t0)
+        except Exception as e:  # never break the user's interaction from a timer
+            print(f"plenillum preview: {e}")
         return None
-    if thread.is_alive():
-        return 0.002
-    _job["thread"] = None
-    scene = bpy.data.scenes.get(_job["scene"] or "")
-    try:
-        if _job["error"] is not None:
-            raise _job["error"]
-        if scene is not None and _job["result"] is not None:
-            _show(scene, _job["result"], _job["t0"])
-        if _job["again"] and scene is not None:
-            request_update(scene)
-    except Exception as e:  # never break the user's interaction from a timer
-        print(f"plenillum preview: {e}")
+    bpy.app.timers.register(poll, first_interval=0.002)
+
+
+def request_update(scene):
+    """Relights `scene` in a worker thread and shows the image when it is done: the changed
+    lights as plain SH first, then (after the refine delay without changes) with the shadow
+    layer. A request while the estimate runs makes one more after it, from the scene as it is
+    then, so a dragged light costs one estimate at a time and its last position is shown."""
+    _job["gen"] += 1  # any refinement under way is stale now
+    if _job["estimate"] is not None:
+        _job["again"] = True
+        return
+    _job["again"] = False
+    _run("estimate", scene, False, _estimated)
+
+
+def _current_scene():
+    return bpy.data.scenes.get(_job["scene"] or "")
+
+
+def _estimated(result, error, gen, t0):
+    scene = _current_scene()
+    if error is not None:
+        raise error
+    if scene is None:
+        return
+    if result is not None:
+        _show(scene, result, t0)
+    if _job["again"]:
+        _job["again"] = False
+        _run("estimate", scene, False, _estimated)
+    elif not _lights.all_exact():
+        bpy.app.timers.register(lambda: _refine(gen),
+                                first_interval=max(0.01, scene.plenillum.preview_refine_delay))
+
+
+def _refine(gen):
+    """Timer: relights the estimated lights with the shadow layer, unless a light moved since."""
+    scene = _current_scene()
+    if gen != _job["gen"] or scene is None:
+        return None  # a newer change schedules its own refinement
+    if _job["refine"] is not None:
+        return 0.05  # a stale refinement is finishing its light
+    _run("refine", scene, True, _refined)
     return None
+
+
+def _refined(result, error, gen, t0):
+    if error is not None:
+        raise error
+    scene = _current_scene()
+    if result is not None and gen == _job["gen"] and scene is not None:
+        _show(scene, result, t0)
 
 
 def _camera_backgrounds(cam_data):
@@ -369,9 +427,11 @@ def on_depsgraph_update(scene, depsgraph):
 @persistent
 def on_load_post(*_args):
     """A newly opened file has its own bake: forget the cached maps and images."""
-    _cache.update(pif=None, key=None, maps=None, world_key=None, world=None, rgba=None,
+    _cache.update(pif=None, key=None, maps=None, manifest_key=None, static_world=None, rgba=None,
                   world_colour=None)
-    _job.update(scene=None, again=False)  # a relight still running is for the old file: drop it
+    _lights.use_maps(None)
+    _job["gen"] += 1  # a relight still running is for the old file: drop it
+    _job.update(scene=None, again=False)
     _state["busy"] = False
 
 
