@@ -15,13 +15,14 @@ import time
 from pathlib import Path
 
 import bpy
+import numpy as np
 
 sys.path.insert(0, __file__.rsplit('/', 1)[0])
 import common  # noqa: E402
 
 SMALL = dict(theta_steps=2, phi_steps=4, lmax=1, samples=4, probe=False, bake_world=False, depth=True)
 TICK = 0.02     # seconds between the ticker's calls
-LIMIT = 150.0   # seconds before the script gives up
+LIMIT = 240.0   # seconds before the script gives up (a loaded machine: the bake alone took 75 s)
 
 
 class Run:
@@ -68,6 +69,18 @@ class Run:
                 if self.preview_sum() != self.sum_before:
                     self.results["live_preview_followed"] = True
                     self.results["live_preview_seconds"] = time.perf_counter() - self.t_moved
+                    self.phase = "refine"
+            elif self.phase == "refine":
+                if len(self.shown) >= 2 and self.shown[-1][1]:
+                    # The first image was the estimate (the moved Sun as plain SH), the last the
+                    # refinement with the shadow layer.
+                    self.results["estimate_shown_first"] = not self.shown[0][1]
+                    self.results["shown_images"] = len(self.shown)
+                    self.results["refined_seconds"] = self.shown[-1][0] - self.t_moved
+                    shown = common.preview_pixels()
+                    exact = preview.relight_scene(bpy.context.scene)[0]
+                    self.results["refined_vs_exact"] = float(
+                        np.abs(shown - exact).max() / np.abs(exact).max())
                     self.before = common.scene_snapshot(bpy.context.scene)
                     self.results["invoke_second"] = sorted(self.invoke_bake(self.out / "cancel"))
                     self.phase = "second"
@@ -108,7 +121,16 @@ class Run:
 
     def move_sun(self):
         """Moves the Sun as a drag would: the depsgraph handler starts the relight in a worker
-        and returns; the image changes later, when a timer moves the worker's result in."""
+        and returns; the image changes later, when a timer moves the worker's result in. Every
+        image the preview shows from then on is recorded with whether it was exact."""
+        from plenillum_blender.operators import preview
+        self.shown = []
+        show = preview._show
+
+        def recording_show(scene, rgb, t0):
+            self.shown.append((time.perf_counter(), preview._lights.all_exact()))
+            return show(scene, rgb, t0)
+        preview._show = recording_show
         self.sum_before = self.preview_sum()
         self.t_moved = time.perf_counter()
         common.set_sun(bpy.context.scene, (0.2, -0.7, 0.68))  # runs the depsgraph handler

@@ -2,7 +2,9 @@
 HDRI World, baked as it is (the World kept), relit under a Sun the bake never saw, against
 Cycles' render of the scene plus that Sun. Also relit from the same frames without the static
 layer (the manifest's static_file left out, so the emitter and the World stay in the grid
-frames and are scaled by the new light), which must score far lower.
+frames and are scaled by the new light), which must score far lower; and baked again the
+default way (World not kept: the static layer is the emitter alone and the preview relights the
+HDRI live as an environment light).
 
 Usage: blender -b --factory-startup --python check_static_gallery.py -- OUT_DIR RESULTS_JSON
 """
@@ -78,10 +80,25 @@ def run():
     lights = preview_lights(scene)
     unlayered = np.asarray(core.relight(core.load_pif(str(out / "no_static.pif")), lights))
     results["psnr_without_static_layer"] = common.psnr(unlayered, ref)
+    results.update(live_world_bake(scene, out, ref))
     np.save(out / "relit.npy", relit)
     np.save(out / "reference.npy", ref)
     np.save(out / "relit_without_static_layer.npy", unlayered)
     common.write_results(results_path, results)
+
+
+def live_world_bake(scene, out, ref):
+    """The default bake (World not kept) of the same scene, the Sun hidden while it bakes like
+    every scene light, relit with the World live."""
+    p = scene.plenillum
+    p.bake_world, p.output_dir = False, str(out / "live")
+    assert bpy.ops.plenillum.bake() == {'FINISHED'}
+    p.preview_world = 'LIVE'
+    assert bpy.ops.plenillum.preview() == {'FINISHED'}
+    relit = common.preview_pixels().copy()
+    np.save(out / "relit_live_world.npy", relit)
+    return {"live_world_psnr": common.psnr(relit, ref),
+            "live_world_mean_ratio": float(relit.mean() / ref.mean())}
 
 
 def preview_lights(scene):

@@ -341,3 +341,6 @@ def test_modal_bake_hands_the_ui_back_between_frames_and_esc_cancels(out):
     # The live preview with a window: moving the Sun returns from the depsgraph handler before
     # the relight is done (a worker thread relights, a timer shows it), and the image follows.
     assert not r["image_changed_in_handler"] and r["live_preview_followed"], r
+    # First the moved Sun as plain SH, then, after the refine delay, the shadow layer's image,
+    # the same as a relight of every light with it.
+    assert r["estimate_shown_first"] and r["refined_vs_exact"] < 2e-6, r

@@ -390,8 +390,11 @@ class BakeSession:
         return user_world(self.scene)
 
     def _job_static(self):
-        """The static layer: the frames' scene and World with the bake Sun off. A black one (no
-        emitter, no World kept) is not recorded, so a plain scene's capture stays as it was."""
+        """The static layer: the frames' scene and World with the bake Sun off, at the frames'
+        samples and seed. A black one (no emitter, no World kept) is not recorded, so a plain
+        scene's capture stays as it was. Not at more samples: with the same seed its noise
+        follows the frames' and cancels in frame − layer (16x the samples measured 30.8 dB
+        against 32.5 on the gallery scene, docs/blender.md)."""
         out = self.capture_dir / plan.STATIC_FILE
         if out.is_file() or (self.capture_dir / plan.skip_file(plan.STATIC_FILE)).is_file():
             return
