@@ -25,6 +25,12 @@ BAKE = dict(resolution_x=48, resolution_y=36, theta_steps=6, phi_steps=12, sampl
             panorama_source='CAMERA', depth=False, bake_world=True, probe=False)
 
 
+def median_rel_err(test, ref):
+    """The median pixel's error relative to Cycles' value there: PSNR is relative to the peak,
+    here the emitter's 6, so it says little about the dim floor's noise."""
+    return float(np.median(np.abs(test - ref) / np.maximum(ref, 1e-3)))
+
+
 def without_static_layer(core, capture: Path, folder: Path) -> Path:
     """The same frames with a manifest that names no static layer (as a capture without one)."""
     folder.mkdir(parents=True, exist_ok=True)
@@ -69,6 +75,7 @@ def run():
     assert bpy.ops.plenillum.preview() == {'FINISHED'}
     relit = common.preview_pixels().copy()
     results["psnr"] = common.psnr(relit, ref)
+    results["median_rel_err"] = median_rel_err(relit, ref)
     results["mean_ratio"] = float(relit.mean() / ref.mean())
     p.preview_static = False  # the switch: the Sun alone
     bpy.ops.plenillum.preview()
@@ -98,6 +105,7 @@ def live_world_bake(scene, out, ref):
     relit = common.preview_pixels().copy()
     np.save(out / "relit_live_world.npy", relit)
     return {"live_world_psnr": common.psnr(relit, ref),
+            "live_world_median_rel_err": median_rel_err(relit, ref),
             "live_world_mean_ratio": float(relit.mean() / ref.mean())}
 
 

@@ -263,9 +263,12 @@ def test_hard_shadow_of_an_off_grid_sun_beats_plain_sh(hard_shadows):
 # The gallery .blend (issue 16): the light scene with an emissive box and an HDRI World, baked
 # as it is (World kept: 48x36 from its camera, 6x12 grid, 16 samples, l_max 4), relit under a
 # soft Sun the bake never saw, against Cycles at 256 samples (tests/blender/
-# check_static_gallery.py). Measured 32.5 dB, mean radiance 0.3 % above Cycles'; the same frames
-# encoded without the static layer (so the emitter and the World stay in every frame and the
-# relight scales them with the Sun) 16.3 dB.
+# check_static_gallery.py). Measured 32.5 dB, mean radiance 0.3 % above Cycles', median pixel
+# 11 % off (the kept World's 16-sample noise in every frame); the same frames encoded without
+# the static layer (so the emitter and the World stay in every frame and the relight scales them
+# with the Sun) 16.3 dB. Baked the default way (World not kept: black in the frames, relit live
+# as an environment light; the static layer is the emitter alone): 34.2 dB, mean 1.2 % high,
+# median pixel 2.4 % off. PSNR's peak is the emitter's 6.0.
 GALLERY_PSNR_FLOOR = 30.0
 
 
@@ -280,6 +283,9 @@ def test_gallery_blend_relights_with_its_emitter_and_hdri_world(gallery):
     assert r["manifest_version"] == 3 and r["static_file"] == "static.exr"
     assert r["pif_has_static_layer"]
     assert r["psnr"] >= GALLERY_PSNR_FLOOR, r
+    assert r["live_world_psnr"] >= GALLERY_PSNR_FLOOR + 2, r
+    assert r["median_rel_err"] < 0.15 and r["live_world_median_rel_err"] < 0.04, r
+    assert abs(r["live_world_mean_ratio"] - 1) < 0.05, r
     assert abs(r["mean_ratio"] - 1) < 0.05, r  # Cycles' units, no gain
     assert r["psnr_without_static_layer"] < GALLERY_PSNR_FLOOR - 8, r  # the layer is what helps
     # The Static Layer switch (--no-static-layer): the Sun alone is much darker than the scene.
