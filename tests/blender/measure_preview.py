@@ -1,7 +1,8 @@
 """Measures (not a test): bake time of the demo and the live preview's update time at 1024×512.
 
 Usage: blender -b --factory-startup --python measure_preview.py -- OUT_DIR [WIDTH HEIGHT SAMPLES
-       [all]]
+       [all] [reuse]]
+`reuse` takes the bake already in OUT_DIR (the same scene and settings) instead of baking.
 Prints the bake time, then the time of each preview update driven by moving the Sun (through
 the depsgraph handler, as when an artist drags it), split into relight and image upload. With
 `all`, the bake is from the active camera with depth (so with the unshadowed pass and the
@@ -36,13 +37,15 @@ def run():
         for name in ("point", "spot", "area_square", "area_disk"):
             light_scene.add_light(scene, name)
         light_scene.world_colour(scene)
-    t0 = time.perf_counter()
-    assert bpy.ops.plenillum.bake() == {'FINISHED'}
-    bake = time.perf_counter() - t0
-    print(f"MEASURE bake {w}x{h}, 6x12 grid, {samples} samples: {bake:.2f} s")
+    if not ("reuse" in a[4:] and (out / "scene.pif").is_file()):
+        t0 = time.perf_counter()
+        assert bpy.ops.plenillum.bake() == {'FINISHED'}
+        bake = time.perf_counter() - t0
+        print(f"MEASURE bake {w}x{h}, 6x12 grid, {samples} samples: {bake:.2f} s")
     bpy.ops.plenillum.preview()
     if every_type:
-        _breakdown(scene, preview)
+        if "reuse" not in a[4:]:  # a second run measures the cache alone
+            _breakdown(scene, preview)
         _cached_updates(scene, preview)
     relight_ms, total_ms = [], []
     for k in range(5):  # a shadow-layer update at 1024x512 takes seconds
@@ -72,6 +75,8 @@ def _cached_updates(scene, preview):
     """The cached update's relight (the time a window's worker spends) when one light moved, and
     when all changed (the cache emptied), as the first estimate (plain SH for what changed) and
     with the shadow layer; each starts from a cache holding every light exactly."""
+    live, scene.plenillum.live_preview = scene.plenillum.live_preview, False  # no handler relight
+
     def timed(change, exact):
         times = []
         for k in range(3):
@@ -103,6 +108,7 @@ def _cached_updates(scene, preview):
         est, full = timed(change, False), timed(change, True)
         print(f"MEASURE cached update, {what} changed: estimate (plain SH) {est:.1f} ms, "
               f"with the shadow layer {full:.1f} ms")
+    scene.plenillum.live_preview = live
 
 
 def _breakdown(scene, preview):
