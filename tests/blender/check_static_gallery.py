@@ -8,7 +8,6 @@ HDRI live as an environment light).
 
 Usage: blender -b --factory-startup --python check_static_gallery.py -- OUT_DIR RESULTS_JSON
 """
-import math
 import sys
 import time
 from pathlib import Path

@@ -130,7 +130,7 @@ class BakeSession:
         tmp.world = self.black_world
         # The World the frames and the static layer are rendered with: the user's when the bake
         # keeps it (then it is part of the static layer), else black (the preview relights it).
-        keep = self.props.bake_world and self._user_world() is not None
+        keep = p.bake_world and self._user_world() is not None
         self.frame_world = self._user_world() if keep else self.black_world
         self._configure_render(tmp)
         for obj in tmp.objects:  # the user's lights are shared objects: hide them, restore later

@@ -16,7 +16,6 @@ lights (light_mapping turns them into plenillum's units) and moves pixels.
 
 from __future__ import annotations
 
-import os
 import threading
 import time
 from pathlib import Path
