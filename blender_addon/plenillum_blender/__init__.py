@@ -19,11 +19,12 @@ bl_info = {
 if "bpy" in locals():  # F8 / script reload: reload the submodules too
     import importlib
     for _m in (core_path, scene_state, light_mapping, bake_plan, preview_cache,  # noqa: F821
-               properties, bake_session, preview, bake, export_web, farm, ui):  # noqa: F821
+               properties, bake_session, preview_worker, preview, bake, export_web, farm,  # noqa: F821
+               ui):  # noqa: F821
         importlib.reload(_m)
 else:
     from . import core_path, scene_state, light_mapping, bake_plan, preview_cache, properties, ui
-    from .operators import bake_session, preview, bake, export_web, farm
+    from .operators import bake_session, preview_worker, preview, bake, export_web, farm
 
 import bpy  # noqa: E402,F401
 

@@ -16,7 +16,6 @@ lights (light_mapping turns them into plenillum's units) and moves pixels.
 
 from __future__ import annotations
 
-import threading
 import time
 from pathlib import Path
 
@@ -28,6 +27,7 @@ from .. import bake_plan as plan
 from ..core_path import import_plenillum
 from ..light_mapping import lights_for_relight, world_light
 from ..preview_cache import LightCache
+from . import preview_worker
 from .bake_session import PREVIEW_WORLD, TEMP_TAG, user_world
 
 IMAGE_NAME = "plenillum preview"
@@ -246,93 +246,6 @@ def _show(scene, rgb, t0):
     return img, ms
 
 
-# The live preview's workers, off the UI thread: a fast estimate of what moved, and after a pause
-# its refinement with the shadow layer. `gen` counts light changes; a refinement started at an
-# older count is stale and stops at its next light.
-_job = {"estimate": None, "refine": None, "scene": None, "again": False, "gen": 0}
-
-
-def _run(kind, scene, exact, then):
-    """Starts worker `kind` relighting `scene` as it is now; `then(result, error, t0)` runs on
-    the main thread (a timer) once it is done."""
-    t0 = time.perf_counter()
-    req = gather_relight(scene)  # bpy: here, on the main thread
-    gen = _job["gen"]
-    box = {}
-
-    def work():
-        try:
-            box["result"] = compute_relight(req, exact, cancelled=lambda: _job["gen"] != gen)
-        except BaseException as e:  # shown on the main thread
-            box["error"] = e
-    thread = threading.Thread(target=work, name=f"plenillum preview {kind}", daemon=True)
-    _job[kind], _job["scene"] = thread, scene.name
-    thread.start()
-
-    def poll():
-        if thread.is_alive():
-            return 0.002
-        _job[kind] = None
-        try:
-            then(box.get("result"), box.get("error"), gen, t0)
-        except Exception as e:  # never break the user's interaction from a timer
-            print(f"plenillum preview: {e}")
-        return None
-    bpy.app.timers.register(poll, first_interval=0.002)
-
-
-def request_update(scene):
-    """Relights `scene` in a worker thread and shows the image when it is done: the changed
-    lights as plain SH first, then (after the refine delay without changes) with the shadow
-    layer. A request while the estimate runs makes one more after it, from the scene as it is
-    then, so a dragged light costs one estimate at a time and its last position is shown."""
-    _job["gen"] += 1  # any refinement under way is stale now
-    if _job["estimate"] is not None:
-        _job["again"] = True
-        return
-    _job["again"] = False
-    _run("estimate", scene, False, _estimated)
-
-
-def _current_scene():
-    return bpy.data.scenes.get(_job["scene"] or "")
-
-
-def _estimated(result, error, gen, t0):
-    scene = _current_scene()
-    if error is not None:
-        raise error
-    if scene is None:
-        return
-    if result is not None:
-        _show(scene, result, t0)
-    if _job["again"]:
-        _job["again"] = False
-        _run("estimate", scene, False, _estimated)
-    elif not _lights.all_exact():
-        bpy.app.timers.register(lambda: _refine(gen),
-                                first_interval=max(0.01, scene.plenillum.preview_refine_delay))
-
-
-def _refine(gen):
-    """Timer: relights the estimated lights with the shadow layer, unless a light moved since."""
-    scene = _current_scene()
-    if gen != _job["gen"] or scene is None:
-        return None  # a newer change schedules its own refinement
-    if _job["refine"] is not None:
-        return 0.05  # a stale refinement is finishing its light
-    _run("refine", scene, True, _refined)
-    return None
-
-
-def _refined(result, error, gen, t0):
-    if error is not None:
-        raise error
-    scene = _current_scene()
-    if result is not None and gen == _job["gen"] and scene is not None:
-        _show(scene, result, t0)
-
-
 def _camera_backgrounds(cam_data):
     return [bg for bg in cam_data.background_images
             if bg.image is not None and bg.image.name == IMAGE_NAME]
@@ -410,7 +323,7 @@ def on_depsgraph_update(scene, depsgraph):
         return  # live only once a preview exists
     if not bpy.app.background:
         try:
-            request_update(scene)
+            preview_worker.request_update(scene)
         except Exception as e:
             print(f"plenillum preview: {e}")
         return
@@ -429,8 +342,7 @@ def on_load_post(*_args):
     _cache.update(pif=None, key=None, maps=None, manifest_key=None, static_world=None, rgba=None,
                   world_colour=None)
     _lights.use_maps(None)
-    _job["gen"] += 1  # a relight still running is for the old file: drop it
-    _job.update(scene=None, again=False)
+    preview_worker.forget()  # a relight still running is for the old file: drop it
     _state["busy"] = False
 
 
