@@ -56,9 +56,10 @@ class PlenillumSettings(bpy.types.PropertyGroup):
     bake_world: BoolProperty(
         name="Keep World", default=False,
         description="Render the frames with the World as it is and keep its light in the static "
-        "layer (exact, but fixed at bake time). Off: the frames see a black World and the "
-        "preview relights the World live from its colour or Environment Texture. Emissive "
-        "materials are always in the static layer")
+        "layer (no SH band limit, but fixed at bake time, and the World's render noise is in "
+        "every frame): for Worlds the preview cannot relight, such as a Sky Texture. Off: the "
+        "frames see a black World and the preview relights the World live from its colour or "
+        "Environment Texture. Emissive materials are always in the static layer")
     # Encoding
     lmax: IntProperty(name="SH Order (l max)", default=4, min=0, max=64,
                       description="Highest spherical-harmonic band of the fit")
