@@ -24,8 +24,9 @@ constexpr int kFixedPointSteps = 12;
 // behind a nearer one.
 constexpr double kOcclusionParallax = 1.0;
 
-// A view's pinhole projection without clipping to its frame (the fixed point may wander
-// outside while it converges). Same mapping as camera_model's perspective pixel_position.
+// A view's pinhole camera: its pixel → ray mapping and its projection scales (the inverse,
+// ViewFrame::project, is camera_model's perspective pixel_position without clipping to the
+// frame: the fixed point may wander outside while it converges).
 struct Pinhole {
   CameraModel camera;
   CameraBasis basis;
@@ -38,18 +39,6 @@ struct Pinhole {
     double t = std::tan(c.fov_deg * kPi / 360);
     scale_x = 0.5 / t * w;  // x0 = tan_x / (2t), px = (x0 + ½)·W
     scale_y = 0.5 / t * w;  // square pixels: the same scale in y
-  }
-  // Image position of a scene point; false behind the camera.
-  bool project(Vec3 p, double& px, double& py) const {
-    Vec3 d = p - camera.eye;
-    double z = dot(d, basis.forward);
-    if (z <= 1e-12) return false;
-    px = dot(d, basis.right) / z * scale_x + 0.5 * width;
-    py = 0.5 * height - dot(d, basis.up) / z * scale_y;
-    return std::isfinite(px) && std::isfinite(py);
-  }
-  bool inside(double px, double py) const {
-    return px >= 0 && px <= width && py >= 0 && py <= height;
   }
   Vec3 ray(double px, double py) const { return rays.ray(px, py); }
 };
@@ -72,19 +61,103 @@ std::vector<float> inverse_planar_depth(const Pinhole& c, const std::vector<floa
 // Inverse planar depth at an image position: bilinear where the four samples are one surface
 // (their parallax across `edge_scale` — baseline × focal length in pixels — differs by less
 // than a pixel), the nearest sample across a depth edge (never a point between two surfaces).
-float sample_inverse_depth(const std::vector<float>& zinv, int w, int h, double px, double py,
-                           double edge_scale) {
-  double fx = std::clamp(px - 0.5, 0.0, double(w - 1)),
-         fy = std::clamp(py - 0.5, 0.0, double(h - 1));
-  int x0 = int(fx), y0 = int(fy), x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
-  double tx = fx - x0, ty = fy - y0;
-  float a = zinv[size_t(y0) * w + x0], b = zinv[size_t(y0) * w + x1];
-  float c = zinv[size_t(y1) * w + x0], d = zinv[size_t(y1) * w + x1];
-  float lo = std::min({a, b, c, d}), hi = std::max({a, b, c, d});
-  if ((hi - lo) * edge_scale < 1)
-    return float((a * (1 - tx) + b * tx) * (1 - ty) + (c * (1 - tx) + d * tx) * ty);
-  int nx = tx < 0.5 ? x0 : x1, ny = ty < 0.5 ? y0 : y1;
-  return zinv[size_t(ny) * w + nx];
+struct DepthSampler {
+  int w, h;
+  double edge_scale;
+  float operator()(const std::vector<float>& zinv, double px, double py) const {
+    double fx = std::clamp(px - 0.5, 0.0, double(w - 1)),
+           fy = std::clamp(py - 0.5, 0.0, double(h - 1));
+    int x0 = int(fx), y0 = int(fy), x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
+    double tx = fx - x0, ty = fy - y0;
+    float a = zinv[size_t(y0) * w + x0], b = zinv[size_t(y0) * w + x1];
+    float c = zinv[size_t(y1) * w + x0], d = zinv[size_t(y1) * w + x1];
+    float lo = std::min({a, b, c, d}), hi = std::max({a, b, c, d});
+    if ((hi - lo) * edge_scale < 1)
+      return float((a * (1 - tx) + b * tx) * (1 - ty) + (c * (1 - tx) + d * tx) * ty);
+    int nx = tx < 0.5 ? x0 : x1, ny = ty < 0.5 ? y0 : y1;
+    return zinv[size_t(ny) * w + nx];
+  }
+};
+
+// A novel ray in a view's basis (right, up, forward components; unit length).
+struct RayInView {
+  double r, u, f;
+};
+
+// A view seen from the novel eye E, in the view's own basis: the fixed point of a tap works in
+// these coordinates, so a step is a few multiply-adds (no ray normalised, no basis change
+// repeated, no call). A point E + λ·ray is at d = o + λ·ray from the view's eye; it projects
+// to tangents (d_r/d_f, d_u/d_f), and the view's surface at tangents (tx, ty) with inverse
+// planar depth w is the point (tx, ty, 1)/w from its eye (Pinhole's mapping, the same numbers).
+struct ViewFrame {
+  Vec3 right, up, forward;
+  double o_r, o_u, o_f;   // E − the view's eye
+  double sx, sy, cx, cy;  // image position = (tx·sx + cx, cy − ty·sy)
+  double width, height;
+  double baseline;        // |E − the view's eye|
+
+  ViewFrame(const Pinhole& c, Vec3 novel_eye)
+      : right(c.basis.right), up(c.basis.up), forward(c.basis.forward) {
+    const Vec3 o = novel_eye - c.camera.eye;
+    o_r = dot(o, right);
+    o_u = dot(o, up);
+    o_f = dot(o, forward);
+    sx = c.scale_x;
+    sy = c.scale_y;
+    cx = 0.5 * c.width;
+    cy = 0.5 * c.height;
+    width = c.width;
+    height = c.height;
+    baseline = length(o);
+  }
+  RayInView ray(Vec3 d) const { return {dot(d, right), dot(d, up), dot(d, forward)}; }
+  // Tangents of E + λ·ray; false behind the view's camera.
+  bool tangents(const RayInView& r, double lambda, double& tx, double& ty) const {
+    const double df = o_f + lambda * r.f;
+    if (df <= 1e-12) return false;
+    tx = (o_r + lambda * r.r) / df;
+    ty = (o_u + lambda * r.u) / df;
+    return true;
+  }
+  // Image position of E + λ·ray (not clipped to the frame); false behind the camera.
+  bool project(const RayInView& r, double lambda, double& px, double& py) const {
+    double tx, ty;
+    if (!tangents(r, lambda, tx, ty)) return false;
+    px = tx * sx + cx;
+    py = cy - ty * sy;
+    return std::isfinite(px) && std::isfinite(py);
+  }
+  bool inside(double px, double py) const {
+    return px >= 0 && px <= width && py >= 0 && py <= height;
+  }
+};
+
+// The fixed point of a tap: the ray's point → its image position in the view → the view's
+// surface point there → that point's distance along the novel ray, from `lambda` (updated).
+// Returns the last step's miss (distance of the surface point from the ray ÷ its distance
+// along it; ∞ when no step was made), which says whether the view's surface is on the ray.
+double surface_along_ray(const ViewFrame& v, const RayInView& r, const std::vector<float>& zinv,
+                         const DepthSampler& sample, double& lambda) {
+  double residual = INFINITY;
+  for (int step = 0; step < kFixedPointSteps; ++step) {
+    double tx, ty;
+    if (!v.tangents(r, lambda, tx, ty)) break;
+    const double qx = tx * v.sx + v.cx, qy = v.cy - ty * v.sy;
+    if (!std::isfinite(qx) || !std::isfinite(qy)) break;
+    const float w = sample(zinv, qx, qy);
+    // The surface point q − E, in the view's basis; no surface: far along the view's ray.
+    const double scale = w > 0 ? 1 / double(w)
+                               : double(kNoSurfaceDepth) / std::sqrt(1 + tx * tx + ty * ty);
+    const double er = tx * scale - v.o_r, eu = ty * scale - v.o_u, ef = scale - v.o_f;
+    const double next = er * r.r + eu * r.u + ef * r.f;
+    const double mr = er - r.r * next, mu = eu - r.u * next, mf = ef - r.f * next;
+    residual = std::sqrt(mr * mr + mu * mu + mf * mf) / std::max(next, 1e-12);
+    const bool settled = std::abs(next - lambda) <= 1e-5 * std::abs(lambda);
+    if (next <= 0) break;
+    lambda = next;
+    if (settled) break;
+  }
+  return residual;
 }
 
 // Continuous camera-plane coordinate along one axis, clamped to the grid.
@@ -100,12 +173,22 @@ struct PlaneTaps {
 
 // Bilinear (s, t) weights of the ray E + λr where its line crosses the camera plane (at E
 // itself when E lies on the plane or the ray runs parallel to it).
-PlaneTaps plane_taps(const TwoPlaneGeometry& g, Vec3 right, Vec3 up, Vec3 eye, Vec3 ray) {
+// The grid's frame, worked out once for a loop over pixels.
+struct PlaneGrid {
+  const TwoPlaneGeometry& g;
+  Vec3 right, up;
+  double ds, dt;  // view spacings
+  explicit PlaneGrid(const TwoPlaneGeometry& geometry)
+      : g(geometry), right(plane_right(g)), up(plane_up(g)), ds(spacing_s(g)), dt(spacing_t(g)) {}
+  PlaneTaps taps(Vec3 eye, Vec3 ray) const;
+};
+
+PlaneTaps PlaneGrid::taps(Vec3 eye, Vec3 ray) const {
   double height = dot(eye - g.center, g.forward), along = dot(ray, g.forward);
   Vec3 x = eye;
   if (std::abs(height) > 1e-12 && std::abs(along) > 1e-6) x = eye - ray * (height / along);
-  double a = grid_coordinate(dot(x - g.center, right), spacing_s(g), g.views_s);
-  double b = grid_coordinate(dot(x - g.center, up), spacing_t(g), g.views_t);
+  double a = grid_coordinate(dot(x - g.center, right), ds, g.views_s);
+  double b = grid_coordinate(dot(x - g.center, up), dt, g.views_t);
   int s0 = std::min(int(a), std::max(g.views_s - 2, 0)),
       t0 = std::min(int(b), std::max(g.views_t - 2, 0));
   int s1 = std::min(s0 + 1, g.views_s - 1), t1 = std::min(t0 + 1, g.views_t - 1);
@@ -183,11 +266,11 @@ std::vector<int> needed_views(const LightField& lf, const NovelView& v) {
   CameraModel cam = novel_camera(g, v);
   int w = v.width > 0 ? v.width : g.width, h = v.height > 0 ? v.height : g.height;
   const Pinhole novel(cam, w, h);
-  Vec3 right = plane_right(g), up = plane_up(g);
+  const PlaneGrid grid(g);
   std::vector<char> used(lf.views.size(), 0);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      PlaneTaps p = plane_taps(g, right, up, cam.eye, novel.ray(x + 0.5, y + 0.5));
+      PlaneTaps p = grid.taps(cam.eye, novel.ray(x + 0.5, y + 0.5));
       for (int k = 0; k < 4; ++k)
         if (p.weight[k] > 0) used[size_t(p.view[k])] = 1;
     }
@@ -197,75 +280,67 @@ std::vector<int> needed_views(const LightField& lf, const NovelView& v) {
   return out;
 }
 
-BlendPlan plan_blend(const LightField& lf, const NovelView& v,
-                     std::span<const std::vector<float>> depth) {
+void plan_blend(const LightField& lf, const NovelView& v,
+                std::span<const std::vector<float>> depth, BlendPlan& plan) {
   const TwoPlaneGeometry& g = lf.geometry;
   if (depth.size() != lf.views.size() && !depth.empty())
     throw Error("novel view: one depth entry per light-field view expected");
   CameraModel cam = novel_camera(g, v);
-  BlendPlan plan;
-  plan.width = v.width > 0 ? v.width : g.width;
-  plan.height = v.height > 0 ? v.height : g.height;
-  if (plan.width < 1 || plan.height < 1 || plan.width > 65536 || plan.height > 65536)
+  const int width = v.width > 0 ? v.width : g.width, height = v.height > 0 ? v.height : g.height;
+  if (width < 1 || height < 1 || width > 65536 || height > 65536)
     throw Error("novel view: size must be 1 to 65536 pixels per side");
-  plan.taps.assign(size_t(plan.width) * plan.height * kTapsPerPixel, BlendTap{});
-  const Pinhole novel(cam, plan.width, plan.height);
-  const double focus = v.focus_distance > 0 ? v.focus_distance : g.focus_distance;
   const size_t expected = size_t(g.width) * g.height;
   for (size_t i = 0; i < depth.size(); ++i)
     if (!depth[i].empty() && depth[i].size() != expected)
       throw Error("novel view: the depth of view " + lf.views[i].path + " is not " +
                   std::to_string(g.width) + "x" + std::to_string(g.height));
+  std::vector<BlendTap> taps = std::move(plan.taps);  // its memory is reused: no page faults
+  plan = BlendPlan{};
+  plan.width = width;
+  plan.height = height;
+  taps.resize(size_t(width) * height * kTapsPerPixel);  // every entry is written below
+  plan.taps = std::move(taps);
+  const Pinhole novel(cam, width, height);
+  const double focus = v.focus_distance > 0 ? v.focus_distance : g.focus_distance;
   auto has_depth = [&](int view) {
     return v.depth_correction && !depth.empty() && !depth[size_t(view)].empty();
   };
-  std::vector<Pinhole> views;
-  for (const auto& view : lf.views)
-    views.emplace_back(two_plane_camera(g, view.eye), g.width, g.height);
+  std::vector<Pinhole> pinholes;
+  std::vector<ViewFrame> frames;
+  for (const auto& view : lf.views) {
+    pinholes.emplace_back(two_plane_camera(g, view.eye), g.width, g.height);
+    frames.emplace_back(pinholes.back(), cam.eye);
+  }
   std::vector<std::vector<float>> zinv(lf.views.size());
   for (size_t i = 0; i < depth.size(); ++i)
-    if (has_depth(int(i))) zinv[i] = inverse_planar_depth(views[i], depth[i]);
+    if (has_depth(int(i))) zinv[i] = inverse_planar_depth(pinholes[i], depth[i]);
   // Parallax per unit of inverse depth between neighbouring views, in pixels.
-  const double edge_scale = std::max(spacing_s(g), spacing_t(g)) * views.front().scale_x;
-  const Vec3 right = plane_right(g), up = plane_up(g);
+  const double edge_scale = std::max(spacing_s(g), spacing_t(g)) * pinholes.front().scale_x;
+  const DepthSampler sampler{g.width, g.height, edge_scale};
+  const PlaneGrid grid(g);
   const double pixel_angle = 2 * std::tan(g.fov_deg * kPi / 360) / g.width;
+  const double parallax_scale = pinholes.front().scale_x;
   long occluded = 0, unresolved = 0, outside = 0, corrected = 0;
 
 #pragma omp parallel for schedule(dynamic, 4) reduction(+ : occluded, unresolved, outside, corrected)
-  for (int y = 0; y < plan.height; ++y)
-    for (int x = 0; x < plan.width; ++x) {
-      Vec3 ray = novel.ray(x + 0.5, y + 0.5);
-      PlaneTaps p = plane_taps(g, right, up, cam.eye, ray);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const Vec3 ray = novel.ray(x + 0.5, y + 0.5);
+      const PlaneTaps p = grid.taps(cam.eye, ray);
       const double lambda_f = focal_lambda(g, focus, cam.eye, ray);
       double lambda[4], px[4], py[4];
       bool ok[4] = {false, false, false, false}, resolved[4] = {false, false, false, false};
       double nearest = INFINITY;
       for (int k = 0; k < 4; ++k) {
         if (p.weight[k] <= 0) continue;
-        const Pinhole& c = views[size_t(p.view[k])];
+        const ViewFrame& f = frames[size_t(p.view[k])];
+        const RayInView r = f.ray(ray);
         // The first tap starts at the focal plane; the others where a tap already found the
         // surface (they then settle in a step or two instead of a dozen).
         lambda[k] = std::isfinite(nearest) ? nearest : lambda_f;
         if (has_depth(p.view[k])) {
-          // Fixed point: the ray's point → its image position in view c → c's surface point
-          // there → that point's distance along the novel ray.
-          const std::vector<float>& d = zinv[size_t(p.view[k])];
-          double residual = INFINITY;
-          for (int step = 0; step < kFixedPointSteps; ++step) {
-            double qx, qy;
-            if (!c.project(cam.eye + ray * lambda[k], qx, qy)) break;
-            float w = sample_inverse_depth(d, g.width, g.height, qx, qy, edge_scale);
-            Vec3 r = c.ray(qx, qy);
-            double distance = w > 0 ? 1 / (w * dot(r, c.basis.forward)) : double(kNoSurfaceDepth);
-            Vec3 q = c.camera.eye + r * distance;
-            double next = dot(q - cam.eye, ray);
-            residual = length(q - (cam.eye + ray * next)) / std::max(next, 1e-12);
-            bool settled = std::abs(next - lambda[k]) <= 1e-5 * std::abs(lambda[k]);
-            if (next <= 0) break;
-            lambda[k] = next;
-            if (settled) break;
-          }
-          resolved[k] = residual <= 1.5 * pixel_angle;
+          resolved[k] = surface_along_ray(f, r, zinv[size_t(p.view[k])], sampler, lambda[k]) <=
+                        1.5 * pixel_angle;
           if (resolved[k])
             nearest = std::min(nearest, lambda[k]);
           else
@@ -274,41 +349,45 @@ BlendPlan plan_blend(const LightField& lf, const NovelView& v,
         } else {
           resolved[k] = true;
         }
-        ok[k] = c.project(cam.eye + ray * lambda[k], px[k], py[k]) && c.inside(px[k], py[k]);
+        ok[k] = f.project(r, lambda[k], px[k], py[k]) && f.inside(px[k], py[k]);
         if (!ok[k]) ++outside;
       }
       // Hidden taps: farther than the nearest agreed surface by more than a pixel of parallax.
       bool hidden[4] = {false, false, false, false};
       for (int k = 0; k < 4; ++k) {
         if (!ok[k] || p.weight[k] <= 0 || !has_depth(p.view[k]) || !resolved[k]) continue;
-        double baseline = length(views[size_t(p.view[k])].camera.eye - cam.eye);
-        double parallax = (1 / nearest - 1 / lambda[k]) * baseline * views.front().scale_x;
+        const double baseline = frames[size_t(p.view[k])].baseline;
+        const double parallax = (1 / nearest - 1 / lambda[k]) * baseline * parallax_scale;
         hidden[k] = parallax > kOcclusionParallax;
       }
       double total = 0;
       bool any_resolved = false;
       for (int k = 0; k < 4; ++k) any_resolved = any_resolved || (ok[k] && resolved[k]);
+      bool use[4];
       for (int k = 0; k < 4; ++k) {
-        if (!ok[k] || p.weight[k] <= 0) continue;
-        if (any_resolved && !resolved[k]) continue;
-        if (hidden[k]) {
+        use[k] = ok[k] && p.weight[k] > 0 && !(any_resolved && !resolved[k]);
+        if (use[k] && hidden[k]) {
           ++occluded;
-          continue;
+          use[k] = false;
         }
-        total += p.weight[k];
+        if (use[k]) total += p.weight[k];
       }
-      BlendTap* out = &plan.taps[(size_t(y) * plan.width + x) * kTapsPerPixel];
-      for (int k = 0; k < 4; ++k) {
-        if (!ok[k] || p.weight[k] <= 0 || total <= 0) continue;
-        if (any_resolved && !resolved[k]) continue;
-        if (hidden[k]) continue;
-        out[k] = {p.view[k], float(px[k]), float(py[k]), float(p.weight[k] / total)};
-      }
+      BlendTap* out = &plan.taps[(size_t(y) * width + x) * kTapsPerPixel];
+      for (int k = 0; k < 4; ++k)
+        out[k] = use[k] && total > 0
+                     ? BlendTap{p.view[k], float(px[k]), float(py[k]), float(p.weight[k] / total)}
+                     : BlendTap{};
     }
   plan.depth_corrected = corrected > 0;
   plan.taps_occluded = occluded;
   plan.taps_unresolved = unresolved;
   plan.taps_outside = outside;
+}
+
+BlendPlan plan_blend(const LightField& lf, const NovelView& v,
+                     std::span<const std::vector<float>> depth) {
+  BlendPlan plan;
+  plan_blend(lf, v, depth, plan);
   return plan;
 }
 
@@ -374,7 +453,11 @@ Image relight_light_field_view(const fs::path& index, std::span<const Light> lig
   }
   auto t_plan = Clock::now();
   r.load_ms = ms(t_read, t_plan);
-  BlendPlan plan = plan_blend(lf, view, depth);
+  // Kept between calls on this thread: the tap table of a 1024×768 view is 50 MB, and fresh
+  // pages of it cost more than planning (page faults are dear on this VM).
+  static thread_local BlendPlan kept_plan;
+  BlendPlan& plan = kept_plan;
+  plan_blend(lf, view, depth, plan);
   const std::vector<std::vector<uint8_t>> sampled =
       sampled_pixels(plan, int(lf.views.size()), lf.geometry.width, lf.geometry.height);
   auto t_relight = Clock::now();
@@ -386,8 +469,9 @@ Image relight_light_field_view(const fs::path& index, std::span<const Light> lig
   r.relight_ms = ms(t_relight, t_blend);
   Image out = blend_views(plan, relit);
   r.blend_ms = ms(t_plan, t_relight) + ms(t_blend, Clock::now());
-  plan.taps.clear();
-  r.plan = std::move(plan);
+  std::vector<BlendTap> taps = std::move(plan.taps);  // the report's plan is without its taps
+  r.plan = plan;
+  plan.taps = std::move(taps);
   if (report) *report = std::move(r);
   return out;
 }

@@ -55,6 +55,9 @@ std::vector<int> needed_views(const LightField& lf, const NovelView& view);
 // along its rays); an empty entry (or depth_correction off) uses the focal plane for that view.
 BlendPlan plan_blend(const LightField& lf, const NovelView& view,
                      std::span<const std::vector<float>> depth);
+// The same into `plan`, reusing the memory of its taps.
+void plan_blend(const LightField& lf, const NovelView& view,
+                std::span<const std::vector<float>> depth, BlendPlan& plan);
 
 // The novel image: Σ weight · bilinear sample of views[tap.view] (RGB). Entries of `views` a
 // plan does not use may be empty images.
