@@ -6,10 +6,11 @@ list(FILTER CORE_SOURCES EXCLUDE REGEX "/cli/|/bench/|/image/oiio/")
 add_library(plenillum_core STATIC ${CORE_SOURCES})
 target_include_directories(plenillum_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_compile_options(plenillum_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
-# Its batch loops take square roots and select on float comparisons: g++ vectorises those only
-# without errno and trapping maths (the file reads neither).
+# Their batch loops (positional lights; a panorama view's warp) take square roots and select on
+# float comparisons: g++ vectorises those only without errno and trapping maths (the files read
+# neither).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/relight/positional_batch.cpp
-  PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+  ${CMAKE_CURRENT_SOURCE_DIR}/views/panorama_view.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 target_compile_definitions(plenillum_core PUBLIC PLENILLUM_VERSION="${PROJECT_VERSION}")
 # Only the two files that look for the source tree learn where it is: every other object is the
 # same in every checkout (ccache hits in a fresh clone), and the installed package exports no

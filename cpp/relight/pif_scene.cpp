@@ -39,6 +39,12 @@ void PifScene::decode_tiles(const uint8_t* needed) {
 }
 
 Image PifScene::relight(std::span<const Light> lights, const uint8_t* needed) {
+  Image out;
+  relight(lights, needed, out);
+  return out;
+}
+
+void PifScene::relight(std::span<const Light> lights, const uint8_t* needed, Image& out) {
   const PifHeader& h = header();
   const bool positional = any_positional(lights);
   SurfacePoints points;
@@ -46,7 +52,6 @@ Image PifScene::relight(std::span<const Light> lights, const uint8_t* needed) {
   if ((!layer_.empty() || positional) && pif_.reader().has_depth())
     points = surface_points_from_meta(h.meta, h.width, h.height, depth(), source_, needed);
   require_points(lights, &points, source_);
-  Image out;
   relight_distant_pixels(pif_, lights, &points, &layer_, needed, source_, out);
   tiles_touched_ = pif_.last_stats().tiles_touched;
   if (positional) {
@@ -56,7 +61,6 @@ Image PifScene::relight(std::span<const Light> lights, const uint8_t* needed) {
     add_emitters(*maps_, emitters, points, out, needed, layer_.empty() ? nullptr : &layer_);
   }
   add_static_layer(out, static_layer_, h.width);
-  return out;
 }
 
 }  // namespace plenillum

@@ -31,6 +31,8 @@ class PifScene {
   // The relit image (the file's size, RGB) at the pixels where needed[y·width + x] is 1 (null:
   // every pixel); other pixels hold unspecified values. Errors name the file.
   Image relight(std::span<const Light> lights, const uint8_t* needed = nullptr);
+  // The same into `out`, reusing its memory when it already has the file's size.
+  void relight(std::span<const Light> lights, const uint8_t* needed, Image& out);
   // Tiles the last relight read or relit (those with a needed pixel).
   int tiles_touched() const { return tiles_touched_; }
   // The depth section (read once; empty when the file has none).

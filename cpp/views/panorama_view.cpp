@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <numbers>
 
@@ -37,6 +38,27 @@ inline Footprint footprint(float px, float py, int w, int h) {
   return f;
 }
 
+// atan2(y, x) in float without a call, so that the warp's loop vectorises: atan of the ratio
+// t = min/max ∈ [0, 1], reduced once more about tan(π/8) and evaluated by Cephes' atanf
+// polynomial (error ≤ 2 ulp of π, 1e-7 rad), then put in its quadrant. Mostly selects, no
+// branches. Measured against std::atan2 in tests/cpp/views_test.cpp.
+inline float fast_atan2(float y, float x) {
+  constexpr float kPi = std::numbers::pi_v<float>;
+  const float ax = std::abs(x), ay = std::abs(y);
+  const float hi = std::max(ax, ay), lo = std::min(ax, ay);
+  const float ratio = lo / std::max(hi, 1e-30f);  // both computed, then selected: no branch
+  const float reduced = (ratio - 1) / (ratio + 1);
+  const bool reduce = ratio > 0.41421356f;  // tan(π/8)
+  const float t = reduce ? reduced : ratio;
+  const float z = t * t;
+  float r = (((8.05374449538e-2f * z - 1.38776856032e-1f) * z + 1.99777106478e-1f) * z -
+             3.33329491539e-1f) * z * t + t;
+  r += reduce ? kPi / 4 : 0.f;
+  r = ay > ax ? kPi / 2 - r : r;
+  r = x < 0 ? kPi - r : r;
+  return std::copysign(r, y);
+}
+
 // view_warp for an equirect panorama, in float (the positions are floats): each view ray
 // unnormalised (its angles do not need the length), longitude and latitude by atan2, i.e.
 // CameraRays::position's asin(d·up) as atan2(d·up, |d − (d·up)·up|). Most of a view's time
@@ -46,22 +68,31 @@ void equirect_warp(const CameraVectors& view, const CameraBasis& pano, ViewWarp&
   auto dot3 = [](const std::array<float, 3>& a, const std::array<float, 3>& b) {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
   };
+  // The ray of view pixel (x0, y0) (screen coordinates) in the panorama's basis is
+  // base + x0·dx + y0·dy: the basis change done once, and plain float locals (no loads through
+  // the warp that might alias its outputs) let the row loop vectorise.
   const auto d = f3(view.direction), r = f3(view.right), u = f3(view.up);
   const auto pr = f3(pano.right), pu = f3(pano.up), pf = f3(pano.forward);
+  const float ba = dot3(d, pr), bb = dot3(d, pf), bc = dot3(d, pu);
+  const float xa = dot3(r, pr), xb = dot3(r, pf), xc = dot3(r, pu);
+  const float ya = dot3(u, pr), yb = dot3(u, pf), yc = dot3(u, pu);
   const float inv_two_pi = float(0.5 / std::numbers::pi), inv_pi = float(1 / std::numbers::pi);
   const float pw = float(w.pano_width), ph = float(w.pano_height);
+  const int width = w.width, height = w.height;
+  float* const out_x = w.px.data();
+  float* const out_y = w.py.data();
 #pragma omp parallel for schedule(static)
-  for (int y = 0; y < w.height; ++y) {
-    const float y0 = 0.5f - (y + 0.5f) / float(w.height);
-    for (int x = 0; x < w.width; ++x) {
-      const float x0 = (x + 0.5f) / float(w.width) - 0.5f;
-      const std::array<float, 3> ray{d[0] + r[0] * x0 + u[0] * y0, d[1] + r[1] * x0 + u[1] * y0,
-                                     d[2] + r[2] * x0 + u[2] * y0};
-      const float a = dot3(ray, pr), b = dot3(ray, pf), c = dot3(ray, pu);
-      const float lon = std::atan2(a, b), lat = std::atan2(c, std::sqrt(a * a + b * b));
-      const size_t i = size_t(y) * w.width + x;
-      w.px[i] = (lon * inv_two_pi + 0.5f) * pw;
-      w.py[i] = (0.5f - lat * inv_pi) * ph;
+  for (int y = 0; y < height; ++y) {
+    const float y0 = 0.5f - (y + 0.5f) / float(height);
+    const float ra = ba + ya * y0, rb = bb + yb * y0, rc = bc + yc * y0;
+    float* const row_x = out_x + size_t(y) * width;
+    float* const row_y = out_y + size_t(y) * width;
+    for (int x = 0; x < width; ++x) {
+      const float x0 = (x + 0.5f) / float(width) - 0.5f;
+      const float a = ra + xa * x0, b = rb + xb * x0, c = rc + xc * x0;
+      const float lon = fast_atan2(a, b), lat = fast_atan2(c, std::sqrt(a * a + b * b));
+      row_x[x] = (lon * inv_two_pi + 0.5f) * pw;
+      row_y[x] = (0.5f - lat * inv_pi) * ph;
     }
   }
 }
@@ -89,13 +120,15 @@ CameraModel view_camera(const CameraModel& panorama, const ViewSpec& view) {
   return c;
 }
 
-ViewWarp view_warp(const CameraModel& panorama, int pano_width, int pano_height,
-                   const ViewSpec& view) {
+namespace {
+
+// view_warp into `w`, reusing its memory.
+void warp_into(const CameraModel& panorama, int pano_width, int pano_height, const ViewSpec& view,
+               ViewWarp& w) {
   if (!is_panorama(panorama))
     throw Error("view: the capture's camera is '" + panorama.model +
                 "'; views are extracted from equirect or cylindrical panoramas");
   CameraModel cam = view_camera(panorama, view);
-  ViewWarp w;
   w.width = view.width;
   w.height = view.height;
   w.pano_width = pano_width;
@@ -104,7 +137,7 @@ ViewWarp view_warp(const CameraModel& panorama, int pano_width, int pano_height,
   w.py.resize(w.px.size());
   if (panorama.model == "equirect") {
     equirect_warp(camera_vectors(cam, view.width, view.height), camera_basis(panorama), w);
-    return w;
+    return;
   }
   const CameraRays view_rays(cam, view.width, view.height);
   const CameraRays pano_rays(panorama, pano_width, pano_height);
@@ -117,17 +150,38 @@ ViewWarp view_warp(const CameraModel& panorama, int pano_width, int pano_height,
       w.px[i] = pos ? float(pos->px) : NAN;
       w.py[i] = pos ? float(pos->py) : NAN;
     }
+}
+
+// needed_pixels into `mask`, reusing its memory. The view's rows are shared among the threads;
+// two may mark the same panorama pixel, hence the (relaxed, on x86 plain) atomic byte stores.
+void mark_needed(const ViewWarp& w, std::vector<uint8_t>& mask) {
+  mask.assign(size_t(w.pano_width) * w.pano_height, 0);
+#pragma omp parallel for schedule(static)
+  for (int y = 0; y < w.height; ++y)
+    for (size_t i = size_t(y) * w.width; i < size_t(y + 1) * w.width; ++i) {
+      if (std::isnan(w.px[i])) continue;
+      const Footprint f = footprint(w.px[i], w.py[i], w.pano_width, w.pano_height);
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b) {
+          uint8_t& m = mask[size_t(f.y[b]) * w.pano_width + f.x[a]];
+          if (!std::atomic_ref<uint8_t>(m).load(std::memory_order_relaxed))
+            std::atomic_ref<uint8_t>(m).store(1, std::memory_order_relaxed);
+        }
+    }
+}
+
+}  // namespace
+
+ViewWarp view_warp(const CameraModel& panorama, int pano_width, int pano_height,
+                   const ViewSpec& view) {
+  ViewWarp w;
+  warp_into(panorama, pano_width, pano_height, view, w);
   return w;
 }
 
 std::vector<uint8_t> needed_pixels(const ViewWarp& w) {
-  std::vector<uint8_t> mask(size_t(w.pano_width) * w.pano_height, 0);
-  for (size_t i = 0; i < w.px.size(); ++i) {
-    if (std::isnan(w.px[i])) continue;
-    Footprint f = footprint(w.px[i], w.py[i], w.pano_width, w.pano_height);
-    for (int a = 0; a < 2; ++a)
-      for (int b = 0; b < 2; ++b) mask[size_t(f.y[b]) * w.pano_width + f.x[a]] = 1;
-  }
+  std::vector<uint8_t> mask;
+  mark_needed(w, mask);
   return mask;
 }
 
@@ -159,9 +213,14 @@ Image relight_view(const std::filesystem::path& file, std::span<const Light> lig
 Image relight_view(PifScene& scene, std::span<const Light> lights, const ViewSpec& view,
                    ViewReport* report) {
   const PifHeader& h = scene.header();
-  const ViewWarp warp = view_warp(camera_from_meta(h.meta, scene.source()), h.width, h.height, view);
-  const std::vector<uint8_t> mask = needed_pixels(warp);
-  const Image relit = scene.relight(lights, mask.data());
+  // Kept between views on this thread: the warp of a 1024×768 view and the relit panorama are
+  // megabytes, and fresh pages cost about as much as the warp (page faults are dear on this VM).
+  static thread_local ViewWarp warp;
+  static thread_local std::vector<uint8_t> mask;
+  static thread_local Image relit;
+  warp_into(camera_from_meta(h.meta, scene.source()), h.width, h.height, view, warp);
+  mark_needed(warp, mask);
+  scene.relight(lights, mask.data(), relit);
   ViewReport r;
   r.tiles_total = h.tile_count();
   r.tiles_decoded = scene.tiles_touched();

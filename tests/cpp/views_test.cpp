@@ -133,6 +133,40 @@ TEST(Views, PanoramaViewEqualsWarpingTheWholeRelight) {
   fs::remove_all(dir);
 }
 
+// The equirect warp (float, its own atan2, the basis change folded) lands where the camera
+// model's general double-precision mapping puts each view ray, to a thousandth of a pixel.
+TEST(Views, EquirectWarpMatchesTheCameraMapping) {
+  CameraModel pano;
+  pano.model = "equirect";
+  pano.eye = {0, 1, 0};
+  pano.look_at = {0.3, 1.2, 1};
+  pano.up = {0, 1, 0};
+  const int pw = 512, ph = 256;
+  const CameraRays pano_rays(pano, pw, ph);
+  for (double yaw : {0.0, 93.0, 179.5, -135.0})
+    for (double pitch : {0.0, 50.0, -80.0}) {
+      ViewSpec view;
+      view.yaw_deg = yaw;
+      view.pitch_deg = pitch;
+      view.fov_deg = 120;
+      view.width = 61;
+      view.height = 47;
+      const ViewWarp warp = view_warp(pano, pw, ph, view);
+      const CameraRays view_rays(view_camera(pano, view), view.width, view.height);
+      double worst = 0;
+      for (int y = 0; y < view.height; ++y)
+        for (int x = 0; x < view.width; ++x) {
+          const auto want = pano_rays.position(view_rays.ray(x + 0.5, y + 0.5));
+          ASSERT_TRUE(want.has_value());
+          const size_t i = size_t(y) * view.width + x;
+          double dx = std::abs(warp.px[i] - want->px);
+          dx = std::min(dx, std::abs(dx - pw));  // longitude wraps
+          worst = std::max({worst, dx, std::abs(warp.py[i] - want->py)});
+        }
+      EXPECT_LT(worst, 1e-3) << "yaw " << yaw << " pitch " << pitch;
+    }
+}
+
 TEST(Views, ShadowsReachTheView) {
   // The box shadows part of the floor under a high sun; without the layer nothing is shadowed.
   const fs::path dir = fs::temp_directory_path() / "plenillum_views_shadow_test";
