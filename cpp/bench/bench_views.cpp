@@ -7,12 +7,14 @@
 #include <cstdio>
 
 #include "bench/bench.h"
+#include "bench/synthetic_light_field.h"
 #include "camera/camera_model.h"
 #include "capture/lightfield.h"
 #include "container/pif.h"
 #include "light/lights.h"
 #include "relight/pif_scene.h"
 #include "views/lightfield_view.h"
+#include "util/process_memory.h"
 #include "views/panorama_view.h"
 
 namespace plenillum {
@@ -20,12 +22,6 @@ namespace plenillum {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::vector<Light> bench_sun() {
-  Light sun;
-  sun.direction = normalize(Vec3{0.3, 0.8, -0.5});
-  return {sun};
-}
 
 // A 512×256 equirect panorama of l_max 6 maps, stored raw like the demo's attic.
 fs::path synthetic_panorama(const fs::path& dir) {
@@ -46,25 +42,11 @@ fs::path synthetic_light_field(const fs::path& dir) {
   const fs::path folder = dir / "view_lightfield";
   if (fs::exists(folder / kLightFieldFile)) return folder;
   fs::create_directories(folder);
-  TwoPlaneGeometry g;
-  g.center = {0, 1, 0};
-  g.fov_deg = 50;
-  g.views_s = g.views_t = 3;
-  g.extent_s = 0.6;
-  g.extent_t = 0.4;
-  g.focus_distance = 3;
-  g.width = 256;
-  g.height = 192;
+  const TwoPlaneGeometry g = synthetic_two_plane(256, 192);
   LightField lf = make_light_field(g, true, "pif");
   for (size_t i = 0; i < lf.views.size(); ++i) {
-    const CameraModel cam = two_plane_camera(g, lf.views[i].eye);
     PifWriteOptions o;
-    o.depth.resize(size_t(g.width) * g.height);
-    for (int y = 0; y < g.height; ++y)
-      for (int x = 0; x < g.width; ++x) {
-        const Vec3 ray = ray_direction(cam, g.width, g.height, x + 0.5, y + 0.5);
-        o.depth[size_t(y) * g.width + x] = float(3 / dot(ray, g.forward));
-      }
+    o.depth = plane_depth(g, lf.views[i].eye, 3);
     write_pif(folder / lf.views[i].path, synthetic_maps(g.width, g.height, 4, uint32_t(11 + i)),
               nlohmann::json{{"world_frame", "povray"}}, o);
   }
@@ -72,15 +54,23 @@ fs::path synthetic_light_field(const fs::path& dir) {
   return folder;
 }
 
+// A sun that moves a little every call: no row may profit from an unchanged light.
+std::vector<Light> fresh_sun() {
+  static int calls = 0;
+  const double a = 0.01 * (++calls % 100);
+  Light sun;
+  sun.direction = normalize(Vec3{0.3 + a, 0.8, -0.5 + a});
+  return {sun};
+}
+
 void panorama_row(const fs::path& pif, const std::string& name, const std::string& key,
                   const Bandwidth& bw, BenchReport& report) {
-  const std::vector<Light> sun = bench_sun();
   ViewSpec view;
   view.yaw_deg = 30;
   view.width = 1024;
   view.height = 768;
   ViewReport vr;
-  const double ms = best_ms([&] { relight_view(pif, sun, view, &vr); }, 5, 0.5, 20);
+  const double ms = best_ms([&] { relight_view(pif, fresh_sun(), view, &vr); }, 5, 0.5, 20);
   const std::string note = std::to_string(vr.tiles_decoded) + " of " +
                            std::to_string(vr.tiles_total) + " tiles, " +
                            std::to_string(vr.pixels_relit) + " panorama pixels relit";
@@ -89,36 +79,66 @@ void panorama_row(const fs::path& pif, const std::string& name, const std::strin
   report.summary[key + "_ms"] = ms;
   // A viewer keeps the file open: tiles, depth and shadow layer are read once.
   PifScene scene(pif);
-  const double open_ms = best_ms([&] { relight_view(scene, sun, view, &vr); }, 5, 0.5, 20);
+  const double open_ms =
+      best_ms([&] { relight_view(scene, fresh_sun(), view, &vr); }, 5, 0.5, 20);
   report.rows.push_back(
       timing_row("views", name + ", file open", open_ms, kNoValue, bw, note + "; target 30 ms"));
   report.summary[key + "_open_ms"] = open_ms;
 }
 
+std::string light_field_note(const LightFieldViewReport& r) {
+  char note[200];
+  std::snprintf(note, sizeof note,
+                "%zu of %d views; read %.1f ms, relight %.1f ms, plan+blend %.1f ms; "
+                "target 150 ms",
+                r.views_relit.size(), r.views_total, r.load_ms, r.relight_ms, r.blend_ms);
+  return note;
+}
+
+// From the file (what `plenillum view` does), and in a viewer that keeps the light field open:
+// the same viewpoint under a new light (its plan kept), and a new viewpoint every time.
+void light_field_rows(const fs::path& lf, const Bandwidth& bw, BenchReport& report) {
+  NovelView novel;
+  novel.eye = {0.1, 1.05, 0};
+  novel.width = 1024;
+  novel.height = 768;
+  LightFieldViewReport lr;
+  const double ms =
+      best_ms([&] { relight_light_field_view(lf, fresh_sun(), novel, &lr); }, 5, 0.5, 20);
+  const std::string name = "light-field novel view 1024x768, depth-corrected";
+  report.rows.push_back(timing_row("views", name, ms, kNoValue, bw, light_field_note(lr)));
+  report.summary["lightfield_view_1024x768_ms"] = ms;
+
+  LightFieldViewer viewer(lf);
+  const double new_light_ms =
+      best_ms([&] { viewer.view(fresh_sun(), novel, &lr); }, 5, 0.5, 20);
+  report.rows.push_back(timing_row("views", name + ", viewer open, new light", new_light_ms,
+                                   kNoValue, bw, light_field_note(lr) + "; plan kept"));
+  report.summary["lightfield_view_1024x768_new_light_ms"] = new_light_ms;
+  int moves = 0;
+  const double new_eye_ms = best_ms(
+      [&] {
+        NovelView moved = novel;
+        moved.eye.x += 0.001 * (++moves % 50);
+        viewer.view(fresh_sun(), moved, &lr);
+      },
+      5, 0.5, 20);
+  report.rows.push_back(timing_row("views", name + ", viewer open, new viewpoint", new_eye_ms,
+                                   kNoValue, bw, light_field_note(lr)));
+  report.summary["lightfield_view_1024x768_new_viewpoint_ms"] = new_eye_ms;
+}
+
 }  // namespace
 
 void bench_views(const BenchOptions& options, const Bandwidth& bw, BenchReport& report) {
+  keep_freed_memory();  // as `plenillum view` runs (a viewer's process reuses its pages)
   const fs::path dir = options.out_dir / "views";
   panorama_row(synthetic_panorama(dir), "view 1024x768 of a 512x256 l6 raw panorama",
                "view_1024x768_synthetic", bw, report);
   if (!options.view_pif.empty())
     panorama_row(options.view_pif, "view 1024x768 of " + options.view_pif.filename().string(),
                  "view_1024x768", bw, report);
-  const fs::path lf = synthetic_light_field(dir);
-  NovelView novel;
-  novel.eye = {0.1, 1.05, 0};
-  novel.width = 1024;
-  novel.height = 768;
-  LightFieldViewReport lr;
-  const std::vector<Light> sun = bench_sun();
-  const double ms = best_ms([&] { relight_light_field_view(lf, sun, novel, &lr); }, 5, 0.5, 20);
-  char note[160];
-  std::snprintf(note, sizeof note,
-                "%zu of 9 views; read %.1f ms, relight %.1f ms, plan+blend %.1f ms; target 150 ms",
-                lr.views_relit.size(), lr.load_ms, lr.relight_ms, lr.blend_ms);
-  report.rows.push_back(timing_row("views", "light-field novel view 1024x768, depth-corrected", ms,
-                                   kNoValue, bw, note));
-  report.summary["lightfield_view_1024x768_ms"] = ms;
+  light_field_rows(synthetic_light_field(dir), bw, report);
 }
 
 }  // namespace plenillum

@@ -19,6 +19,7 @@
 #include "relight/scene_relight.h"
 #include "relight/static_layer.h"
 #include "util/error.h"
+#include "util/process_memory.h"
 
 namespace plenillum::cli {
 
@@ -167,6 +168,7 @@ void relight_capture_files(const RelightArgs& a, const std::vector<fs::path>& ou
 }
 
 void run_relight(const RelightArgs& a) {
+  keep_freed_memory();  // many lights files: each relight reuses the last one's pages
   bool is_capture = fs::is_directory(a.input);
   if (is_capture && !a.window.empty())
     throw Error("--window relights part of a .pif; it does not apply to a capture folder");

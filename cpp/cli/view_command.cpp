@@ -12,6 +12,7 @@
 #include "image/image_io.h"
 #include "capture/lightfield.h"
 #include "util/error.h"
+#include "util/process_memory.h"
 #include "views/lightfield_view.h"
 #include "views/panorama_view.h"
 
@@ -74,6 +75,7 @@ void run_light_field_view(const ViewArgs& a) {
 }
 
 void run_view(ViewArgs a) {
+  keep_freed_memory();
   if (is_light_field(a.input)) return run_light_field_view(a);
   if (!a.eye.empty() || !a.look_at.empty() || a.no_depth_correction || a.focus > 0)
     throw Error(a.input + ": --eye, --look-at, --focus and --no-depth-correction apply to "

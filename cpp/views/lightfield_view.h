@@ -8,6 +8,7 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <span>
 #include <vector>
@@ -70,6 +71,38 @@ struct LightFieldViewReport {
   // depth-corrected (u, v) of every tap) and blending.
   double load_ms = 0, relight_ms = 0, blend_ms = 0;
   BlendPlan plan;  // without its taps (cleared)
+  bool replanned = true;  // false: a LightFieldViewer reused the last view's plan
+};
+
+class PifScene;
+
+// An encoded light field kept open for many novel views (an interactive viewer's case): each
+// view's .pif is opened (and its depth read) once, the first time a novel view needs it, and
+// the plan of the last novel view is kept, so the same view under new lights is only the
+// relight of its sampled pixels and the blend. Not for use by two threads at once.
+class LightFieldViewer {
+ public:
+  explicit LightFieldViewer(const std::filesystem::path& index);  // kind "pif"
+  ~LightFieldViewer();
+  const LightField& light_field() const { return lf_; }
+  Image view(std::span<const Light> lights, const NovelView& view,
+             LightFieldViewReport* report = nullptr);
+  // The plan's tap table, to be handed to another viewer (its memory reused).
+  std::vector<BlendTap> release_taps();
+  void reuse_taps(std::vector<BlendTap> taps);
+
+ private:
+  void open_views(const std::vector<int>& views, bool static_layer);
+
+  LightField lf_;
+  std::filesystem::path dir_;
+  bool static_layer_ = true;
+  std::vector<std::unique_ptr<PifScene>> scenes_;  // per view, once opened
+  std::vector<std::vector<float>> depth_;        // per view, once opened
+  std::optional<NovelView> planned_;             // the view plan_ is for
+  std::vector<int> views_needed_;
+  BlendPlan plan_;
+  std::vector<std::vector<uint8_t>> sampled_;    // per view, the pixels plan_ samples
 };
 
 // Relights the needed views of an encoded light field (kind "pif"; the index file or its

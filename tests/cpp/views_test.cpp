@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "bench/synthetic_light_field.h"
 #include "camera/camera_model.h"
 #include "capture/lightfield.h"
 #include "container/pif.h"
@@ -191,31 +192,17 @@ TEST(Views, LightFieldViewEqualsBlendingWholeRelights) {
   const fs::path dir = fs::temp_directory_path() / "plenillum_views_lf_test";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  TwoPlaneGeometry g;
-  g.center = {0, 1, 0};
-  g.fov_deg = 50;
-  g.views_s = g.views_t = 3;
-  g.extent_s = 0.6;
-  g.extent_t = 0.4;
-  g.focus_distance = 3;
-  g.width = 48;
-  g.height = 32;
+  const TwoPlaneGeometry g = synthetic_two_plane(48, 32);
   LightField lf = make_light_field(g, true, "pif");
   std::vector<std::vector<float>> depth(lf.views.size());
   std::vector<CoefficientMaps> maps;
   for (size_t i = 0; i < lf.views.size(); ++i) {
-    const CameraModel cam = two_plane_camera(g, lf.views[i].eye);
     PifWriteOptions o;
     o.tile_size = 16;
     o.codec.kind = CodecKind::dct;
     o.codec.count = 9;
     o.codec.plane_steps.assign(27, 0.001f);
-    o.depth.resize(size_t(g.width) * g.height);
-    for (int y = 0; y < g.height; ++y)
-      for (int x = 0; x < g.width; ++x)
-        o.depth[size_t(y) * g.width + x] =
-            float((3 + 0.02 * x) /
-                  dot(ray_direction(cam, g.width, g.height, x + 0.5, y + 0.5), g.forward));
+    o.depth = plane_depth(g, lf.views[i].eye, 3, 0.02);  // a slanted plane
     write_pif(dir / lf.views[i].path, smooth_maps(g.width, g.height, 2, 0.1f * float(i)),
               nlohmann::json{{"world_frame", "povray"}}, o);
     PifContents whole = read_pif(dir / lf.views[i].path);
@@ -236,6 +223,30 @@ TEST(Views, LightFieldViewEqualsBlendingWholeRelights) {
   const Image want = blend_views(plan_blend(lf, view, depth), relit);
   expect_same(got, want, 2e-5, "light field");
   EXPECT_TRUE(report.plan.depth_corrected);
+
+  // A viewer keeps the light field open and the last view's plan: the same images as the
+  // one-shot call, under a new light with the plan kept, and from a new eye with a new plan.
+  LightFieldViewer viewer(dir);
+  LightFieldViewReport first, again, moved;
+  expect_same(viewer.view(lights, view, &first), got, 0, "viewer");
+  Light low;
+  low.direction = normalize(Vec3{-0.5, 0.3, -0.6});
+  const std::vector<Light> other{low};
+  expect_same(viewer.view(other, view, &again), relight_light_field_view(dir, other, view), 0,
+              "viewer, new light");
+  NovelView elsewhere = view;
+  elsewhere.eye = {-0.2, 0.95, 0};
+  expect_same(viewer.view(other, elsewhere, &moved),
+              relight_light_field_view(dir, other, elsewhere), 0, "viewer, new eye");
+  EXPECT_TRUE(first.replanned);
+  EXPECT_FALSE(again.replanned);
+  EXPECT_TRUE(moved.replanned);
+  double change = 0;  // the new light does change the image
+  const Image before = relight_light_field_view(dir, lights, elsewhere);
+  const Image after = relight_light_field_view(dir, other, elsewhere);
+  for (size_t i = 0; i < before.pixels.size(); ++i)
+    change = std::max(change, double(std::abs(before.pixels[i] - after.pixels[i])));
+  EXPECT_GT(change, 0.01);
   fs::remove_all(dir);
 }
 
