@@ -52,7 +52,7 @@ void CompressedRelightable::clear_cache() {
   cache_bytes_ = 0;
 }
 
-std::shared_ptr<const std::vector<uint8_t>> CompressedRelightable::dct_stream(int tile) {
+std::shared_ptr<const std::vector<uint8_t>> CompressedRelightable::unpacked_body(int tile) {
   {
     std::lock_guard<std::mutex> lock(cache_mutex_);
     auto it = cache_.find(tile);
@@ -64,10 +64,16 @@ std::shared_ptr<const std::vector<uint8_t>> CompressedRelightable::dct_stream(in
   }
   const TileRef& ref = tiles_[tile];
   const PifTileRect rect = header_.tile_rect(tile);
-  auto stream = std::make_shared<const std::vector<uint8_t>>(
-      dct_unpack(ref.payload.data() + ref.body, ref.payload.size() - ref.body,
-                 codec_.channels * ref.stored,
-                 rect.width, rect.height, "tile " + std::to_string(tile) + " of " + source_));
+  const std::string where = "tile " + std::to_string(tile) + " of " + source_;
+  std::vector<uint8_t> unpacked;
+  if (codec_.kind == CodecKind::dct)
+    unpacked = dct_unpack(ref.payload.data() + ref.body, ref.payload.size() - ref.body,
+                          codec_.channels * ref.stored, rect.width, rect.height, where);
+  else
+    pif::unpack_body_into(ref.payload.data() + ref.body, ref.payload.size() - ref.body,
+                          PifTileRect{0, 0, rect.width, rect.height}, ref.stored, codec_,
+                          ref.mask, unpacked, where);
+  auto stream = std::make_shared<const std::vector<uint8_t>>(std::move(unpacked));
   std::lock_guard<std::mutex> lock(cache_mutex_);
   if (stream->size() <= cache_limit_ && !cache_.count(tile)) {
     lru_.push_front(tile);
@@ -83,7 +89,7 @@ std::shared_ptr<const std::vector<uint8_t>> CompressedRelightable::dct_stream(in
   return stream;
 }
 
-std::shared_ptr<const std::vector<uint8_t>> CompressedRelightable::cached_dct_stream(int tile) {
+std::shared_ptr<const std::vector<uint8_t>> CompressedRelightable::cached_body(int tile) {
   {
     std::lock_guard<std::mutex> lock(cache_mutex_);
     TileRef& ref = tiles_[tile];
@@ -92,7 +98,7 @@ std::shared_ptr<const std::vector<uint8_t>> CompressedRelightable::cached_dct_st
       return nullptr;
     }
   }
-  return dct_stream(tile);
+  return unpacked_body(tile);
 }
 
 void CompressedRelightable::relight_tile(int t, const ChannelWeights& weights,
@@ -100,11 +106,16 @@ void CompressedRelightable::relight_tile(int t, const ChannelWeights& weights,
   const TileRef& ref = tiles_[t];
   const PifTileRect r = header_.tile_rect(t);
   const std::string where = "tile " + std::to_string(t) + " of " + source_;
+  // DCT tiles and raw tiles with constant pixels are unpacked before they are relit.
+  const bool dct = codec_.kind == CodecKind::dct;
+  const bool unpacks = dct || (codec_.kind == CodecKind::raw && !ref.mask.empty());
   if (ref.stored == 0)
     std::fill(rgb, rgb + size_t(r.width) * r.height * 3, 0.f);  // black under every light
-  else if (auto stream = codec_.kind == CodecKind::dct ? cached_dct_stream(t) : nullptr)
-    relight_dct_stream(*stream, r.width, r.height, ref.stored, codec_, weights, rgb, where,
-                       ref.mask, needed);
+  else if (auto body = unpacks ? cached_body(t) : nullptr)
+    dct ? relight_dct_stream(*body, r.width, r.height, ref.stored, codec_, weights, rgb, where,
+                             ref.mask, needed)
+        : relight_raw_body(*body, r.width, r.height, ref.stored, codec_, weights, rgb, where,
+                           needed);
   else
     relight_coded_tile(ref.payload.data() + ref.body, ref.payload.size() - ref.body, r.width,
                        r.height, ref.stored, codec_, weights, rgb, where, ref.mask, needed);

@@ -1,9 +1,10 @@
 // A relightable image kept compressed in memory (the seed's future work, §VIII): the .pif's tile
 // payloads are read the first time a relight needs them and held as they are in the file, and a
 // relight decodes only the tiles its window (or a view's pixels) touches — DCT tiles are relit
-// in the DCT domain, never decoded to maps. A bounded LRU cache keeps the unpacked (post-zstd)
-// streams of recently used DCT tiles. Memory in use is the payloads read plus the cache: a small
-// multiple of the compressed size, not of the decoded maps.
+// in the DCT domain, never decoded to maps. A bounded LRU cache keeps the unpacked bodies of
+// recently used tiles (DCT streams after zstd; raw planes with their constant pixels restored).
+// Memory in use is the payloads read plus the cache: a small multiple of the compressed size,
+// not of the decoded maps.
 #pragma once
 
 #include <filesystem>
@@ -57,18 +58,19 @@ class CompressedRelightable {
  private:
   struct TileRef {
     bool loaded = false;
-    bool relit = false;  // relit at least once (its DCT stream is cached from the second time)
+    bool relit = false;  // relit at least once (its unpacked body is cached from the second time)
     int stored = 0;
     std::vector<uint8_t> payload;  // tile header included, CRC already verified
     size_t body = 0;               // offset of the codec's body (after header and mask)
     pif::TileMask mask;            // constant pixels (empty without a mask)
   };
-  // The tile's unpacked DCT stream, from the cache or freshly unpacked (and then cached).
-  std::shared_ptr<const std::vector<uint8_t>> dct_stream(int tile);
-  // The cached stream of a DCT tile, or null when the tile was never relit before (its first
-  // relight unpacks into the thread's scratch instead: a single relight allocates nothing per
-  // tile, and only tiles relit again are worth their cache memory).
-  std::shared_ptr<const std::vector<uint8_t>> cached_dct_stream(int tile);
+  // The tile's unpacked body (a DCT tile's stream after zstd; a raw tile's planes with its
+  // constant pixels' values restored), from the cache or freshly unpacked (and then cached).
+  std::shared_ptr<const std::vector<uint8_t>> unpacked_body(int tile);
+  // The cached body of a tile, or null when the tile was never relit before (its first relight
+  // unpacks into the thread's scratch instead: a single relight allocates nothing per tile, and
+  // only tiles relit again are worth their cache memory).
+  std::shared_ptr<const std::vector<uint8_t>> cached_body(int tile);
   // Reads the payloads of `tiles` not read yet (one thread: the reader is a stream).
   void load_tiles(const std::vector<int>& tiles);
   // Relights tile t by `weights` into `rgb` ([y][x][3] of the tile); `needed` as for

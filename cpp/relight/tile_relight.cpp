@@ -211,6 +211,18 @@ void relight_dct_stream(const std::vector<uint8_t>& stream, int width, int heigh
   relight_stream(stream, width, height, stored, cfg, weights, out, where, mask, needed);
 }
 
+void relight_raw_body(const std::vector<uint8_t>& body, int width, int height, int stored,
+                      const CodecConfig& cfg, const ChannelWeights& weights, float* out,
+                      const std::string& where, const uint8_t* needed) {
+  const int n_planes = cfg.channels * stored;
+  const size_t floats = size_t(n_planes) * width * height;
+  if (body.size() != floats * sizeof(float))
+    throw Error(where + ": raw payload has " + std::to_string(body.size()) + " bytes, expected " +
+                std::to_string(floats * sizeof(float)));
+  relight_planes(reinterpret_cast<const float*>(body.data()), n_planes, width, height,
+                 plane_weights(cfg, stored, weights), out, needed);
+}
+
 void relight_coded_tile(const uint8_t* data, size_t size, int width, int height, int stored,
                         const CodecConfig& cfg, const ChannelWeights& weights, float* out,
                         const std::string& where, const pif::TileMask& mask,
@@ -241,10 +253,7 @@ void relight_coded_tile(const uint8_t* data, size_t size, int width, int height,
     // Unpacked in place of the masked values (zeros); the floats are then read where they are.
     pif::unpack_body_into(data, size, PifTileRect{0, 0, width, height}, stored, cfg, mask,
                           s.body, where);
-    if (s.body.size() != floats * sizeof(float))
-      throw Error(where + ": raw payload has " + std::to_string(s.body.size()) +
-                  " bytes, expected " + std::to_string(floats * sizeof(float)));
-    planes = reinterpret_cast<const float*>(s.body.data());
+    return relight_raw_body(s.body, width, height, stored, cfg, weights, out, where, needed);
   } else {
     s.planes.resize(floats);
     if (mask.empty()) {

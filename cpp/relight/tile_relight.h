@@ -33,4 +33,10 @@ void relight_dct_stream(const std::vector<uint8_t>& stream, int width, int heigh
                         const std::string& where, const pif::TileMask& mask = {},
                         const uint8_t* needed = nullptr);
 
+// The same for a raw tile with constant pixels whose body was already unpacked
+// (pif::unpack_body_into: its planes whole, the masked values zero), e.g. from a cache.
+void relight_raw_body(const std::vector<uint8_t>& body, int width, int height, int stored,
+                      const CodecConfig& config, const ChannelWeights& weights, float* out,
+                      const std::string& where, const uint8_t* needed = nullptr);
+
 }  // namespace plenillum

@@ -20,7 +20,9 @@ constexpr double kDeg = std::numbers::pi / 180;
 
 bool is_panorama(const CameraModel& c) { return c.model == "equirect" || c.model == "cylindrical"; }
 
-// The four panorama pixels (with weights) a bilinear sample at (px, py) reads; x wraps.
+// The four panorama pixels (with weights) a bilinear sample at (px, py) reads; x wraps. A
+// warp's positions lie within one period, so a step of one width wraps them; the two integer
+// divisions of a modulo (most of a footprint's time) are left for anything farther out.
 struct Footprint {
   int x[2], y[2];
   float tx, ty;
@@ -31,8 +33,11 @@ inline Footprint footprint(float px, float py, int w, int h) {
   Footprint f;
   f.tx = fx - float(x0);
   f.ty = fy - float(y0);
-  f.x[0] = ((x0 % w) + w) % w;
-  f.x[1] = (f.x[0] + 1) % w;
+  if (x0 < 0) x0 += w;
+  else if (x0 >= w) x0 -= w;
+  if (x0 < 0 || x0 >= w) x0 = ((x0 % w) + w) % w;
+  f.x[0] = x0;
+  f.x[1] = x0 + 1 == w ? 0 : x0 + 1;
   f.y[0] = y0;
   f.y[1] = std::min(y0 + 1, h - 1);
   return f;
@@ -157,10 +162,14 @@ void warp_into(const CameraModel& panorama, int pano_width, int pano_height, con
 void mark_needed(const ViewWarp& w, std::vector<uint8_t>& mask) {
   mask.assign(size_t(w.pano_width) * w.pano_height, 0);
 #pragma omp parallel for schedule(static)
-  for (int y = 0; y < w.height; ++y)
+  for (int y = 0; y < w.height; ++y) {
+    int last_x = -1, last_y = -1;  // neighbours mostly share a footprint (a view magnifies)
     for (size_t i = size_t(y) * w.width; i < size_t(y + 1) * w.width; ++i) {
       if (std::isnan(w.px[i])) continue;
       const Footprint f = footprint(w.px[i], w.py[i], w.pano_width, w.pano_height);
+      if (f.x[0] == last_x && f.y[0] == last_y) continue;
+      last_x = f.x[0];
+      last_y = f.y[0];
       for (int a = 0; a < 2; ++a)
         for (int b = 0; b < 2; ++b) {
           uint8_t& m = mask[size_t(f.y[b]) * w.pano_width + f.x[a]];
@@ -168,6 +177,7 @@ void mark_needed(const ViewWarp& w, std::vector<uint8_t>& mask) {
             std::atomic_ref<uint8_t>(m).store(1, std::memory_order_relaxed);
         }
     }
+  }
 }
 
 }  // namespace
@@ -189,16 +199,22 @@ Image sample_view(const Image& pano, const ViewWarp& w) {
   if (pano.width != w.pano_width || pano.height != w.pano_height || pano.channels < 3)
     throw Error("view: the panorama image does not match the warp");
   Image out(w.width, w.height, 3);
+  const size_t stride = size_t(pano.width) * pano.channels;
+  const int ch = pano.channels;
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < w.height; ++y)
     for (int x = 0; x < w.width; ++x) {
       size_t i = size_t(y) * w.width + x;
       if (std::isnan(w.px[i])) continue;
-      Footprint f = footprint(w.px[i], w.py[i], pano.width, pano.height);
+      const Footprint f = footprint(w.px[i], w.py[i], pano.width, pano.height);
+      const float* top = pano.pixels.data() + size_t(f.y[0]) * stride;
+      const float* bottom = pano.pixels.data() + size_t(f.y[1]) * stride;
+      const size_t a = size_t(f.x[0]) * ch, b = size_t(f.x[1]) * ch;
+      float* o = &out.pixels[i * 3];
       for (int c = 0; c < 3; ++c) {
-        float top = pano.at(f.x[0], f.y[0], c) * (1 - f.tx) + pano.at(f.x[1], f.y[0], c) * f.tx;
-        float bot = pano.at(f.x[0], f.y[1], c) * (1 - f.tx) + pano.at(f.x[1], f.y[1], c) * f.tx;
-        out.at(x, y, c) = top * (1 - f.ty) + bot * f.ty;
+        const float t = top[a + c] * (1 - f.tx) + top[b + c] * f.tx;
+        const float u = bottom[a + c] * (1 - f.tx) + bottom[b + c] * f.tx;
+        o[c] = t * (1 - f.ty) + u * f.ty;
       }
     }
   return out;
