@@ -8,6 +8,7 @@
 
 #include "cli/commands.h"
 #include "container/pif.h"
+#include "relight/pif_scene.h"
 #include "relight/scene_relight.h"
 #include "image/image_io.h"
 #include "capture/lightfield.h"
@@ -86,11 +87,11 @@ void run_view(ViewArgs a) {
   if (std::sscanf(a.size.c_str(), "%dx%d", &a.view.width, &a.view.height) != 2 ||
       a.view.width < 1 || a.view.height < 1 || a.view.width > 65536 || a.view.height > 65536)
     throw Error("--size: expected WIDTHxHEIGHT, got '" + a.size + "'");
-  PifReader reader(a.input);
-  auto lights = read_lights_file(a.lights, world_frame_of_meta(reader.header().meta, a.input));
   auto t0 = std::chrono::steady_clock::now();
+  PifScene scene(a.input, a.view.static_layer);  // opened once: its meta names the lights' frame
+  auto lights = read_lights_file(a.lights, world_frame_of_meta(scene.header().meta, a.input));
   ViewReport r;
-  Image out = relight_view(a.input, lights, a.view, &r);
+  Image out = relight_view(scene, lights, a.view, &r);
   double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   write_image(a.output, out);
   std::printf("%s: %dx%d view (yaw %g, pitch %g, fov %g) in %.2f ms; %d of %d tiles decoded, "
