@@ -32,17 +32,22 @@ constexpr double kOcclusionParallax = 1.0;
 struct Pinhole {
   CameraModel camera;
   CameraBasis basis;
-  CameraRays rays;  // the camera's pixel → ray mapping, set up once
+  CameraVectors vectors;  // POV-Ray's perspective camera vectors, set up once
   int width = 0, height = 0;
   double scale_x = 0, scale_y = 0;  // image units per unit of tangent
 
   Pinhole(const CameraModel& c, int w, int h)
-      : camera(c), basis(camera_basis(c)), rays(c, w, h), width(w), height(h) {
+      : camera(c), basis(camera_basis(c)), vectors(camera_vectors(c, w, h)), width(w), height(h) {
     double t = std::tan(c.fov_deg * kPi / 360);
     scale_x = 0.5 / t * w;  // x0 = tan_x / (2t), px = (x0 + ½)·W
     scale_y = 0.5 / t * w;  // square pixels: the same scale in y
   }
-  Vec3 ray(double px, double py) const { return rays.ray(px, py); }
+  // CameraRays::ray of a perspective camera, the same arithmetic inline (a call per pixel and
+  // its model switch were a tenth of a plan).
+  Vec3 ray(double px, double py) const {
+    const double x0 = px / width - 0.5, y0 = 0.5 - py / height;
+    return normalize(vectors.direction + vectors.right * x0 + vectors.up * y0);
+  }
 };
 
 // A view's depth as inverse planar depth 1/z (z along the view's forward): affine across the
@@ -117,8 +122,9 @@ struct ViewFrame {
   bool tangents(const RayInView& r, double lambda, double& tx, double& ty) const {
     const double df = o_f + lambda * r.f;
     if (df <= 1e-12) return false;
-    tx = (o_r + lambda * r.r) / df;
-    ty = (o_u + lambda * r.u) / df;
+    const double inv = 1 / df;  // one division (their latency is most of a step)
+    tx = (o_r + lambda * r.r) * inv;
+    ty = (o_u + lambda * r.u) * inv;
     return true;
   }
   // Image position of E + λ·ray (not clipped to the frame); false behind the camera.
@@ -140,7 +146,7 @@ struct ViewFrame {
 // along it; ∞ when no step was made), which says whether the view's surface is on the ray.
 double surface_along_ray(const ViewFrame& v, const RayInView& r, const std::vector<float>& zinv,
                          const DepthSampler& sample, double& lambda) {
-  double residual = INFINITY;
+  double miss2 = INFINITY, along = 1;  // the last step's squared miss and distance along the ray
   for (int step = 0; step < kFixedPointSteps; ++step) {
     double tx, ty;
     if (!v.tangents(r, lambda, tx, ty)) break;
@@ -153,13 +159,14 @@ double surface_along_ray(const ViewFrame& v, const RayInView& r, const std::vect
     const double er = tx * scale - v.o_r, eu = ty * scale - v.o_u, ef = scale - v.o_f;
     const double next = er * r.r + eu * r.u + ef * r.f;
     const double mr = er - r.r * next, mu = eu - r.u * next, mf = ef - r.f * next;
-    residual = std::sqrt(mr * mr + mu * mu + mf * mf) / std::max(next, 1e-12);
+    miss2 = mr * mr + mu * mu + mf * mf;
+    along = next;
     const bool settled = std::abs(next - lambda) <= 1e-5 * std::abs(lambda);
     if (next <= 0) break;
     lambda = next;
     if (settled) break;
   }
-  return residual;
+  return std::sqrt(miss2) / std::max(along, 1e-12);  // only the last step's is wanted
 }
 
 // Continuous camera-plane coordinate along one axis, clamped to the grid.
