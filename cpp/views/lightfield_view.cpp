@@ -436,29 +436,47 @@ BlendPlan plan_blend(const LightField& lf, const NovelView& v,
 
 Image blend_views(const BlendPlan& plan, std::span<const Image> views) {
   Image out(plan.width, plan.height, 3);
-  for (const BlendTap& t : plan.taps)
-    if (t.view >= 0 && (size_t(t.view) >= views.size() || views[size_t(t.view)].channels < 3 ||
-                        views[size_t(t.view)].pixels.empty()))
-      throw Error("novel view: the plan samples view " + std::to_string(t.view) +
-                  ", which was not relit");
+  struct Source {  // a view's pixels, or null when it was not relit
+    const float* pixels;
+    int width, height, channels;
+  };
+  std::vector<Source> sources;
+  for (const Image& im : views)
+    sources.push_back({im.channels >= 3 && !im.pixels.empty() ? im.pixels.data() : nullptr,
+                       im.width, im.height, im.channels});
+  std::atomic<int> missing{-1};  // a view the plan samples that was not relit
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < plan.height; ++y)
     for (int x = 0; x < plan.width; ++x) {
       const BlendTap* taps = &plan.taps[(size_t(y) * plan.width + x) * kTapsPerPixel];
+      float acc[3] = {0, 0, 0};
       for (int k = 0; k < kTapsPerPixel; ++k) {
         const BlendTap& t = taps[k];
         if (t.view < 0) continue;
-        const Image& im = views[size_t(t.view)];
+        if (size_t(t.view) >= sources.size() || !sources[size_t(t.view)].pixels) {
+          missing = t.view;
+          continue;
+        }
+        const Source& im = sources[size_t(t.view)];
         const TapFootprint f = tap_footprint(t, im.width, im.height);
-        const int x0 = f.x0, x1 = f.x1, y0 = f.y0, y1 = f.y1;
-        const float tx = f.tx, ty = f.ty;
+        const size_t stride = size_t(im.width) * im.channels;
+        const float* top = im.pixels + size_t(f.y0) * stride;
+        const float* bottom = im.pixels + size_t(f.y1) * stride;
+        const size_t a = size_t(f.x0) * im.channels, b = size_t(f.x1) * im.channels;
         for (int c = 0; c < 3; ++c) {
-          float top = im.at(x0, y0, c) * (1 - tx) + im.at(x1, y0, c) * tx;
-          float bottom = im.at(x0, y1, c) * (1 - tx) + im.at(x1, y1, c) * tx;
-          out.at(x, y, c) += t.weight * (top * (1 - ty) + bottom * ty);
+          const float upper = top[a + c] * (1 - f.tx) + top[b + c] * f.tx;
+          const float lower = bottom[a + c] * (1 - f.tx) + bottom[b + c] * f.tx;
+          acc[c] += t.weight * (upper * (1 - f.ty) + lower * f.ty);
         }
       }
+      float* o = &out.pixels[(size_t(y) * plan.width + x) * 3];
+      o[0] = acc[0];
+      o[1] = acc[1];
+      o[2] = acc[2];
     }
+  if (missing >= 0)
+    throw Error("novel view: the plan samples view " + std::to_string(missing.load()) +
+                ", which was not relit");
   return out;
 }
 
