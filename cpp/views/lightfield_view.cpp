@@ -279,6 +279,7 @@ std::vector<std::vector<uint8_t>> sampled_pixels(const BlendPlan& plan, int view
 // runs on the calling thread, so that its relight's own loops have every thread.
 template <class F>
 void for_each_view(const std::vector<int>& views, F f) {
+  if (views.empty()) return;
   if (views.size() == 1) return f(views.front());
   std::vector<std::exception_ptr> errors(views.size());
 #pragma omp parallel for schedule(dynamic)
@@ -514,8 +515,10 @@ void LightFieldViewer::open_views(const std::vector<int>& views, bool static_lay
   if (static_layer != static_layer_)
     for (auto& s : scenes_) s.reset();  // opened with the other choice
   static_layer_ = static_layer;
-  for_each_view(views, [&](int i) {
-    if (scenes_[size_t(i)]) return;
+  std::vector<int> closed;
+  for (int i : views)
+    if (!scenes_[size_t(i)]) closed.push_back(i);
+  for_each_view(closed, [&](int i) {
     const fs::path file = dir_ / lf_.views[size_t(i)].path;
     scenes_[size_t(i)] = std::make_unique<PifScene>(file, static_layer);
     PifScene& scene = *scenes_[size_t(i)];
