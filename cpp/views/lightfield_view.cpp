@@ -142,10 +142,11 @@ struct ViewFrame {
 
 // The fixed point of a tap: the ray's point → its image position in the view → the view's
 // surface point there → that point's distance along the novel ray, from `lambda` (updated).
-// Returns the last step's miss (distance of the surface point from the ray ÷ its distance
-// along it; ∞ when no step was made), which says whether the view's surface is on the ray.
-double surface_along_ray(const ViewFrame& v, const RayInView& r, const std::vector<float>& zinv,
-                         const DepthSampler& sample, double& lambda) {
+// Returns whether the view's surface is on the ray: the last step's miss (distance of the
+// surface point from the ray ÷ its distance along it) at most `tolerance` (false when no step
+// was made).
+bool surface_along_ray(const ViewFrame& v, const RayInView& r, const std::vector<float>& zinv,
+                       const DepthSampler& sample, double tolerance, double& lambda) {
   double miss2 = INFINITY, along = 1;  // the last step's squared miss and distance along the ray
   for (int step = 0; step < kFixedPointSteps; ++step) {
     double tx, ty;
@@ -166,7 +167,9 @@ double surface_along_ray(const ViewFrame& v, const RayInView& r, const std::vect
     lambda = next;
     if (settled) break;
   }
-  return std::sqrt(miss2) / std::max(along, 1e-12);  // only the last step's is wanted
+  // Only the last step's miss is wanted; compared squared (no root, no division).
+  const double limit = tolerance * std::max(along, 1e-12);
+  return miss2 <= limit * limit;
 }
 
 // Continuous camera-plane coordinate along one axis, clamped to the grid.
@@ -383,8 +386,8 @@ void plan_blend(const LightField& lf, const NovelView& v,
         // surface (they then settle in a step or two instead of a dozen).
         lambda[k] = std::isfinite(nearest) ? nearest : lambda_f;
         if (has_depth(p.view[k])) {
-          resolved[k] = surface_along_ray(f, r, zinv[size_t(p.view[k])], sampler, lambda[k]) <=
-                        1.5 * pixel_angle;
+          resolved[k] = surface_along_ray(f, r, zinv[size_t(p.view[k])], sampler,
+                                          1.5 * pixel_angle, lambda[k]);
           if (resolved[k])
             nearest = std::min(nearest, lambda[k]);
           else
