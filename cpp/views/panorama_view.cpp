@@ -47,7 +47,7 @@ inline Footprint footprint(float px, float py, int w, int h) {
 // t = min/max ∈ [0, 1], reduced once more about tan(π/8) and evaluated by Cephes' atanf
 // polynomial (error ≤ 2 ulp of π, 1e-7 rad), then put in its quadrant. Mostly selects, no
 // branches. Measured against std::atan2 in tests/cpp/views_test.cpp.
-inline float fast_atan2(float y, float x) {
+[[gnu::always_inline]] inline float fast_atan2(float y, float x) {
   constexpr float kPi = std::numbers::pi_v<float>;
   const float ax = std::abs(x), ay = std::abs(y);
   const float hi = std::max(ax, ay), lo = std::min(ax, ay);
@@ -68,37 +68,55 @@ inline float fast_atan2(float y, float x) {
 // unnormalised (its angles do not need the length), longitude and latitude by atan2, i.e.
 // CameraRays::position's asin(d·up) as atan2(d·up, |d − (d·up)·up|). Most of a view's time
 // was here, in double and through the general mapping.
+// One row of the equirect warp: the ray of view pixel x is (a, b, c) = row + x0·dx in the
+// panorama's (right, forward, up), x0 its screen coordinate.
+struct WarpRow {
+  float ra, rb, rc;  // the row's ray at x0 = 0
+  float xa, xb, xc;  // its change per unit of x0
+  int width;
+  float pw, ph;      // the panorama's size
+};
+[[gnu::always_inline]] inline void warp_row(const WarpRow& r, float* out_x, float* out_y) {
+  const float inv_two_pi = float(0.5 / std::numbers::pi), inv_pi = float(1 / std::numbers::pi);
+  for (int x = 0; x < r.width; ++x) {
+    const float x0 = (x + 0.5f) / float(r.width) - 0.5f;
+    const float a = r.ra + r.xa * x0, b = r.rb + r.xb * x0, c = r.rc + r.xc * x0;
+    const float lon = fast_atan2(a, b), lat = fast_atan2(c, std::sqrt(a * a + b * b));
+    out_x[x] = (lon * inv_two_pi + 0.5f) * r.pw;
+    out_y[x] = (0.5f - lat * inv_pi) * r.ph;
+  }
+}
+// The same loop built for AVX2 too (8 pixels a step instead of 4), chosen at run time as the
+// relight kernel's is. No FMA: both builds round alike, so a view does not depend on the CPU.
+__attribute__((target("avx2"))) void warp_row_avx2(const WarpRow& r, float* x, float* y) {
+  warp_row(r, x, y);
+}
+void warp_row_generic(const WarpRow& r, float* x, float* y) { warp_row(r, x, y); }
+
 void equirect_warp(const CameraVectors& view, const CameraBasis& pano, ViewWarp& w) {
   auto f3 = [](Vec3 v) { return std::array<float, 3>{float(v.x), float(v.y), float(v.z)}; };
   auto dot3 = [](const std::array<float, 3>& a, const std::array<float, 3>& b) {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
   };
   // The ray of view pixel (x0, y0) (screen coordinates) in the panorama's basis is
-  // base + x0·dx + y0·dy: the basis change done once, and plain float locals (no loads through
+  // base + x0·dx + y0·dy: the basis change done once, and plain float values (no loads through
   // the warp that might alias its outputs) let the row loop vectorise.
   const auto d = f3(view.direction), r = f3(view.right), u = f3(view.up);
   const auto pr = f3(pano.right), pu = f3(pano.up), pf = f3(pano.forward);
   const float ba = dot3(d, pr), bb = dot3(d, pf), bc = dot3(d, pu);
-  const float xa = dot3(r, pr), xb = dot3(r, pf), xc = dot3(r, pu);
   const float ya = dot3(u, pr), yb = dot3(u, pf), yc = dot3(u, pu);
-  const float inv_two_pi = float(0.5 / std::numbers::pi), inv_pi = float(1 / std::numbers::pi);
-  const float pw = float(w.pano_width), ph = float(w.pano_height);
-  const int width = w.width, height = w.height;
-  float* const out_x = w.px.data();
-  float* const out_y = w.py.data();
-#pragma omp parallel for schedule(static)
+  WarpRow row{0, 0, 0, dot3(r, pr), dot3(r, pf), dot3(r, pu), w.width, float(w.pano_width),
+              float(w.pano_height)};
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  const auto warp = avx2 ? warp_row_avx2 : warp_row_generic;
+  const int height = w.height;
+#pragma omp parallel for schedule(static) firstprivate(row)
   for (int y = 0; y < height; ++y) {
     const float y0 = 0.5f - (y + 0.5f) / float(height);
-    const float ra = ba + ya * y0, rb = bb + yb * y0, rc = bc + yc * y0;
-    float* const row_x = out_x + size_t(y) * width;
-    float* const row_y = out_y + size_t(y) * width;
-    for (int x = 0; x < width; ++x) {
-      const float x0 = (x + 0.5f) / float(width) - 0.5f;
-      const float a = ra + xa * x0, b = rb + xb * x0, c = rc + xc * x0;
-      const float lon = fast_atan2(a, b), lat = fast_atan2(c, std::sqrt(a * a + b * b));
-      row_x[x] = (lon * inv_two_pi + 0.5f) * pw;
-      row_y[x] = (0.5f - lat * inv_pi) * ph;
-    }
+    row.ra = ba + ya * y0;
+    row.rb = bb + yb * y0;
+    row.rc = bc + yc * y0;
+    warp(row, w.px.data() + size_t(y) * row.width, w.py.data() + size_t(y) * row.width);
   }
 }
 
