@@ -193,6 +193,8 @@ struct PlaneGrid {
   explicit PlaneGrid(const TwoPlaneGeometry& geometry)
       : g(geometry), right(plane_right(g)), up(plane_up(g)), ds(spacing_s(g)), dt(spacing_t(g)) {}
   PlaneTaps taps(Vec3 eye, Vec3 ray) const;
+  // An eye on the camera plane (the usual novel camera) gives every ray the taps of the eye.
+  bool on_plane(Vec3 eye) const { return std::abs(dot(eye - g.center, g.forward)) <= 1e-12; }
 };
 
 PlaneTaps PlaneGrid::taps(Vec3 eye, Vec3 ray) const {
@@ -314,13 +316,19 @@ std::vector<int> needed_views(const LightField& lf, const NovelView& v) {
   const Pinhole novel(cam, w, h);
   const PlaneGrid grid(g);
   std::vector<uint8_t> used(lf.views.size(), 0);
+  if (grid.on_plane(cam.eye)) {  // one set of taps for the whole view
+    const PlaneTaps p = grid.taps(cam.eye, novel.ray(0.5 * w, 0.5 * h));
+    for (int k = 0; k < 4; ++k)
+      if (p.weight[k] > 0) used[size_t(p.view[k])] = 1;
+  } else {
 #pragma omp parallel for schedule(static)
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      PlaneTaps p = grid.taps(cam.eye, novel.ray(x + 0.5, y + 0.5));
-      for (int k = 0; k < 4; ++k)
-        if (p.weight[k] > 0) mark(used[size_t(p.view[k])]);
-    }
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        PlaneTaps p = grid.taps(cam.eye, novel.ray(x + 0.5, y + 0.5));
+        for (int k = 0; k < 4; ++k)
+          if (p.weight[k] > 0) mark(used[size_t(p.view[k])]);
+      }
+  }
   std::vector<int> out;
   for (size_t i = 0; i < used.size(); ++i)
     if (used[i]) out.push_back(int(i));
@@ -365,6 +373,8 @@ void plan_blend(const LightField& lf, const NovelView& v,
   const double edge_scale = std::max(spacing_s(g), spacing_t(g)) * pinholes.front().scale_x;
   const DepthSampler sampler{g.width, g.height, edge_scale};
   const PlaneGrid grid(g);
+  const bool same_taps = grid.on_plane(cam.eye);
+  const PlaneTaps eye_taps = grid.taps(cam.eye, novel.ray(0.5 * width, 0.5 * height));
   const double pixel_angle = 2 * std::tan(g.fov_deg * kPi / 360) / g.width;
   const double parallax_scale = pinholes.front().scale_x;
   long occluded = 0, unresolved = 0, outside = 0, corrected = 0;
@@ -373,7 +383,7 @@ void plan_blend(const LightField& lf, const NovelView& v,
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
       const Vec3 ray = novel.ray(x + 0.5, y + 0.5);
-      const PlaneTaps p = grid.taps(cam.eye, ray);
+      const PlaneTaps p = same_taps ? eye_taps : grid.taps(cam.eye, ray);
       const double lambda_f = focal_lambda(g, focus, cam.eye, ray);
       double lambda[4], px[4], py[4];
       bool ok[4] = {false, false, false, false}, resolved[4] = {false, false, false, false};
