@@ -23,21 +23,20 @@ CompressedRelightable::CompressedRelightable(const std::filesystem::path& path, 
   for (const auto& b : codec_.codebooks) compressed_bytes_ += b.codewords.size() * sizeof(float);
 }
 
-void CompressedRelightable::load_tiles(const std::vector<int>& tiles) {
-  for (int t : tiles) {
-    TileRef& ref = tiles_[t];
-    if (ref.loaded) continue;
-    ref.payload = reader_.read_payload(t);
-    pif::TilePayload split =
-        pif::split_tile_payload(ref.payload.data(), ref.payload.size(), header_.tile_rect(t),
-                                codec_, "tile " + std::to_string(t) + " of " + source_);
-    ref.stored = split.header.stored;
-    ref.body = size_t(split.body - ref.payload.data());
-    ref.mask = std::move(split.mask);
-    ref.loaded = true;
-    compressed_bytes_ += ref.payload.size();
-    mask_bytes_ += ref.mask.constant.size();
-  }
+void CompressedRelightable::load_tile(int t) {
+  std::lock_guard<std::mutex> lock(reader_mutex_);
+  TileRef& ref = tiles_[t];
+  if (ref.loaded) return;
+  ref.payload = reader_.read_payload(t);
+  pif::TilePayload split =
+      pif::split_tile_payload(ref.payload.data(), ref.payload.size(), header_.tile_rect(t),
+                              codec_, "tile " + std::to_string(t) + " of " + source_);
+  ref.stored = split.header.stored;
+  ref.body = size_t(split.body - ref.payload.data());
+  ref.mask = std::move(split.mask);
+  ref.loaded = true;
+  compressed_bytes_ += ref.payload.size();
+  mask_bytes_ += ref.mask.constant.size();
 }
 
 size_t CompressedRelightable::memory_in_use() const {
@@ -125,7 +124,6 @@ template <class Put>
 void CompressedRelightable::relight_tiles(const std::vector<int>& tiles,
                                           const ChannelWeights& weights, const uint8_t* needed,
                                           int threads, Put put) {
-  load_tiles(tiles);
   stats_ = {int(tiles.size()), 0};
   std::atomic<bool> failed{false};
   std::string failure;
@@ -146,6 +144,9 @@ void CompressedRelightable::relight_tiles(const std::vector<int>& tiles,
                       local.data() + size_t(y) * r.width);
       }
       try {
+        // Read here, one tile at a time under the reader's lock: one thread reads while the
+        // others relight (reading a raw or DCT file's tiles was a sixth of a relight, serial).
+        load_tile(t);
         relight_tile(t, weights, needed ? local.data() : nullptr, rgb.data());
       } catch (const std::exception& e) {
 #pragma omp critical

@@ -71,8 +71,9 @@ class CompressedRelightable {
   // unpacks into the thread's scratch instead: a single relight allocates nothing per tile, and
   // only tiles relit again are worth their cache memory).
   std::shared_ptr<const std::vector<uint8_t>> cached_body(int tile);
-  // Reads the payloads of `tiles` not read yet (one thread: the reader is a stream).
-  void load_tiles(const std::vector<int>& tiles);
+  // Reads tile t's payload unless it was read before (under reader_mutex_: the reader is a
+  // stream; any thread may call it).
+  void load_tile(int t);
   // Relights tile t by `weights` into `rgb` ([y][x][3] of the tile); `needed` as for
   // relight_coded_tile.
   void relight_tile(int t, const ChannelWeights& weights, const uint8_t* needed, float* rgb);
@@ -91,6 +92,7 @@ class CompressedRelightable {
   RelightStats stats_;
 
   size_t cache_limit_;
+  std::mutex reader_mutex_;  // the reader and the payloads' bookkeeping
   mutable std::mutex cache_mutex_;
   std::list<int> lru_;  // most recent first
   std::unordered_map<int, std::pair<std::shared_ptr<const std::vector<uint8_t>>,
