@@ -3,8 +3,10 @@
 #include "views/lightfield_view.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <optional>
 
 #include "camera/camera_model.h"
@@ -24,34 +26,28 @@ constexpr int kFixedPointSteps = 12;
 // behind a nearer one.
 constexpr double kOcclusionParallax = 1.0;
 
-// A view's pinhole projection without clipping to its frame (the fixed point may wander
-// outside while it converges). Same mapping as camera_model's perspective pixel_position.
+// A view's pinhole camera: its pixel → ray mapping and its projection scales (the inverse,
+// ViewFrame::project, is camera_model's perspective pixel_position without clipping to the
+// frame: the fixed point may wander outside while it converges).
 struct Pinhole {
   CameraModel camera;
   CameraBasis basis;
-  CameraRays rays;  // the camera's pixel → ray mapping, set up once
+  CameraVectors vectors;  // POV-Ray's perspective camera vectors, set up once
   int width = 0, height = 0;
   double scale_x = 0, scale_y = 0;  // image units per unit of tangent
 
   Pinhole(const CameraModel& c, int w, int h)
-      : camera(c), basis(camera_basis(c)), rays(c, w, h), width(w), height(h) {
+      : camera(c), basis(camera_basis(c)), vectors(camera_vectors(c, w, h)), width(w), height(h) {
     double t = std::tan(c.fov_deg * kPi / 360);
     scale_x = 0.5 / t * w;  // x0 = tan_x / (2t), px = (x0 + ½)·W
     scale_y = 0.5 / t * w;  // square pixels: the same scale in y
   }
-  // Image position of a scene point; false behind the camera.
-  bool project(Vec3 p, double& px, double& py) const {
-    Vec3 d = p - camera.eye;
-    double z = dot(d, basis.forward);
-    if (z <= 1e-12) return false;
-    px = dot(d, basis.right) / z * scale_x + 0.5 * width;
-    py = 0.5 * height - dot(d, basis.up) / z * scale_y;
-    return std::isfinite(px) && std::isfinite(py);
+  // CameraRays::ray of a perspective camera, the same arithmetic inline (a call per pixel and
+  // its model switch were a tenth of a plan).
+  Vec3 ray(double px, double py) const {
+    const double x0 = px / width - 0.5, y0 = 0.5 - py / height;
+    return normalize(vectors.direction + vectors.right * x0 + vectors.up * y0);
   }
-  bool inside(double px, double py) const {
-    return px >= 0 && px <= width && py >= 0 && py <= height;
-  }
-  Vec3 ray(double px, double py) const { return rays.ray(px, py); }
 };
 
 // A view's depth as inverse planar depth 1/z (z along the view's forward): affine across the
@@ -72,19 +68,108 @@ std::vector<float> inverse_planar_depth(const Pinhole& c, const std::vector<floa
 // Inverse planar depth at an image position: bilinear where the four samples are one surface
 // (their parallax across `edge_scale` — baseline × focal length in pixels — differs by less
 // than a pixel), the nearest sample across a depth edge (never a point between two surfaces).
-float sample_inverse_depth(const std::vector<float>& zinv, int w, int h, double px, double py,
-                           double edge_scale) {
-  double fx = std::clamp(px - 0.5, 0.0, double(w - 1)),
-         fy = std::clamp(py - 0.5, 0.0, double(h - 1));
-  int x0 = int(fx), y0 = int(fy), x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
-  double tx = fx - x0, ty = fy - y0;
-  float a = zinv[size_t(y0) * w + x0], b = zinv[size_t(y0) * w + x1];
-  float c = zinv[size_t(y1) * w + x0], d = zinv[size_t(y1) * w + x1];
-  float lo = std::min({a, b, c, d}), hi = std::max({a, b, c, d});
-  if ((hi - lo) * edge_scale < 1)
-    return float((a * (1 - tx) + b * tx) * (1 - ty) + (c * (1 - tx) + d * tx) * ty);
-  int nx = tx < 0.5 ? x0 : x1, ny = ty < 0.5 ? y0 : y1;
-  return zinv[size_t(ny) * w + nx];
+struct DepthSampler {
+  int w, h;
+  double edge_scale;
+  float operator()(const std::vector<float>& zinv, double px, double py) const {
+    double fx = std::clamp(px - 0.5, 0.0, double(w - 1)),
+           fy = std::clamp(py - 0.5, 0.0, double(h - 1));
+    int x0 = int(fx), y0 = int(fy), x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
+    double tx = fx - x0, ty = fy - y0;
+    float a = zinv[size_t(y0) * w + x0], b = zinv[size_t(y0) * w + x1];
+    float c = zinv[size_t(y1) * w + x0], d = zinv[size_t(y1) * w + x1];
+    float lo = std::min({a, b, c, d}), hi = std::max({a, b, c, d});
+    if ((hi - lo) * edge_scale < 1)
+      return float((a * (1 - tx) + b * tx) * (1 - ty) + (c * (1 - tx) + d * tx) * ty);
+    int nx = tx < 0.5 ? x0 : x1, ny = ty < 0.5 ? y0 : y1;
+    return zinv[size_t(ny) * w + nx];
+  }
+};
+
+// A novel ray in a view's basis (right, up, forward components; unit length).
+struct RayInView {
+  double r, u, f;
+};
+
+// A view seen from the novel eye E, in the view's own basis: the fixed point of a tap works in
+// these coordinates, so a step is a few multiply-adds (no ray normalised, no basis change
+// repeated, no call). A point E + λ·ray is at d = o + λ·ray from the view's eye; it projects
+// to tangents (d_r/d_f, d_u/d_f), and the view's surface at tangents (tx, ty) with inverse
+// planar depth w is the point (tx, ty, 1)/w from its eye (Pinhole's mapping, the same numbers).
+struct ViewFrame {
+  Vec3 right, up, forward;
+  double o_r, o_u, o_f;   // E − the view's eye
+  double sx, sy, cx, cy;  // image position = (tx·sx + cx, cy − ty·sy)
+  double width, height;
+  double baseline;        // |E − the view's eye|
+
+  ViewFrame(const Pinhole& c, Vec3 novel_eye)
+      : right(c.basis.right), up(c.basis.up), forward(c.basis.forward) {
+    const Vec3 o = novel_eye - c.camera.eye;
+    o_r = dot(o, right);
+    o_u = dot(o, up);
+    o_f = dot(o, forward);
+    sx = c.scale_x;
+    sy = c.scale_y;
+    cx = 0.5 * c.width;
+    cy = 0.5 * c.height;
+    width = c.width;
+    height = c.height;
+    baseline = length(o);
+  }
+  RayInView ray(Vec3 d) const { return {dot(d, right), dot(d, up), dot(d, forward)}; }
+  // Tangents of E + λ·ray; false behind the view's camera.
+  bool tangents(const RayInView& r, double lambda, double& tx, double& ty) const {
+    const double df = o_f + lambda * r.f;
+    if (df <= 1e-12) return false;
+    const double inv = 1 / df;  // one division (their latency is most of a step)
+    tx = (o_r + lambda * r.r) * inv;
+    ty = (o_u + lambda * r.u) * inv;
+    return true;
+  }
+  // Image position of E + λ·ray (not clipped to the frame); false behind the camera.
+  bool project(const RayInView& r, double lambda, double& px, double& py) const {
+    double tx, ty;
+    if (!tangents(r, lambda, tx, ty)) return false;
+    px = tx * sx + cx;
+    py = cy - ty * sy;
+    return std::isfinite(px) && std::isfinite(py);
+  }
+  bool inside(double px, double py) const {
+    return px >= 0 && px <= width && py >= 0 && py <= height;
+  }
+};
+
+// The fixed point of a tap: the ray's point → its image position in the view → the view's
+// surface point there → that point's distance along the novel ray, from `lambda` (updated).
+// Returns whether the view's surface is on the ray: the last step's miss (distance of the
+// surface point from the ray ÷ its distance along it) at most `tolerance` (false when no step
+// was made).
+bool surface_along_ray(const ViewFrame& v, const RayInView& r, const std::vector<float>& zinv,
+                       const DepthSampler& sample, double tolerance, double& lambda) {
+  double miss2 = INFINITY, along = 1;  // the last step's squared miss and distance along the ray
+  for (int step = 0; step < kFixedPointSteps; ++step) {
+    double tx, ty;
+    if (!v.tangents(r, lambda, tx, ty)) break;
+    const double qx = tx * v.sx + v.cx, qy = v.cy - ty * v.sy;
+    if (!std::isfinite(qx) || !std::isfinite(qy)) break;
+    const float w = sample(zinv, qx, qy);
+    // The surface point q − E, in the view's basis; no surface: far along the view's ray.
+    const double scale = w > 0 ? 1 / double(w)
+                               : double(kNoSurfaceDepth) / std::sqrt(1 + tx * tx + ty * ty);
+    const double er = tx * scale - v.o_r, eu = ty * scale - v.o_u, ef = scale - v.o_f;
+    const double next = er * r.r + eu * r.u + ef * r.f;
+    const double mr = er - r.r * next, mu = eu - r.u * next, mf = ef - r.f * next;
+    miss2 = mr * mr + mu * mu + mf * mf;
+    along = next;
+    const bool settled = std::abs(next - lambda) <= 1e-5 * std::abs(lambda);
+    if (next <= 0) break;
+    lambda = next;
+    if (settled) break;
+  }
+  // Only the last step's miss is wanted; compared squared (no root, no division).
+  const double limit = tolerance * std::max(along, 1e-12);
+  return miss2 <= limit * limit;
 }
 
 // Continuous camera-plane coordinate along one axis, clamped to the grid.
@@ -100,12 +185,24 @@ struct PlaneTaps {
 
 // Bilinear (s, t) weights of the ray E + λr where its line crosses the camera plane (at E
 // itself when E lies on the plane or the ray runs parallel to it).
-PlaneTaps plane_taps(const TwoPlaneGeometry& g, Vec3 right, Vec3 up, Vec3 eye, Vec3 ray) {
+// The grid's frame, worked out once for a loop over pixels.
+struct PlaneGrid {
+  const TwoPlaneGeometry& g;
+  Vec3 right, up;
+  double ds, dt;  // view spacings
+  explicit PlaneGrid(const TwoPlaneGeometry& geometry)
+      : g(geometry), right(plane_right(g)), up(plane_up(g)), ds(spacing_s(g)), dt(spacing_t(g)) {}
+  PlaneTaps taps(Vec3 eye, Vec3 ray) const;
+  // An eye on the camera plane (the usual novel camera) gives every ray the taps of the eye.
+  bool on_plane(Vec3 eye) const { return std::abs(dot(eye - g.center, g.forward)) <= 1e-12; }
+};
+
+PlaneTaps PlaneGrid::taps(Vec3 eye, Vec3 ray) const {
   double height = dot(eye - g.center, g.forward), along = dot(ray, g.forward);
   Vec3 x = eye;
   if (std::abs(height) > 1e-12 && std::abs(along) > 1e-6) x = eye - ray * (height / along);
-  double a = grid_coordinate(dot(x - g.center, right), spacing_s(g), g.views_s);
-  double b = grid_coordinate(dot(x - g.center, up), spacing_t(g), g.views_t);
+  double a = grid_coordinate(dot(x - g.center, right), ds, g.views_s);
+  double b = grid_coordinate(dot(x - g.center, up), dt, g.views_t);
   int s0 = std::min(int(a), std::max(g.views_s - 2, 0)),
       t0 = std::min(int(b), std::max(g.views_t - 2, 0));
   int s1 = std::min(s0 + 1, g.views_s - 1), t1 = std::min(t0 + 1, g.views_t - 1);
@@ -153,19 +250,53 @@ TapFootprint tap_footprint(const BlendTap& t, int w, int h) {
   return f;
 }
 
+// Sets a byte that other threads may set too (relaxed atomics: plain byte stores on x86).
+inline void mark(uint8_t& flag) {
+  if (!std::atomic_ref<uint8_t>(flag).load(std::memory_order_relaxed))
+    std::atomic_ref<uint8_t>(flag).store(1, std::memory_order_relaxed);
+}
+
 // Per view, the pixels some tap of the plan samples ([y][x], 1 = sampled; empty for views no
 // tap uses).
 std::vector<std::vector<uint8_t>> sampled_pixels(const BlendPlan& plan, int views, int w, int h) {
+  std::vector<uint8_t> used(static_cast<size_t>(views), 0);
+  for (const BlendTap& t : plan.taps)
+    if (t.view >= 0) used[size_t(t.view)] = 1;
   std::vector<std::vector<uint8_t>> out(static_cast<size_t>(views));
-  for (const BlendTap& t : plan.taps) {
+  for (int v = 0; v < views; ++v)
+    if (used[size_t(v)]) out[size_t(v)].assign(size_t(w) * h, 0);
+  const long n = long(plan.taps.size());
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i) {
+    const BlendTap& t = plan.taps[size_t(i)];
     if (t.view < 0) continue;
-    std::vector<uint8_t>& mask = out[size_t(t.view)];
-    if (mask.empty()) mask.assign(size_t(w) * h, 0);
+    uint8_t* mask = out[size_t(t.view)].data();
     const TapFootprint f = tap_footprint(t, w, h);
     for (int y : {f.y0, f.y1})
-      for (int x : {f.x0, f.x1}) mask[size_t(y) * w + x] = 1;
+      for (int x : {f.x0, f.x1}) mark(mask[size_t(y) * w + x]);
   }
   return out;
+}
+
+// f(view) for every view of `views` on the OpenMP threads, a view per thread at a time: the
+// views are files of their own, and opening, reading and relighting one is mostly one thread's
+// work (its reader is a stream). The first view's error (in order) is rethrown. A single view
+// runs on the calling thread, so that its relight's own loops have every thread.
+template <class F>
+void for_each_view(const std::vector<int>& views, F f) {
+  if (views.empty()) return;
+  if (views.size() == 1) return f(views.front());
+  std::vector<std::exception_ptr> errors(views.size());
+#pragma omp parallel for schedule(dynamic)
+  for (size_t k = 0; k < views.size(); ++k) {
+    try {
+      f(views[k]);
+    } catch (...) {
+      errors[k] = std::current_exception();
+    }
+  }
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
 }
 
 }  // namespace
@@ -183,89 +314,90 @@ std::vector<int> needed_views(const LightField& lf, const NovelView& v) {
   CameraModel cam = novel_camera(g, v);
   int w = v.width > 0 ? v.width : g.width, h = v.height > 0 ? v.height : g.height;
   const Pinhole novel(cam, w, h);
-  Vec3 right = plane_right(g), up = plane_up(g);
-  std::vector<char> used(lf.views.size(), 0);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      PlaneTaps p = plane_taps(g, right, up, cam.eye, novel.ray(x + 0.5, y + 0.5));
-      for (int k = 0; k < 4; ++k)
-        if (p.weight[k] > 0) used[size_t(p.view[k])] = 1;
-    }
+  const PlaneGrid grid(g);
+  std::vector<uint8_t> used(lf.views.size(), 0);
+  if (grid.on_plane(cam.eye)) {  // one set of taps for the whole view
+    const PlaneTaps p = grid.taps(cam.eye, novel.ray(0.5 * w, 0.5 * h));
+    for (int k = 0; k < 4; ++k)
+      if (p.weight[k] > 0) used[size_t(p.view[k])] = 1;
+  } else {
+#pragma omp parallel for schedule(static)
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        PlaneTaps p = grid.taps(cam.eye, novel.ray(x + 0.5, y + 0.5));
+        for (int k = 0; k < 4; ++k)
+          if (p.weight[k] > 0) mark(used[size_t(p.view[k])]);
+      }
+  }
   std::vector<int> out;
   for (size_t i = 0; i < used.size(); ++i)
     if (used[i]) out.push_back(int(i));
   return out;
 }
 
-BlendPlan plan_blend(const LightField& lf, const NovelView& v,
-                     std::span<const std::vector<float>> depth) {
+void plan_blend(const LightField& lf, const NovelView& v,
+                std::span<const std::vector<float>> depth, BlendPlan& plan) {
   const TwoPlaneGeometry& g = lf.geometry;
   if (depth.size() != lf.views.size() && !depth.empty())
     throw Error("novel view: one depth entry per light-field view expected");
   CameraModel cam = novel_camera(g, v);
-  BlendPlan plan;
-  plan.width = v.width > 0 ? v.width : g.width;
-  plan.height = v.height > 0 ? v.height : g.height;
-  if (plan.width < 1 || plan.height < 1 || plan.width > 65536 || plan.height > 65536)
+  const int width = v.width > 0 ? v.width : g.width, height = v.height > 0 ? v.height : g.height;
+  if (width < 1 || height < 1 || width > 65536 || height > 65536)
     throw Error("novel view: size must be 1 to 65536 pixels per side");
-  plan.taps.assign(size_t(plan.width) * plan.height * kTapsPerPixel, BlendTap{});
-  const Pinhole novel(cam, plan.width, plan.height);
-  const double focus = v.focus_distance > 0 ? v.focus_distance : g.focus_distance;
   const size_t expected = size_t(g.width) * g.height;
   for (size_t i = 0; i < depth.size(); ++i)
     if (!depth[i].empty() && depth[i].size() != expected)
       throw Error("novel view: the depth of view " + lf.views[i].path + " is not " +
                   std::to_string(g.width) + "x" + std::to_string(g.height));
+  std::vector<BlendTap> taps = std::move(plan.taps);  // its memory is reused: no page faults
+  plan = BlendPlan{};
+  plan.width = width;
+  plan.height = height;
+  taps.resize(size_t(width) * height * kTapsPerPixel);  // every entry is written below
+  plan.taps = std::move(taps);
+  const Pinhole novel(cam, width, height);
+  const double focus = v.focus_distance > 0 ? v.focus_distance : g.focus_distance;
   auto has_depth = [&](int view) {
     return v.depth_correction && !depth.empty() && !depth[size_t(view)].empty();
   };
-  std::vector<Pinhole> views;
-  for (const auto& view : lf.views)
-    views.emplace_back(two_plane_camera(g, view.eye), g.width, g.height);
+  std::vector<Pinhole> pinholes;
+  std::vector<ViewFrame> frames;
+  for (const auto& view : lf.views) {
+    pinholes.emplace_back(two_plane_camera(g, view.eye), g.width, g.height);
+    frames.emplace_back(pinholes.back(), cam.eye);
+  }
   std::vector<std::vector<float>> zinv(lf.views.size());
   for (size_t i = 0; i < depth.size(); ++i)
-    if (has_depth(int(i))) zinv[i] = inverse_planar_depth(views[i], depth[i]);
+    if (has_depth(int(i))) zinv[i] = inverse_planar_depth(pinholes[i], depth[i]);
   // Parallax per unit of inverse depth between neighbouring views, in pixels.
-  const double edge_scale = std::max(spacing_s(g), spacing_t(g)) * views.front().scale_x;
-  const Vec3 right = plane_right(g), up = plane_up(g);
+  const double edge_scale = std::max(spacing_s(g), spacing_t(g)) * pinholes.front().scale_x;
+  const DepthSampler sampler{g.width, g.height, edge_scale};
+  const PlaneGrid grid(g);
+  const bool same_taps = grid.on_plane(cam.eye);
+  const PlaneTaps eye_taps = grid.taps(cam.eye, novel.ray(0.5 * width, 0.5 * height));
   const double pixel_angle = 2 * std::tan(g.fov_deg * kPi / 360) / g.width;
+  const double parallax_scale = pinholes.front().scale_x;
   long occluded = 0, unresolved = 0, outside = 0, corrected = 0;
 
 #pragma omp parallel for schedule(dynamic, 4) reduction(+ : occluded, unresolved, outside, corrected)
-  for (int y = 0; y < plan.height; ++y)
-    for (int x = 0; x < plan.width; ++x) {
-      Vec3 ray = novel.ray(x + 0.5, y + 0.5);
-      PlaneTaps p = plane_taps(g, right, up, cam.eye, ray);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const Vec3 ray = novel.ray(x + 0.5, y + 0.5);
+      const PlaneTaps p = same_taps ? eye_taps : grid.taps(cam.eye, ray);
       const double lambda_f = focal_lambda(g, focus, cam.eye, ray);
       double lambda[4], px[4], py[4];
       bool ok[4] = {false, false, false, false}, resolved[4] = {false, false, false, false};
       double nearest = INFINITY;
       for (int k = 0; k < 4; ++k) {
         if (p.weight[k] <= 0) continue;
-        const Pinhole& c = views[size_t(p.view[k])];
+        const ViewFrame& f = frames[size_t(p.view[k])];
+        const RayInView r = f.ray(ray);
         // The first tap starts at the focal plane; the others where a tap already found the
         // surface (they then settle in a step or two instead of a dozen).
         lambda[k] = std::isfinite(nearest) ? nearest : lambda_f;
         if (has_depth(p.view[k])) {
-          // Fixed point: the ray's point → its image position in view c → c's surface point
-          // there → that point's distance along the novel ray.
-          const std::vector<float>& d = zinv[size_t(p.view[k])];
-          double residual = INFINITY;
-          for (int step = 0; step < kFixedPointSteps; ++step) {
-            double qx, qy;
-            if (!c.project(cam.eye + ray * lambda[k], qx, qy)) break;
-            float w = sample_inverse_depth(d, g.width, g.height, qx, qy, edge_scale);
-            Vec3 r = c.ray(qx, qy);
-            double distance = w > 0 ? 1 / (w * dot(r, c.basis.forward)) : double(kNoSurfaceDepth);
-            Vec3 q = c.camera.eye + r * distance;
-            double next = dot(q - cam.eye, ray);
-            residual = length(q - (cam.eye + ray * next)) / std::max(next, 1e-12);
-            bool settled = std::abs(next - lambda[k]) <= 1e-5 * std::abs(lambda[k]);
-            if (next <= 0) break;
-            lambda[k] = next;
-            if (settled) break;
-          }
-          resolved[k] = residual <= 1.5 * pixel_angle;
+          resolved[k] = surface_along_ray(f, r, zinv[size_t(p.view[k])], sampler,
+                                          1.5 * pixel_angle, lambda[k]);
           if (resolved[k])
             nearest = std::min(nearest, lambda[k]);
           else
@@ -274,121 +406,209 @@ BlendPlan plan_blend(const LightField& lf, const NovelView& v,
         } else {
           resolved[k] = true;
         }
-        ok[k] = c.project(cam.eye + ray * lambda[k], px[k], py[k]) && c.inside(px[k], py[k]);
+        ok[k] = f.project(r, lambda[k], px[k], py[k]) && f.inside(px[k], py[k]);
         if (!ok[k]) ++outside;
       }
       // Hidden taps: farther than the nearest agreed surface by more than a pixel of parallax.
       bool hidden[4] = {false, false, false, false};
       for (int k = 0; k < 4; ++k) {
         if (!ok[k] || p.weight[k] <= 0 || !has_depth(p.view[k]) || !resolved[k]) continue;
-        double baseline = length(views[size_t(p.view[k])].camera.eye - cam.eye);
-        double parallax = (1 / nearest - 1 / lambda[k]) * baseline * views.front().scale_x;
+        const double baseline = frames[size_t(p.view[k])].baseline;
+        const double parallax = (1 / nearest - 1 / lambda[k]) * baseline * parallax_scale;
         hidden[k] = parallax > kOcclusionParallax;
       }
       double total = 0;
       bool any_resolved = false;
       for (int k = 0; k < 4; ++k) any_resolved = any_resolved || (ok[k] && resolved[k]);
+      bool use[4];
       for (int k = 0; k < 4; ++k) {
-        if (!ok[k] || p.weight[k] <= 0) continue;
-        if (any_resolved && !resolved[k]) continue;
-        if (hidden[k]) {
+        use[k] = ok[k] && p.weight[k] > 0 && !(any_resolved && !resolved[k]);
+        if (use[k] && hidden[k]) {
           ++occluded;
-          continue;
+          use[k] = false;
         }
-        total += p.weight[k];
+        if (use[k]) total += p.weight[k];
       }
-      BlendTap* out = &plan.taps[(size_t(y) * plan.width + x) * kTapsPerPixel];
-      for (int k = 0; k < 4; ++k) {
-        if (!ok[k] || p.weight[k] <= 0 || total <= 0) continue;
-        if (any_resolved && !resolved[k]) continue;
-        if (hidden[k]) continue;
-        out[k] = {p.view[k], float(px[k]), float(py[k]), float(p.weight[k] / total)};
-      }
+      BlendTap* out = &plan.taps[(size_t(y) * width + x) * kTapsPerPixel];
+      for (int k = 0; k < 4; ++k)
+        out[k] = use[k] && total > 0
+                     ? BlendTap{p.view[k], float(px[k]), float(py[k]), float(p.weight[k] / total)}
+                     : BlendTap{};
     }
   plan.depth_corrected = corrected > 0;
   plan.taps_occluded = occluded;
   plan.taps_unresolved = unresolved;
   plan.taps_outside = outside;
+}
+
+BlendPlan plan_blend(const LightField& lf, const NovelView& v,
+                     std::span<const std::vector<float>> depth) {
+  BlendPlan plan;
+  plan_blend(lf, v, depth, plan);
   return plan;
 }
 
 Image blend_views(const BlendPlan& plan, std::span<const Image> views) {
   Image out(plan.width, plan.height, 3);
-  for (const BlendTap& t : plan.taps)
-    if (t.view >= 0 && (size_t(t.view) >= views.size() || views[size_t(t.view)].channels < 3 ||
-                        views[size_t(t.view)].pixels.empty()))
-      throw Error("novel view: the plan samples view " + std::to_string(t.view) +
-                  ", which was not relit");
+  struct Source {  // a view's pixels, or null when it was not relit
+    const float* pixels;
+    int width, height, channels;
+  };
+  std::vector<Source> sources;
+  for (const Image& im : views)
+    sources.push_back({im.channels >= 3 && !im.pixels.empty() ? im.pixels.data() : nullptr,
+                       im.width, im.height, im.channels});
+  std::atomic<int> missing{-1};  // a view the plan samples that was not relit
 #pragma omp parallel for schedule(static)
   for (int y = 0; y < plan.height; ++y)
     for (int x = 0; x < plan.width; ++x) {
       const BlendTap* taps = &plan.taps[(size_t(y) * plan.width + x) * kTapsPerPixel];
+      float acc[3] = {0, 0, 0};
       for (int k = 0; k < kTapsPerPixel; ++k) {
         const BlendTap& t = taps[k];
         if (t.view < 0) continue;
-        const Image& im = views[size_t(t.view)];
+        if (size_t(t.view) >= sources.size() || !sources[size_t(t.view)].pixels) {
+          missing = t.view;
+          continue;
+        }
+        const Source& im = sources[size_t(t.view)];
         const TapFootprint f = tap_footprint(t, im.width, im.height);
-        const int x0 = f.x0, x1 = f.x1, y0 = f.y0, y1 = f.y1;
-        const float tx = f.tx, ty = f.ty;
+        const size_t stride = size_t(im.width) * im.channels;
+        const float* top = im.pixels + size_t(f.y0) * stride;
+        const float* bottom = im.pixels + size_t(f.y1) * stride;
+        const size_t a = size_t(f.x0) * im.channels, b = size_t(f.x1) * im.channels;
         for (int c = 0; c < 3; ++c) {
-          float top = im.at(x0, y0, c) * (1 - tx) + im.at(x1, y0, c) * tx;
-          float bottom = im.at(x0, y1, c) * (1 - tx) + im.at(x1, y1, c) * tx;
-          out.at(x, y, c) += t.weight * (top * (1 - ty) + bottom * ty);
+          const float upper = top[a + c] * (1 - f.tx) + top[b + c] * f.tx;
+          const float lower = bottom[a + c] * (1 - f.tx) + bottom[b + c] * f.tx;
+          acc[c] += t.weight * (upper * (1 - f.ty) + lower * f.ty);
         }
       }
+      float* o = &out.pixels[(size_t(y) * plan.width + x) * 3];
+      o[0] = acc[0];
+      o[1] = acc[1];
+      o[2] = acc[2];
     }
+  if (missing >= 0)
+    throw Error("novel view: the plan samples view " + std::to_string(missing.load()) +
+                ", which was not relit");
   return out;
 }
 
-Image relight_light_field_view(const fs::path& index, std::span<const Light> lights,
-                               const NovelView& view, LightFieldViewReport* report) {
-  LightField lf = read_light_field(index);
-  const fs::path dir = light_field_dir(index);
-  if (lf.kind != "pif")
+namespace {
+
+bool same_optional(const std::optional<Vec3>& a, const std::optional<Vec3>& b) {
+  return a.has_value() == b.has_value() &&
+         (!a || (a->x == b->x && a->y == b->y && a->z == b->z));
+}
+
+// Whether two novel views have the same plan (everything but the static layer).
+bool same_geometry(const NovelView& a, const NovelView& b) {
+  return a.eye.x == b.eye.x && a.eye.y == b.eye.y && a.eye.z == b.eye.z &&
+         same_optional(a.look_at, b.look_at) && a.fov_deg == b.fov_deg && a.width == b.width &&
+         a.height == b.height && a.depth_correction == b.depth_correction &&
+         a.focus_distance == b.focus_distance;
+}
+
+}  // namespace
+
+LightFieldViewer::LightFieldViewer(const fs::path& index)
+    : lf_(read_light_field(index)), dir_(light_field_dir(index)) {
+  if (lf_.kind != "pif")
     throw Error(index.string() +
                 ": this light field holds capture folders; encode it first "
                 "(plenillum encode " +
-                dir.string() + " -o OUT_DIR)");
-  LightFieldViewReport r;
-  r.views_total = int(lf.views.size());
-  r.views_relit = needed_views(lf, view);
+                dir_.string() + " -o OUT_DIR)");
+  scenes_.resize(lf_.views.size());
+  depth_.resize(lf_.views.size());
+}
 
+LightFieldViewer::~LightFieldViewer() = default;
+
+void LightFieldViewer::open_views(const std::vector<int>& views, bool static_layer) {
+  if (static_layer != static_layer_)
+    for (auto& s : scenes_) s.reset();  // opened with the other choice
+  static_layer_ = static_layer;
+  std::vector<int> closed;
+  for (int i : views)
+    if (!scenes_[size_t(i)]) closed.push_back(i);
+  for_each_view(closed, [&](int i) {
+    const fs::path file = dir_ / lf_.views[size_t(i)].path;
+    scenes_[size_t(i)] = std::make_unique<PifScene>(file, static_layer);
+    PifScene& scene = *scenes_[size_t(i)];
+    const PifHeader& h = scene.header();
+    if (h.width != lf_.geometry.width || h.height != lf_.geometry.height)
+      throw Error(file.string() + ": is " + std::to_string(h.width) + "x" +
+                  std::to_string(h.height) + ", the light-field index says " +
+                  std::to_string(lf_.geometry.width) + "x" + std::to_string(lf_.geometry.height));
+    depth_[size_t(i)] = scene.depth();
+  });
+}
+
+Image LightFieldViewer::view(std::span<const Light> lights, const NovelView& view,
+                             LightFieldViewReport* report) {
   using Clock = std::chrono::steady_clock;
   auto ms = [](Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double, std::milli>(b - a).count();
   };
+  LightFieldViewReport r;
+  r.views_total = int(lf_.views.size());
+  const bool replan = !planned_ || !same_geometry(*planned_, view);
+  auto t_read = Clock::now();
+  if (replan) {
+    planned_.reset();
+    views_needed_ = needed_views(lf_, view);
+  }
   // The needed views' depth first: the plan says which of their pixels the blend samples, and
   // only those are relit.
-  std::vector<std::optional<PifScene>> scenes(lf.views.size());
-  std::vector<std::vector<float>> depth(lf.views.size());
-  auto t_read = Clock::now();
-  for (int i : r.views_relit) {
-    const fs::path file = dir / lf.views[size_t(i)].path;
-    PifScene& scene = scenes[size_t(i)].emplace(file, view.static_layer);
-    const PifHeader& h = scene.header();
-    if (h.width != lf.geometry.width || h.height != lf.geometry.height)
-      throw Error(file.string() + ": is " + std::to_string(h.width) + "x" +
-                  std::to_string(h.height) + ", the light-field index says " +
-                  std::to_string(lf.geometry.width) + "x" + std::to_string(lf.geometry.height));
-    depth[size_t(i)] = scene.depth();
-  }
+  open_views(views_needed_, view.static_layer);
+  r.views_relit = views_needed_;
   auto t_plan = Clock::now();
   r.load_ms = ms(t_read, t_plan);
-  BlendPlan plan = plan_blend(lf, view, depth);
-  const std::vector<std::vector<uint8_t>> sampled =
-      sampled_pixels(plan, int(lf.views.size()), lf.geometry.width, lf.geometry.height);
+  if (replan) {
+    plan_blend(lf_, view, depth_, plan_);
+    sampled_ = sampled_pixels(plan_, int(lf_.views.size()), lf_.geometry.width,
+                              lf_.geometry.height);
+    planned_ = view;
+  }
   auto t_relight = Clock::now();
-  std::vector<Image> relit(lf.views.size());
-  for (int i : r.views_relit)  // a view whose every tap was dropped is not relit at all
-    if (!sampled[size_t(i)].empty())
-      relit[size_t(i)] = scenes[size_t(i)]->relight(lights, sampled[size_t(i)].data());
+  std::vector<Image> relit(lf_.views.size());
+  std::vector<int> sampled_views;  // a view whose every tap was dropped is not relit at all
+  for (int i : views_needed_)
+    if (!sampled_[size_t(i)].empty()) sampled_views.push_back(i);
+  for_each_view(sampled_views, [&](int i) {
+    scenes_[size_t(i)]->relight(lights, sampled_[size_t(i)].data(), relit[size_t(i)]);
+  });
   auto t_blend = Clock::now();
   r.relight_ms = ms(t_relight, t_blend);
-  Image out = blend_views(plan, relit);
+  Image out = blend_views(plan_, relit);
   r.blend_ms = ms(t_plan, t_relight) + ms(t_blend, Clock::now());
-  plan.taps.clear();
-  r.plan = std::move(plan);
+  r.replanned = replan;
+  std::vector<BlendTap> taps = std::move(plan_.taps);  // the report's plan is without its taps
+  r.plan = plan_;
+  plan_.taps = std::move(taps);
   if (report) *report = std::move(r);
+  return out;
+}
+
+std::vector<BlendTap> LightFieldViewer::release_taps() {
+  planned_.reset();
+  return std::move(plan_.taps);
+}
+
+void LightFieldViewer::reuse_taps(std::vector<BlendTap> taps) {
+  planned_.reset();
+  plan_.taps = std::move(taps);
+}
+
+Image relight_light_field_view(const fs::path& index, std::span<const Light> lights,
+                               const NovelView& view, LightFieldViewReport* report) {
+  // Kept between calls on this thread: the tap table of a 1024×768 view is 50 MB, and fresh
+  // pages of it cost more than planning (page faults are dear on this VM).
+  static thread_local std::vector<BlendTap> kept_taps;
+  LightFieldViewer viewer(index);
+  viewer.reuse_taps(std::move(kept_taps));
+  Image out = viewer.view(lights, view, report);
+  kept_taps = viewer.release_taps();
   return out;
 }
 
