@@ -19,7 +19,9 @@ double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-float luminance(const float* rgb) { return 0.2126f * rgb[0] + 0.7152f * rgb[1] + 0.0722f * rgb[2]; }
+// Rec. 709 luminance weights: the masks, the agreement and the never-worse errors all use them.
+constexpr float kLuma[3] = {0.2126f, 0.7152f, 0.0722f};
+float luminance(const float* rgb) { return kLuma[0] * rgb[0] + kLuma[1] * rgb[1] + kLuma[2] * rgb[2]; }
 
 void check_matching(const CaptureStack& f, const CaptureStack& u) {
   if (u.width != f.width || u.height != f.height || u.grid.size() != f.grid.size())
@@ -130,23 +132,37 @@ VisibilityHull carve_hull(const CaptureStack& f, const std::vector<uint8_t>& mas
   return carver.finish();
 }
 
-// Per pixel, the share of its significant samples whose visibility through the hull (the same
-// shadow map relighting uses) matches its mask; -1 where fewer than min_samples are significant
-// or the pixel has no surface.
-std::vector<float> hull_agreement(const CaptureStack& f, const std::vector<uint8_t>& masks,
-                                  const VisibilityHull& hull, const SurfacePoints& points,
-                                  const ShadowEncodeOptions& o) {
-  const long pixels = long(f.pixels());
-  std::vector<int> counted(size_t(pixels), 0), agreed(size_t(pixels), 0);
+// Every grid frame's visibility through the hull at every pixel ([frame][pixel], 1 lit), by the
+// same shadow map relighting uses: the agreement and the never-worse test both read it, so each
+// frame's map is made once.
+std::vector<uint8_t> hull_lit_frames(const CaptureStack& f, const VisibilityHull& hull,
+                                     const SurfacePoints& points) {
+  const size_t pixels = f.pixels();
+  std::vector<uint8_t> lit(size_t(f.grid.size()) * pixels);
   std::vector<float> visibility;
   for (int i = 0; i < f.grid.size(); ++i) {
     hull_visibility(hull, points.xyz, f.grid.direction(i), nullptr, visibility);
+    uint8_t* out = lit.data() + size_t(i) * pixels;
+    for (size_t p = 0; p < pixels; ++p) out[p] = visibility[p] > 0.5f;
+  }
+  return lit;
+}
+
+// Per pixel, the share of its significant samples whose visibility through the hull matches
+// its mask; -1 where fewer than min_samples are significant or the pixel has no surface.
+std::vector<float> hull_agreement(const CaptureStack& f, const std::vector<uint8_t>& masks,
+                                  const std::vector<uint8_t>& hull_lit,
+                                  const SurfacePoints& points, const ShadowEncodeOptions& o) {
+  const long pixels = long(f.pixels());
+  std::vector<int> counted(size_t(pixels), 0), agreed(size_t(pixels), 0);
+  for (int i = 0; i < f.grid.size(); ++i) {
     const uint8_t* m = masks.data() + size_t(i) * pixels;
+    const uint8_t* lit = hull_lit.data() + size_t(i) * pixels;
 #pragma omp parallel for schedule(static)
     for (long p = 0; p < pixels; ++p) {
       if (m[p] == 0) continue;
       ++counted[p];
-      agreed[p] += (visibility[p] > 0.5f) == (m[p] == 2) ? 1 : 0;
+      agreed[p] += bool(lit[p]) == (m[p] == 2) ? 1 : 0;
     }
   }
   std::vector<float> agreement(size_t(pixels), -1.f);
@@ -160,12 +176,11 @@ std::vector<float> hull_agreement(const CaptureStack& f, const std::vector<uint8
 std::vector<float> luminance_maps(const CoefficientMaps& maps) {
   const size_t pixels = maps.pixels();
   std::vector<float> out(size_t(maps.count()) * pixels);
-  const float weight[3] = {0.2126f, 0.7152f, 0.0722f};
   for (int k = 0; k < maps.count(); ++k)
     for (int c = 0; c < std::min(maps.channels, 3); ++c) {
       const float* m = maps.map(c, k);
       float* o = out.data() + size_t(k) * pixels;
-      for (size_t p = 0; p < pixels; ++p) o[p] += weight[c] * m[p];
+      for (size_t p = 0; p < pixels; ++p) o[p] += kLuma[c] * m[p];
     }
   return out;
 }
@@ -184,8 +199,8 @@ std::vector<float> luminance_maps(const CoefficientMaps& maps) {
 constexpr double kLightInShadow = 0.05;
 
 uint64_t untrace_where_plain_fits_better(const CaptureStack& f, const CoefficientMaps& plain,
-                                         const CoefficientMaps& s, const VisibilityHull& hull,
-                                         const SurfacePoints& points, double margin,
+                                         const CoefficientMaps& s,
+                                         const std::vector<uint8_t>& hull_lit, double margin,
                                          std::vector<uint8_t>& traced) {
   const long pixels = long(f.pixels());
   const int K = plain.count();
@@ -194,11 +209,11 @@ uint64_t untrace_where_plain_fits_better(const CaptureStack& f, const Coefficien
   // Light the capture holds where the hull shadows the pixel, and where it does not.
   std::vector<double> in_shadow(size_t(pixels), 0), in_light(size_t(pixels), 0);
   ShBasis basis(plain.lmax);
-  std::vector<float> y(static_cast<size_t>(K)), visibility;
+  std::vector<float> y(static_cast<size_t>(K));
   for (int i = 0; i < f.grid.size(); ++i) {
     const Vec3 d = f.grid.direction(i);
     basis.eval(float(d.x), float(d.y), float(d.z), y.data());
-    hull_visibility(hull, points.xyz, d, traced.data(), visibility);
+    const uint8_t* visibility = hull_lit.data() + size_t(i) * pixels;
     const float* frame = f.frame(i);
 #pragma omp parallel for schedule(static)
     for (long p = 0; p < pixels; ++p) {
@@ -209,10 +224,10 @@ uint64_t untrace_where_plain_fits_better(const CaptureStack& f, const Coefficien
         fit_s += y[size_t(k)] * lum_s[size_t(k) * pixels + p];
       }
       const float truth = luminance(frame + 3 * p);
-      const double el = visibility[size_t(p)] * fit_s - truth, ep = fit_f - truth;
+      const double el = (visibility[p] ? fit_s : 0.f) - truth, ep = fit_f - truth;
       err_layer[size_t(p)] += el * el;
       err_plain[size_t(p)] += ep * ep;
-      (visibility[size_t(p)] > 0.5f ? in_light : in_shadow)[size_t(p)] += std::max(truth, 0.f);
+      (visibility[p] ? in_light : in_shadow)[size_t(p)] += std::max(truth, 0.f);
     }
   }
   // Plain SH's in-sample error is biased low by as much as its K coefficients fit of the N
@@ -249,7 +264,8 @@ ShadowEncoding encode_shadow_layer(const CaptureStack& shadowed, CaptureStack un
   out.report.hull_cell = g.cell;
 
   t0 = std::chrono::steady_clock::now();
-  std::vector<float> agreement = hull_agreement(shadowed, masks, out.layer.hull, points, o);
+  const std::vector<uint8_t> hull_lit = hull_lit_frames(shadowed, out.layer.hull, points);
+  std::vector<float> agreement = hull_agreement(shadowed, masks, hull_lit, points, o);
   out.report.agreement_seconds = since(t0);
   const size_t pixels = shadowed.pixels();
   out.layer.traced.assign(pixels, 0);
@@ -269,7 +285,7 @@ ShadowEncoding encode_shadow_layer(const CaptureStack& shadowed, CaptureStack un
   out.maps = project_capture(unshadowed, projector);  // now holds S
   if (o.never_worse) {
     out.report.plain_fits_better = untrace_where_plain_fits_better(
-        shadowed, plain, out.maps, out.layer.hull, points, o.plain_fit_margin, out.layer.traced);
+        shadowed, plain, out.maps, hull_lit, o.plain_fit_margin, out.layer.traced);
     out.report.traced_pixels -= out.report.plain_fits_better;
   }
   const int K = out.maps.count();

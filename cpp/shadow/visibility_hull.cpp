@@ -183,12 +183,11 @@ namespace {
 
 void collect_boundary(VisibilityHull& hull) {
   const VoxelGrid& g = hull.grid;
-  hull.boundary.clear();
-  hull.boundary_faces.clear();
   auto solid = [&](int i, int j, int k) {
     return i >= 0 && j >= 0 && k >= 0 && i < g.nx && j < g.ny && k < g.nz &&
            hull.solid[g.index(i, j, k)];
   };
+  std::vector<std::vector<float>> groups(64);
   for (int i = 0; i < g.nx; ++i)
     for (int j = 0; j < g.ny; ++j)
       for (int k = 0; k < g.nz; ++k) {
@@ -198,9 +197,14 @@ void collect_boundary(VisibilityHull& hull) {
                                       (!solid(i, j, k - 1) << 4) | (!solid(i, j, k + 1) << 5));
         if (!faces) continue;
         Vec3 c = g.center(i, j, k);
-        hull.boundary.insert(hull.boundary.end(), {float(c.x), float(c.y), float(c.z)});
-        hull.boundary_faces.push_back(faces);
+        groups[faces].insert(groups[faces].end(), {float(c.x), float(c.y), float(c.z)});
       }
+  hull.boundary.clear();
+  hull.face_groups.assign(65, 0);
+  for (int f = 0; f < 64; ++f) {
+    hull.boundary.insert(hull.boundary.end(), groups[f].begin(), groups[f].end());
+    hull.face_groups[size_t(f) + 1] = uint32_t(hull.boundary.size() / 3);
+  }
 }
 
 void compute_brick_clearance(VisibilityHull& hull) {

@@ -49,12 +49,13 @@ struct VisibilityHull {
   int bx = 0, by = 0, bz = 0;
   std::vector<uint8_t> brick_clearance;
   // Centres of the solid voxels with an empty (or outside) face neighbour, xyz: a ray reaches
-  // the inside of a solid region only through one, so shadow maps splat these alone.
+  // the inside of a solid region only through one, so shadow maps splat these alone. They are
+  // grouped by their empty face neighbours (bit 0 −x, 1 +x, 2 −y, 3 +y, 4 −z, 5 +z): the voxels
+  // whose empty faces are `f` are boundary[3·face_groups[f] …  3·face_groups[f + 1]). A ray from
+  // the light enters a solid region through a face towards the light, so a shadow map splats
+  // only the groups with such a face empty (about two thirds of the voxels), range by range.
   std::vector<float> boundary;
-  // Per boundary voxel, its empty face neighbours: bit 0 −x, 1 +x, 2 −y, 3 +y, 4 −z, 5 +z. A ray
-  // from the light enters a solid region through a face towards the light, so a shadow map
-  // splats only the voxels with such a face empty (about half of them).
-  std::vector<uint8_t> boundary_faces;
+  std::vector<uint32_t> face_groups;  // 65 offsets
 
   bool empty() const { return solid.empty(); }
 };
