@@ -3,7 +3,8 @@
 // hull, depth, selector), its ablation (hull off, selector off, max(f, U) off, hull resolution
 // halved), beside plain SH and the raw samples interpolated, every PSNR and share of pixels
 // within 5 % against POV-Ray at the bench's off-grid directional lights; and the time of a
-// shadowed directional relight at 1024×256 beside the SH kernel's in the same run.
+// shadowed directional relight at 1024×256 beside the SH kernel's in the same run, and of the
+// demo's point, area and environment lights.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include "encode/encoder.h"
 #include "encode/shadow_encode.h"
 #include "encode/write_options.h"
+#include "image/image_io.h"
 #include "image/metrics.h"
 #include "relight/interpolate.h"
 #include "relight/relight.h"
@@ -144,7 +146,7 @@ CaptureStack load_shadow_capture(const BenchOptions& options) {
 // maps, the capture's surface points and traced bits widened to 1024 columns (nearest), its real
 // hull; timed beside the SH kernel on the same maps, in the same run.
 void speed_rows(const LayerFile& l, const std::vector<ReferenceRender>& refs, const Bandwidth& bw,
-                BenchReport& report) {
+                const fs::path& scratch, BenchReport& report) {
   const int W = 1024, H = 256, w0 = l.points.width, h0 = l.points.height;
   CoefficientMaps maps = synthetic_maps(W, H, 4, 7);
   SurfacePoints points{W, H, std::vector<float>(size_t(W) * H * 3)};
@@ -162,8 +164,19 @@ void speed_rows(const LayerFile& l, const std::vector<ReferenceRender>& refs, co
   Image out;
   const double sh_ms =
       best_ms([&] { apply_weights(maps, fold_directional_lights(lights, maps.lmax), out); });
-  const double shadow_ms = best_ms([&] { relight_scene(maps, lights, &points, "bench", &layer); },
-                                   10, 0.3, 60);
+  // Each iteration's light is a fresh direction (a degree apart), so nothing of one shadow map
+  // can serve the next: what is timed is one splat of the hull and one look-up per pixel.
+  int iteration = 0;
+  std::vector<Light> moving = lights;
+  const double shadow_ms = best_ms(
+      [&] {
+        const double a = 0.0175 * (++iteration % 16);
+        const Vec3 d = lights[0].direction;
+        moving[0].direction = {d.x * std::cos(a) - d.z * std::sin(a), d.y,
+                               d.x * std::sin(a) + d.z * std::cos(a)};
+        relight_scene(maps, moving, &points, "bench", &layer);
+      },
+      10, 0.3, 60);
   const double bytes = double(maps.data.size()) * 4;
   report.rows.push_back(timing_row("shadow", "SH kernel 1024x256 l4 (same run)", sh_ms, bytes, bw));
   char note[160];
@@ -173,6 +186,38 @@ void speed_rows(const LayerFile& l, const std::vector<ReferenceRender>& refs, co
                                    bytes + double(points.xyz.size()) * 4, bw, note));
   report.summary["shadow_directional_1024x256_ms"] = shadow_ms;
   report.summary["shadow_directional_x_sh_kernel"] = shadow_ms / sh_ms;
+  // The demo's point, area (36 samples) and environment (a 32x16 sky with a one-pixel sun)
+  // lights, scripts/demo.sh's, relit with the layer at the same size.
+  const fs::path sky = scratch / "bench_sky.exr";
+  {
+    Image im(32, 16, 3);
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 32; ++x) {
+        const float t = (y + 0.5f) / 16;
+        const float top[3] = {0.25f, 0.35f, 0.55f}, bottom[3] = {0.04f, 0.035f, 0.03f};
+        for (int c = 0; c < 3; ++c) im.at(x, y, c) = top[c] + (bottom[c] - top[c]) * t;
+      }
+    im.at(28, 3, 0) = 40, im.at(28, 3, 1) = 36, im.at(28, 3, 2) = 30;
+    write_image(sky, im);
+  }
+  const nlohmann::json others = nlohmann::json::parse(R"([
+    {"name": "point", "lights": [{"type": "point", "position": [1.2, 3.9, -1.6],
+      "color": [1, 0.9, 0.75], "intensity": 8}]},
+    {"name": "area", "lights": [{"type": "area", "position": [-1.2, 3.9, -1.6],
+      "axis1": [1.2, 0, 0], "axis2": [0, 0, 0.8], "samples": 36, "color": [0.8, 0.9, 1],
+      "intensity": 8}]},
+    {"name": "environment", "lights": [{"type": "environment", "image": "bench_sky.exr",
+      "intensity": 1}]}])");
+  for (const auto& o : others) {
+    const std::string name = o["name"].get<std::string>();
+    const std::vector<Light> ls = parse_lights(o["lights"], povray_frame(), "bench", scratch);
+    const double ms = best_ms([&] { relight_scene(maps, ls, &points, "bench", &layer); }, 3, 0.3, 10);
+    std::snprintf(note, sizeof note, "%.1fx the SH kernel; the demo's %s light", ms / sh_ms,
+                  name.c_str());
+    report.rows.push_back(timing_row("shadow", "shadow layer " + name + " 1024x256 l4", ms,
+                                     bytes + double(points.xyz.size()) * 4, bw, note));
+    report.summary["shadow_" + name + "_1024x256_ms"] = ms;
+  }
 }
 
 }  // namespace
@@ -237,7 +282,7 @@ void bench_shadows(const BenchOptions& options, const Bandwidth& bw, BenchReport
     report.rows.push_back(layer_row("ablation: hull off (S alone at traced pixels), raw", raw,
                                     false, refs, pixels, ""));
     if (options.log) options.log("shadow layer: relight speed at 1024x256");
-    speed_rows(raw, refs, bw, report);
+    speed_rows(raw, refs, bw, scratch, report);
     const LayerFile dct = write_and_read(scratch / "shadow_dct30.pif", base, f, projector, codec("dct", 30));
     report.rows.push_back(layer_row("shadow layer, dct q30", dct, true, refs, pixels,
                                     parts_note(dct, pixels)));

@@ -183,6 +183,133 @@ void shadowed_distant(Relight relight, int lmax, std::span<const Light> lights,
   }
 }
 
+// The same sum from whole maps, with one pass over them: per pixel,
+//   Σ_s V_s(p)·(w_s · m(p)) = (W − Σ_{s: V_s(p) = 0} w_s) · m(p),   W = Σ_s w_s + unshadowed,
+// so each block of pixels starts from W and subtracts the weights of the samples occluded there:
+// once for the block where a sample is occluded at all its pixels, per pixel only where its
+// shadow's edge crosses the block. Then one dot product per pixel, instead of one weighted sum of
+// the maps and one pass over the image per sample (an environment has ~70 samples).
+constexpr int kBlockPixels = 64;
+
+// How many distant samples the lights make, at least (an environment: many).
+size_t distant_sample_count(std::span<const Light> lights) {
+  size_t n = 0;
+  for (const Light& l : lights)
+    n += l.type == LightType::directional ? 1 : l.type == LightType::environment ? 64 : 0;
+  return n;
+}
+
+struct SampleWeights {
+  int channels = 0, count = 0, samples = 0;
+  std::vector<float> all;  // [c][k]: every sample's and the unshadowed remainder's
+  std::vector<float> per;  // [s][c][k]
+};
+
+SampleWeights sample_weights(std::span<const DistantSample> samples, const ChannelWeights& unshadowed,
+                             int lmax, int channels) {
+  SampleWeights w;
+  ShBasis basis(lmax);
+  w.channels = channels, w.count = basis.count(), w.samples = int(samples.size());
+  const size_t ck = size_t(channels) * w.count;
+  w.all.assign(ck, 0.f);
+  w.per.assign(ck * samples.size(), 0.f);
+  std::vector<double> y(basis.count());
+  for (size_t s = 0; s < samples.size(); ++s) {
+    basis.eval(samples[s].dir, y.data());
+    float* ws = w.per.data() + s * ck;
+    for (int c = 0; c < channels; ++c)
+      for (int k = 0; k < w.count; ++k) {
+        ws[c * w.count + k] = float(samples[s].rgb[c] * y[k]);
+        w.all[c * w.count + k] += ws[c * w.count + k];
+      }
+  }
+  for (int c = 0; c < channels; ++c)
+    for (int k = 0; k < w.count; ++k) w.all[c * w.count + k] += unshadowed.w[c][k];
+  return w;
+}
+
+// out's pixels p0 … p0+n−1 (n ≤ kBlockPixels); lit is [sample][pixel], 1 where visible.
+void relight_visible_block(const CoefficientMaps& maps, const SampleWeights& w,
+                           const std::vector<uint8_t>& lit, long p0, int n, float* out) {
+  const int K = w.count, C = w.channels;
+  const size_t ck = size_t(C) * K, pixels = maps.pixels();
+  // The block's weights [c][k] and per-pixel corrections [c][k][i], on the stack up to l_max 6.
+  constexpr size_t kStackTerms = 3 * 49;
+  float stack_block[kStackTerms];
+  alignas(32) float stack_fix[kStackTerms * kBlockPixels];
+  std::vector<float> heap;
+  float *block = stack_block, *fix = stack_fix;
+  if (ck > kStackTerms) {
+    heap.resize(ck * (kBlockPixels + 1));
+    block = heap.data(), fix = heap.data() + ck;
+  }
+  std::copy(w.all.begin(), w.all.end(), block);
+  bool any_fix = false;
+  float occluded[kBlockPixels];
+  for (int s = 0; s < w.samples; ++s) {
+    const uint8_t* v = lit.data() + size_t(s) * pixels + p0;
+    int visible = 0;
+    for (int i = 0; i < n; ++i) visible += v[i];
+    if (visible == n) continue;
+    const float* ws = w.per.data() + size_t(s) * ck;
+    if (visible == 0) {
+      for (size_t j = 0; j < ck; ++j) block[j] -= ws[j];
+      continue;
+    }
+    if (!any_fix) std::fill_n(fix, ck * kBlockPixels, 0.f), any_fix = true;
+    for (int i = 0; i < n; ++i) occluded[i] = float(1 - v[i]);
+    for (size_t j = 0; j < ck; ++j) {
+      float* f = fix + j * kBlockPixels;
+      const float wj = ws[j];
+      for (int i = 0; i < kBlockPixels; ++i) f[i] -= occluded[i] * wj;
+    }
+  }
+  for (int c = 0; c < 3; ++c) {
+    float acc[kBlockPixels] = {};
+    for (int k = 0; c < C && k < K; ++k) {
+      const float* m = maps.map(c, k) + p0;
+      const float b = block[size_t(c) * K + k];
+      if (any_fix) {
+        const float* f = fix + (size_t(c) * K + k) * kBlockPixels;
+        for (int i = 0; i < n; ++i) acc[i] += (b + f[i]) * m[i];
+      } else {
+        for (int i = 0; i < n; ++i) acc[i] += b * m[i];
+      }
+    }
+    for (int i = 0; i < n; ++i) out[(p0 + i) * 3 + c] = acc[i];
+  }
+}
+
+void shadowed_distant_maps(const CoefficientMaps& maps, std::span<const Light> lights,
+                           const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
+  ChannelWeights unshadowed;
+  const std::vector<DistantSample> samples = distant_samples(lights, maps.lmax, unshadowed);
+  const SampleWeights w = sample_weights(samples, unshadowed, maps.lmax, std::min(maps.channels, 3));
+  const long pixels = long(maps.pixels());
+  // Each sample's visibility at every pixel, kept between relights on this thread (fresh
+  // megabytes each time cost page faults).
+  static thread_local std::vector<uint8_t> kept_lit;
+  static thread_local std::vector<float> kept_visibility;
+  std::vector<uint8_t>& lit = kept_lit;
+  std::vector<float>& visibility = kept_visibility;
+  lit.resize(size_t(pixels) * samples.size());
+  for (size_t s = 0; s < samples.size(); ++s) {
+    hull_visibility(layer.hull, points.xyz, samples[s].dir, layer.traced.data(), visibility);
+    uint8_t* v = lit.data() + s * size_t(pixels);
+#pragma omp parallel for schedule(static)
+    for (long p = 0; p < pixels; ++p) v[p] = visibility[size_t(p)] > 0.5f;
+  }
+  if (out.width != maps.width || out.height != maps.height || out.channels != 3)
+    out = Image(maps.width, maps.height, 3);
+  const long blocks = (pixels + kBlockPixels - 1) / kBlockPixels;
+#pragma omp parallel for schedule(dynamic, 16)
+  for (long b = 0; b < blocks; ++b) {
+    const long p0 = b * kBlockPixels;
+    relight_visible_block(maps, w, lit, p0, int(std::min<long>(kBlockPixels, pixels - p0)),
+                          out.pixels.data());
+  }
+}
+
 }  // namespace
 
 Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
@@ -193,9 +320,17 @@ Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
   if (shadowed && (!points || points->empty()))
     throw Error(source + ": its shadow layer traces from each pixel's surface point, and it has "
                 "no depth");
-  if (shadowed)
-    shadowed_distant([&](const ChannelWeights& w, Image& im) { apply_weights(maps, w, im); },
-                     maps.lmax, lights, *points, *shadows, nullptr, out);
+  if (shadowed) {
+    if (points->xyz.size() != shadows->traced.size() * 3)
+      throw Error(source + ": its surface points do not match the shadow layer's pixels");
+    // A light or two: their weighted sums of the maps (the tuned kernel) cost less than the
+    // per-pixel weights' dot; an environment's ~70 samples cost 2.6x less as per-pixel weights.
+    if (distant_sample_count(lights) <= 2)
+      shadowed_distant([&](const ChannelWeights& w, Image& im) { apply_weights(maps, w, im); },
+                       maps.lmax, lights, *points, *shadows, nullptr, out);
+    else
+      shadowed_distant_maps(maps, lights, *points, *shadows, out);
+  }
   else
     apply_weights(maps, fold_distant_lights(lights, maps.lmax), out);
   if (!any_positional(lights)) return out;

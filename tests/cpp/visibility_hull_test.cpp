@@ -206,3 +206,86 @@ TEST(ShadowLayer, SurfaceNormalsOfAPlaneFaceTheEye) {
 
 }  // namespace
 }  // namespace plenillum
+
+namespace plenillum {
+namespace {
+
+// A hull of random boxes in a 48³ grid: thin slats, blocks and single voxels, so that shadow
+// edges run in every direction.
+VisibilityHull random_box_hull(std::mt19937& rng) {
+  VisibilityHull hull;
+  hull.grid.lo = {-1, -0.5, -1.2};
+  hull.grid.cell = 0.05;
+  hull.grid.nx = 48, hull.grid.ny = 40, hull.grid.nz = 44;
+  hull.solid.assign(hull.grid.count(), 0);
+  std::uniform_int_distribution<int> at(2, 37), size(1, 8);
+  for (int box = 0; box < 30; ++box) {
+    const int i0 = at(rng), j0 = at(rng), k0 = at(rng);
+    const int si = size(rng), sj = box % 3 == 0 ? 1 : size(rng), sk = size(rng);
+    for (int i = i0; i < std::min(hull.grid.nx, i0 + si); ++i)
+      for (int j = j0; j < std::min(hull.grid.ny, j0 + sj); ++j)
+        for (int k = k0; k < std::min(hull.grid.nz, k0 + sk); ++k) hull.solid[hull.grid.index(i, j, k)] = 1;
+  }
+  derive_hull_acceleration(hull);
+  return hull;
+}
+
+// The shadow map (hull_visibility) against the independent ray march (hull_ray_clear) from
+// random points in the hull's empty space, at random directions and the axes: at least 99 % of
+// the points agree, and every one that does not lies within a voxel of a shadow edge (a march
+// from a point a voxel aside, across d or along it, gives the map's answer). Looked up at half the points
+// (`only`), the map must give the same answer there: its receiver culling drops no occluder.
+TEST(ShadowLayer, ShadowMapMatchesTheRayMarchOnRandomHulls) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(0, 1), sym(-1, 1);
+  size_t tested = 0, agreed = 0, shadowed = 0;
+  for (int scene = 0; scene < 3; ++scene) {
+    const VisibilityHull hull = random_box_hull(rng);
+    const VoxelGrid& g = hull.grid;
+    std::vector<float> points;
+    std::vector<uint8_t> only;
+    while (points.size() < 3 * 6000) {
+      const Vec3 p = g.lo + Vec3{unit(rng) * g.nx, unit(rng) * g.ny, unit(rng) * g.nz} * g.cell;
+      const int i = int((p.x - g.lo.x) / g.cell), j = int((p.y - g.lo.y) / g.cell),
+                k = int((p.z - g.lo.z) / g.cell);
+      if (hull.solid[g.index(i, j, k)]) continue;
+      points.insert(points.end(), {float(p.x), float(p.y), float(p.z)});
+      only.push_back(uint8_t(points.size() / 3 % 2));
+    }
+    std::vector<Vec3> directions = {{0, 1, 0}, {1, 0, 0}, {0, 0, -1}};
+    for (int r = 0; r < 6; ++r) directions.push_back(normalize(Vec3{sym(rng), sym(rng), sym(rng)}));
+    std::vector<float> all, some;
+    for (const Vec3 d : directions) {
+      hull_visibility(hull, points, d, nullptr, all);
+      hull_visibility(hull, points, d, only.data(), some);
+      const Vec3 a = std::abs(d.x) < 0.6 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+      const Vec3 u = normalize(cross(d, a)), v = cross(d, u);
+      for (size_t p = 0; p < only.size(); ++p) {
+        const Vec3 x{points[3 * p], points[3 * p + 1], points[3 * p + 2]};
+        const bool map_clear = all[p] > 0.5f;
+        if (only[p]) EXPECT_EQ(some[p], all[p]) << "point " << p;
+        const bool clear = hull_ray_clear(hull, x, d, shadow_ray_offset(hull), 1e30);
+        ++tested;
+        shadowed += !clear;
+        if (clear == map_clear) {
+          ++agreed;
+          continue;
+        }
+        bool near_edge = false;
+        // A voxel aside, or along the ray (an occluder's end at the shadow ray's offset: the
+        // map compares voxel centres' depths, the march samples every half voxel).
+        for (const Vec3 side : {u, u * -1.0, v, v * -1.0, (u + v) * 0.7071, (u - v) * 0.7071,
+                                (v - u) * 0.7071, (u + v) * -0.7071, d, d * -1.0})
+          near_edge = near_edge ||
+                      hull_ray_clear(hull, x + side * g.cell, d, shadow_ray_offset(hull), 1e30) == map_clear;
+        EXPECT_TRUE(near_edge) << "point " << x.x << "," << x.y << "," << x.z << " light "
+                               << d.x << "," << d.y << "," << d.z;
+      }
+    }
+  }
+  EXPECT_GT(shadowed, tested / 10);
+  EXPECT_GE(double(agreed) / double(tested), 0.99) << agreed << " of " << tested;
+}
+
+}  // namespace
+}  // namespace plenillum
