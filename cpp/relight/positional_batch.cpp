@@ -89,7 +89,7 @@ struct Job {
   Image* out;
   const uint8_t* mask;
   const ShadowLayer* shadows;  // null: the maps' own (captured) shadows
-  const float* normals;        // with shadows: surface_normals of the points
+  const uint8_t* visible;      // with shadows: [emitter][pixel], 0 where its shadow ray is blocked
   const Recurrence* rec;
   const ColourPlan* plan;
   int channels;
@@ -223,19 +223,16 @@ PLENILLUM_ALWAYS_INLINE bool emitter_lanes(const Emitter& e, float scale, bool g
   return lit > 0;
 }
 
-// Zeroes the factor of lanes whose shadow ray to emitter e is blocked (traced pixels only).
-// False when no lane is lit any more.
-bool shadow_lanes(const Job& job, long q0, const Emitter& e, Scratch& s) {
-  const ShadowLayer& layer = *job.shadows;
+// Zeroes the factor of lanes in emitter e's shadow (job.visible). False when no lane is lit any
+// more.
+bool shadow_lanes(const Job& job, long q0, size_t e, Scratch& s) {
+  const uint8_t* visible = job.visible + e * size_t(job.pixels) + q0;
   int lit = 0;
   for (int i = 0; i < B; ++i) {
     if (s.f[i] == 0.f) continue;
-    if (layer.traced[size_t(q0 + i)]) {
-      const float x[3] = {s.x[i], s.y[i], s.z[i]};
-      if (!point_light_clear(layer.hull, x, e.pos, job.normals + 3 * (q0 + i))) {
-        s.f[i] = 0.f;
-        continue;
-      }
+    if (!visible[i]) {
+      s.f[i] = 0.f;
+      continue;
     }
     ++lit;
   }
@@ -370,7 +367,7 @@ PLENILLUM_ALWAYS_INLINE void relight_block(const Job& job, long p0, Scratch& s) 
       const float scale = grey ? job.plan->scale[e] : 1.f;
       if (scale == 0.f && grey) continue;
       if (!emitter_lanes(job.emitters[e], scale, grey, s)) continue;
-      if (job.shadows && !shadow_lanes(job, q0, job.emitters[e], s)) continue;
+      if (job.shadows && !shadow_lanes(job, q0, e, s)) continue;
       batch_basis(*job.rec, s);
       add_weights(count, job.channels, grey, !batch_lit[sub], sub, s);
       batch_lit[sub] = true;
@@ -396,6 +393,87 @@ bool use_avx2() {
 }
 #endif
 
+// Whether emitter e can light x at all (a spot's outer cone, a projector's frustum): elsewhere
+// its shadow ray need not be marched.
+bool may_light(const Emitter& e, const float* x) {
+  const float q[3] = {x[0] - e.pos[0], x[1] - e.pos[1], x[2] - e.pos[2]};
+  const float len = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+  if (!(len > 0)) return true;
+  const float along = (q[0] * e.axis[0] + q[1] * e.axis[1] + q[2] * e.axis[2]) / len;
+  if (e.cone && along < e.cos_outer - 1e-4f) return false;
+  if (e.slide) {
+    float rgb[3];
+    return detail::slide_factor(e, x, rgb);
+  }
+  return true;
+}
+
+// Each emitter's visibility at every pixel ([emitter][pixel]; 1 at untraced, masked or empty
+// pixels). Shadows are coherent across pixels, so the shadow ray is marched (point_light_clear)
+// at every other pixel of every other row first; a pixel between them copies their answer when
+// the (up to) four around it agree and lie on its own surface (within kSameSurface voxels),
+// and is marched itself otherwise: near a shadow's edge, at depth edges, along the image's
+// border.
+constexpr double kSameSurface = 4;
+std::vector<uint8_t> emitter_visibility(const ShadowLayer& layer, const SurfacePoints& points,
+                                        std::span<const Emitter> emitters, const uint8_t* mask) {
+  const int W = points.width, H = points.height;
+  const size_t pixels = size_t(W) * H;
+  const std::vector<float> normals =
+      surface_normals(layer.hull, points.xyz, points.width, points.height, points.eye);
+  std::vector<uint8_t> visible(pixels * emitters.size(), 1);
+  const float near2 = float(kSameSurface * layer.hull.grid.cell * kSameSurface * layer.hull.grid.cell);
+  auto wanted = [&](size_t p) {
+    return layer.traced[p] && (!mask || mask[p]) && !std::isnan(points.xyz[3 * p]);
+  };
+  for (size_t e = 0; e < emitters.size(); ++e) {
+    uint8_t* v = visible.data() + e * pixels;
+    const Emitter& em = emitters[e];
+    // 0 blocked, 1 clear, kUnlit: the emitter lights nothing there (no evidence for others).
+    constexpr uint8_t kUnlit = 2;
+    auto march = [&](size_t p) {
+      const float* x = points.xyz.data() + 3 * p;
+      v[p] = !may_light(em, x) ? kUnlit
+                               : point_light_clear(layer.hull, x, em.pos, normals.data() + 3 * p);
+    };
+#pragma omp parallel for schedule(dynamic, 4)
+    for (int y = 0; y < H; y += 2)
+      for (int x = 0; x < W; x += 2)
+        if (wanted(size_t(y) * W + x)) march(size_t(y) * W + x);
+#pragma omp parallel for schedule(dynamic, 8)
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        if ((x % 2 == 0 && y % 2 == 0) || !wanted(size_t(y) * W + x)) continue;
+        const size_t p = size_t(y) * W + x;
+        const float* xp = points.xyz.data() + 3 * p;
+        const int x0 = x & ~1, y0 = y & ~1;
+        int found = 0, lit = 0;
+        bool same = true;
+        for (int yy = y0; yy <= y0 + 2 && same; yy += 2)
+          for (int xx = x0; xx <= x0 + 2 && same; xx += 2) {
+            if ((xx != x0 && x % 2 == 0) || (yy != y0 && y % 2 == 0)) continue;  // on its row/column
+            if (xx >= W || yy >= H) continue;
+            const size_t q = size_t(yy) * W + xx;
+            if (!wanted(q) || v[q] == kUnlit) {
+              same = false;
+              continue;
+            }
+            const float* xq = points.xyz.data() + 3 * q;
+            const float dx = xq[0] - xp[0], dy = xq[1] - xp[1], dz = xq[2] - xp[2];
+            same = dx * dx + dy * dy + dz * dz <= near2;
+            ++found, lit += v[q];
+          }
+        if (same && found >= 2 && (lit == 0 || lit == found))
+          v[p] = uint8_t(lit > 0);
+        else
+          march(p);
+      }
+#pragma omp parallel for schedule(static)
+    for (long p = 0; p < long(pixels); ++p) v[p] = v[p] == kUnlit ? 1 : v[p];
+  }
+  return visible;
+}
+
 }  // namespace
 
 void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters,
@@ -407,10 +485,9 @@ void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters
   const ColourPlan plan = plan_colours(emitters);
   if (shadows && shadows->traced.size() != maps.pixels())
     throw Error("shadow layer: its selector does not match the maps' pixels");
-  const std::vector<float> normals =
-      shadows ? surface_normals(shadows->hull, points.xyz, points.width, points.height, points.eye)
-              : std::vector<float>();
-  const Job job{&maps, emitters, &points, &out, mask, shadows, normals.data(), &rec, &plan,
+  const std::vector<uint8_t> visible =
+      shadows ? emitter_visibility(*shadows, points, emitters, mask) : std::vector<uint8_t>();
+  const Job job{&maps, emitters, &points, &out, mask, shadows, visible.data(), &rec, &plan,
                 std::min(maps.channels, 3), long(maps.pixels())};
   const long blocks = (job.pixels + kBlock - 1) / kBlock;
 #if defined(__x86_64__)

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "relight/positional.h"
 #include "shadow/shadow_layer.h"
 #include "shadow/visibility_hull.h"
 #include "sphere/grid.h"
@@ -284,6 +285,69 @@ TEST(ShadowLayer, ShadowMapMatchesTheRayMarchOnRandomHulls) {
     }
   }
   EXPECT_GT(shadowed, tested / 10);
+  EXPECT_GE(double(agreed) / double(tested), 0.99) << agreed << " of " << tested;
+}
+
+}  // namespace
+}  // namespace plenillum
+
+namespace plenillum {
+namespace {
+
+// A point light's shadows on a floor under random boxes, through add_emitters (which marches
+// every other pixel of every other row and lets the pixels between copy agreeing neighbours),
+// against the ray march from every pixel (point_light_clear): at least 99 % of the pixels agree,
+// and every one that does not lies within a voxel of a shadow edge.
+TEST(ShadowLayer, PointLightShadowsMatchTheRayMarchAtEveryPixel) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(0, 1);
+  size_t tested = 0, agreed = 0, shadowed = 0;
+  for (int scene = 0; scene < 2; ++scene) {
+    ShadowLayer layer;
+    layer.hull = random_box_hull(rng);
+    const VoxelGrid& g = layer.hull.grid;
+    const int W = 160, H = 120;
+    SurfacePoints points{W, H, std::vector<float>(size_t(W) * H * 3)};
+    points.eye = g.lo + Vec3{0.5 * g.nx * g.cell, 3.0, 0.5 * g.nz * g.cell};
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {  // the floor, half a voxel above the grid's bottom
+        float* p = points.xyz.data() + 3 * (size_t(y) * W + x);
+        p[0] = float(g.lo.x + (x + 0.5) / W * g.nx * g.cell);
+        p[1] = float(g.lo.y + 0.5 * g.cell);
+        p[2] = float(g.lo.z + (y + 0.5) / H * g.nz * g.cell);
+      }
+    layer.traced.assign(size_t(W) * H, 1);
+    CoefficientMaps maps(W, H, 0);
+    std::fill(maps.data.begin(), maps.data.end(), 1.f);
+    const std::vector<float> normals = surface_normals(layer.hull, points.xyz, W, H, points.eye);
+    for (int light = 0; light < 3; ++light) {
+      Emitter e;
+      const Vec3 at = g.lo + Vec3{unit(rng) * g.nx, (1.05 + 0.3 * unit(rng)) * g.ny, unit(rng) * g.nz} * g.cell;
+      e.pos[0] = float(at.x), e.pos[1] = float(at.y), e.pos[2] = float(at.z);
+      e.rgb[0] = e.rgb[1] = e.rgb[2] = 1;
+      Image out(W, H, 3);
+      add_emitters(maps, std::span<const Emitter>(&e, 1), points, out, nullptr, &layer);
+      for (size_t p = 0; p < size_t(W) * H; ++p) {
+        const float* x = points.xyz.data() + 3 * p;
+        const bool lit = out.pixels[3 * p] > 0;
+        const bool clear = point_light_clear(layer.hull, x, e.pos, normals.data() + 3 * p);
+        ++tested;
+        shadowed += !clear;
+        if (lit == clear) {
+          ++agreed;
+          continue;
+        }
+        bool near_edge = false;
+        for (const Vec3 side : {Vec3{1, 0, 0}, Vec3{-1, 0, 0}, Vec3{0, 0, 1}, Vec3{0, 0, -1}}) {
+          const Vec3 y = Vec3{x[0], x[1], x[2]} + side * g.cell;
+          const float ys[3] = {float(y.x), float(y.y), float(y.z)};
+          near_edge = near_edge || point_light_clear(layer.hull, ys, e.pos, normals.data() + 3 * p) == lit;
+        }
+        EXPECT_TRUE(near_edge) << "pixel " << p % W << "," << p / W << " light " << light;
+      }
+    }
+  }
+  EXPECT_GT(shadowed, tested / 20);
   EXPECT_GE(double(agreed) / double(tested), 0.99) << agreed << " of " << tested;
 }
 
