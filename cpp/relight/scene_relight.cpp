@@ -137,18 +137,21 @@ void shadowed_distant(Relight relight, int lmax, std::span<const Light> lights,
   const long n = long(points.width) * points.height;
   if (out.width != points.width || out.height != points.height || out.channels != 3)
     out = Image(points.width, points.height, 3);
-  std::fill(out.pixels.begin(), out.pixels.end(), 0.f);
-  // Visibility is traced where the layer says so and a pixel is wanted; 1 elsewhere.
-  std::vector<uint8_t> traced(layer.traced);
-  if (only)
-    for (long p = 0; p < n; ++p) traced[size_t(p)] &= only[p];
   // Kept between relights on this thread: fresh megabyte buffers each time cost page faults
   // comparable to the relight itself.
   // (References: inside the parallel loops a thread_local name would be each worker's own.)
   static thread_local Image kept_relit;
   static thread_local std::vector<float> kept_visibility;
+  static thread_local std::vector<uint8_t> kept_traced;
   Image& relit = kept_relit;
   std::vector<float>& visibility = kept_visibility;
+  // Visibility is traced where the layer says so and a pixel is wanted; 1 elsewhere.
+  const uint8_t* traced = layer.traced.data();
+  if (only) {
+    kept_traced.resize(size_t(n));
+    for (long p = 0; p < n; ++p) kept_traced[size_t(p)] = layer.traced[size_t(p)] & only[p];
+    traced = kept_traced.data();
+  }
   if (relit.width != points.width || relit.height != points.height || relit.channels != 3)
     relit = Image(points.width, points.height, 3);
   ChannelWeights unshadowed;
@@ -156,6 +159,10 @@ void shadowed_distant(Relight relight, int lmax, std::span<const Light> lights,
   bool any_unshadowed = false;
   for (const auto& w : unshadowed.w)
     for (float v : w) any_unshadowed = any_unshadowed || v != 0;
+  // Every pixel wanted and nothing unshadowed: the first sample is relit straight into `out` and
+  // shadowed there, which saves two passes over the image (a lone light's relight is ~10 ms).
+  const bool first_in_place = !only && !any_unshadowed && !samples.empty();
+  if (!first_in_place) std::fill(out.pixels.begin(), out.pixels.end(), 0.f);
   if (any_unshadowed) {
     relight(unshadowed, relit);
 #pragma omp parallel for schedule(static)
@@ -172,8 +179,16 @@ void shadowed_distant(Relight relight, int lmax, std::span<const Light> lights,
       w.w[c].resize(basis.count());
       for (int k = 0; k < basis.count(); ++k) w.w[c][k] = float(s.rgb[c] * y[k]);
     }
-    relight(w, relit);
-    hull_visibility(layer.hull, points.xyz, s.dir, traced.data(), visibility);
+    const bool in_place = first_in_place && &s == &samples.front();
+    relight(w, in_place ? out : relit);
+    hull_visibility(layer.hull, points.xyz, s.dir, traced, visibility);
+    if (in_place) {
+#pragma omp parallel for schedule(static)
+      for (long p = 0; p < n; ++p)
+        if (visibility[size_t(p)] == 0.f)
+          for (int c = 0; c < 3; ++c) out.pixels[size_t(p) * 3 + c] = 0.f;
+      continue;
+    }
 #pragma omp parallel for schedule(static)
     for (long p = 0; p < n; ++p) {
       if (only && !only[p]) continue;
