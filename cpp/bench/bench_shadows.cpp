@@ -8,6 +8,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
+
+#include <omp.h>
 
 #include "bench/bench.h"
 #include "bench/bench_scene.h"
@@ -31,6 +34,16 @@ namespace plenillum {
 namespace fs = std::filesystem;
 
 namespace {
+
+// fn's CPU time on the calling thread, ms.
+template <typename Fn>
+double thread_cpu_ms(const Fn& fn) {
+  timespec a, b;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &a);
+  fn();
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &b);
+  return (b.tv_sec - a.tv_sec) * 1e3 + (b.tv_nsec - a.tv_nsec) * 1e-6;
+}
 
 struct Score {
   double psnr = 0, within = 0;  // means over the references; within in %
@@ -177,15 +190,35 @@ void speed_rows(const LayerFile& l, const std::vector<ReferenceRender>& refs, co
         relight_scene(maps, moving, &points, "bench", &layer);
       },
       10, 0.3, 60);
+  // The same ratio in CPU time on one thread, best of 20: on this shared machine the wall-clock
+  // ratio moves with the load (other processes take the second core mid-run), this far less.
+  double sh_cpu = 1e30, shadow_cpu = 1e30;
+  {
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    for (int i = 0; i < 20; ++i) {
+      sh_cpu = std::min(sh_cpu, thread_cpu_ms([&] {
+        apply_weights(maps, fold_directional_lights(lights, maps.lmax), out);
+      }));
+      shadow_cpu = std::min(shadow_cpu, thread_cpu_ms([&] {
+        moving[0].direction = normalize(lights[0].direction + Vec3{0.001 * (i % 7), 0, 0});
+        relight_scene(maps, moving, &points, "bench", &layer);
+      }));
+    }
+    omp_set_num_threads(threads);
+  }
   const double bytes = double(maps.data.size()) * 4;
   report.rows.push_back(timing_row("shadow", "SH kernel 1024x256 l4 (same run)", sh_ms, bytes, bw));
-  char note[160];
-  std::snprintf(note, sizeof note, "%.2fx the SH kernel in the same run (issue 11: <= 3x)",
-                shadow_ms / sh_ms);
+  char note[200];
+  std::snprintf(note, sizeof note,
+                "%.2fx the SH kernel in the same run (issue 11: <= 3x); one thread's CPU time "
+                "%.2f against %.2f ms: %.2fx",
+                shadow_ms / sh_ms, shadow_cpu, sh_cpu, shadow_cpu / sh_cpu);
   report.rows.push_back(timing_row("shadow", "shadow layer directional 1024x256 l4", shadow_ms,
                                    bytes + double(points.xyz.size()) * 4, bw, note));
   report.summary["shadow_directional_1024x256_ms"] = shadow_ms;
   report.summary["shadow_directional_x_sh_kernel"] = shadow_ms / sh_ms;
+  report.summary["shadow_directional_x_sh_kernel_cpu_1_thread"] = shadow_cpu / sh_cpu;
   // The demo's point, area (36 samples) and environment (a 32x16 sky with a one-pixel sun)
   // lights, scripts/demo.sh's, relit with the layer at the same size.
   const fs::path sky = scratch / "bench_sky.exr";
