@@ -295,8 +295,10 @@ void relight_visible_block(const CoefficientMaps& maps, const SampleWeights& w,
   }
 }
 
+// `only` ([pixel], null: all): the pixels relit; the others of `out` are left unspecified.
 void shadowed_distant_maps(const CoefficientMaps& maps, std::span<const Light> lights,
-                           const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
+                           const SurfacePoints& points, const ShadowLayer& layer,
+                           const uint8_t* only, Image& out) {
   ChannelWeights unshadowed;
   const std::vector<DistantSample> samples = distant_samples(lights, maps.lmax, unshadowed);
   const SampleWeights w = sample_weights(samples, unshadowed, maps.lmax, std::min(maps.channels, 3));
@@ -308,8 +310,15 @@ void shadowed_distant_maps(const CoefficientMaps& maps, std::span<const Light> l
   std::vector<uint8_t>& lit = kept_lit;
   std::vector<float>& visibility = kept_visibility;
   lit.resize(size_t(pixels) * samples.size());
+  static thread_local std::vector<uint8_t> kept_traced;
+  const uint8_t* traced = layer.traced.data();
+  if (only) {
+    kept_traced.resize(size_t(pixels));
+    for (long p = 0; p < pixels; ++p) kept_traced[size_t(p)] = layer.traced[size_t(p)] & only[p];
+    traced = kept_traced.data();
+  }
   for (size_t s = 0; s < samples.size(); ++s) {
-    hull_visibility(layer.hull, points.xyz, samples[s].dir, layer.traced.data(), visibility);
+    hull_visibility(layer.hull, points.xyz, samples[s].dir, traced, visibility);
     uint8_t* v = lit.data() + s * size_t(pixels);
 #pragma omp parallel for schedule(static)
     for (long p = 0; p < pixels; ++p) v[p] = visibility[size_t(p)] > 0.5f;
@@ -320,6 +329,9 @@ void shadowed_distant_maps(const CoefficientMaps& maps, std::span<const Light> l
 #pragma omp parallel for schedule(dynamic, 16)
   for (long b = 0; b < blocks; ++b) {
     const long p0 = b * kBlockPixels;
+    if (only && std::none_of(only + p0, only + std::min(pixels, p0 + kBlockPixels),
+                             [](uint8_t v) { return v != 0; }))
+      continue;
     relight_visible_block(maps, w, lit, p0, int(std::min<long>(kBlockPixels, pixels - p0)),
                           out.pixels.data());
   }
@@ -344,7 +356,7 @@ Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
       shadowed_distant([&](const ChannelWeights& w, Image& im) { apply_weights(maps, w, im); },
                        maps.lmax, lights, *points, *shadows, nullptr, out);
     else
-      shadowed_distant_maps(maps, lights, *points, *shadows, out);
+      shadowed_distant_maps(maps, lights, *points, *shadows, nullptr, out);
   }
   else
     apply_weights(maps, fold_distant_lights(lights, maps.lmax), out);
@@ -367,8 +379,23 @@ void relight_distant_pixels(CompressedRelightable& pif, std::span<const Light> l
   if (!points || points->empty())
     throw Error(source + ": its shadow layer traces from each pixel's surface point, and it has "
                 "no depth");
-  shadowed_distant([&](const ChannelWeights& w, Image& im) { pif.relight_pixels(w, needed, im); },
-                   lmax, lights, *points, *shadows, needed, out);
+  if (distant_sample_count(lights) <= 2) {
+    shadowed_distant([&](const ChannelWeights& w, Image& im) { pif.relight_pixels(w, needed, im); },
+                     lmax, lights, *points, *shadows, needed, out);
+    return;
+  }
+  // Many samples (an environment): the needed tiles decoded once and relit in one pass, rather
+  // than every tile relit once per sample (the demo's sky: ~70 tile relights).
+  const PifHeader& h = pif.header();
+  CoefficientMaps maps(h.width, h.height, h.lmax, h.channels);
+  for (int t = 0; t < h.tile_count(); ++t) {
+    const PifTileRect r = h.tile_rect(t);
+    bool any = !needed;
+    for (int y = r.y0; y < r.y0 + r.height && !any; ++y)
+      for (int x = r.x0; x < r.x0 + r.width && !any; ++x) any = needed[size_t(y) * h.width + x];
+    if (any) pif.reader().decode_tile(t, maps);
+  }
+  shadowed_distant_maps(maps, lights, *points, *shadows, needed, out);
 }
 
 }  // namespace plenillum
