@@ -330,7 +330,8 @@ __attribute__((target("avx2"))) void splat_range_avx2(const TexelTransform& t, c
 // a solid region only through such a face, so the others never set a texel: about a third of
 // the boundary is skipped). The voxels come grouped by their empty faces, so the groups that
 // face the light are whole ranges: no per-voxel test. Each thread splats a share of the voxels
-// into its own map; the maps merge by max.
+// into its own map (`depth`, then `extra`); a look-up takes the max over them (cheaper than
+// merging the maps: only the receivers' texels are read).
 void splat_boundary(const VisibilityHull& hull, const MapFrame& m, const ReceiverTiles& tiles,
                     std::vector<float>& depth, std::vector<std::vector<float>>& extra) {
   const float none = -std::numeric_limits<float>::infinity();
@@ -371,11 +372,6 @@ void splat_boundary(const VisibilityHull& hull, const MapFrame& m, const Receive
       }
     }
   }
-  for (const auto& e : extra) {
-    const long texels = long(depth.size());
-#pragma omp parallel for schedule(static)
-    for (long t = 0; t < texels; ++t) depth[size_t(t)] = std::max(depth[size_t(t)], e[size_t(t)]);
-  }
 }
 
 }  // namespace
@@ -391,15 +387,19 @@ void hull_visibility(const VisibilityHull& hull, std::span<const float> points, 
   find_receivers(m, offset, points, only, buffers.texel, buffers.tiles);
   splat_boundary(hull, m, buffers.tiles, buffers.depth, buffers.extra);
   const float* map = buffers.depth.data();
+  // (A reference: inside the parallel loop the thread_local name would be each worker's own.)
+  const std::vector<std::vector<float>>& extra = buffers.extra;
+  const float* other = extra.empty() ? nullptr : extra[0].data();
   const int32_t* texel = buffers.texel.data();
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < pixels; ++i) {
     if (texel[i] < 0) continue;
+    float top = map[texel[i]];
+    if (other) top = std::max(top, other[texel[i]]);
+    for (size_t e = 1; e < extra.size(); ++e) top = std::max(top, extra[e][size_t(texel[i])]);
     const float* p = points.data() + 3 * i;
     visibility[size_t(i)] =
-        map[texel[i]] > double(p[0]) * m.d.x + double(p[1]) * m.d.y + double(p[2]) * m.d.z + offset
-            ? 0.f
-            : 1.f;
+        top > double(p[0]) * m.d.x + double(p[1]) * m.d.y + double(p[2]) * m.d.z + offset ? 0.f : 1.f;
   }
 }
 
