@@ -124,6 +124,16 @@ std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lm
   return out;
 }
 
+// Where visibility is traced: the layer's traced pixels that `only` wants (null: all of them);
+// 1 elsewhere. The buffer is the calling thread's, valid until its next call.
+const uint8_t* traced_and_wanted(const ShadowLayer& layer, const uint8_t* only) {
+  if (!only) return layer.traced.data();
+  static thread_local std::vector<uint8_t> kept;
+  kept.resize(layer.traced.size());
+  for (size_t p = 0; p < kept.size(); ++p) kept[p] = layer.traced[p] & only[p];
+  return kept.data();
+}
+
 // out = Σ_samples V_s ⊙ (relit by sample s alone), V_s its visibility per pixel, plus the relight
 // by an environment's unshadowed remainder (its bands above the sky's, split_environment), at
 // the pixels `only` marks (null: all). `relight(w, image)` relights those pixels by one weight
@@ -142,16 +152,9 @@ void shadowed_distant(Relight relight, int lmax, std::span<const Light> lights,
   // (References: inside the parallel loops a thread_local name would be each worker's own.)
   static thread_local Image kept_relit;
   static thread_local std::vector<float> kept_visibility;
-  static thread_local std::vector<uint8_t> kept_traced;
   Image& relit = kept_relit;
   std::vector<float>& visibility = kept_visibility;
-  // Visibility is traced where the layer says so and a pixel is wanted; 1 elsewhere.
-  const uint8_t* traced = layer.traced.data();
-  if (only) {
-    kept_traced.resize(size_t(n));
-    for (long p = 0; p < n; ++p) kept_traced[size_t(p)] = layer.traced[size_t(p)] & only[p];
-    traced = kept_traced.data();
-  }
+  const uint8_t* traced = traced_and_wanted(layer, only);
   if (relit.width != points.width || relit.height != points.height || relit.channels != 3)
     relit = Image(points.width, points.height, 3);
   ChannelWeights unshadowed;
@@ -310,13 +313,7 @@ void shadowed_distant_maps(const CoefficientMaps& maps, std::span<const Light> l
   std::vector<uint8_t>& lit = kept_lit;
   std::vector<float>& visibility = kept_visibility;
   lit.resize(size_t(pixels) * samples.size());
-  static thread_local std::vector<uint8_t> kept_traced;
-  const uint8_t* traced = layer.traced.data();
-  if (only) {
-    kept_traced.resize(size_t(pixels));
-    for (long p = 0; p < pixels; ++p) kept_traced[size_t(p)] = layer.traced[size_t(p)] & only[p];
-    traced = kept_traced.data();
-  }
+  const uint8_t* traced = traced_and_wanted(layer, only);
   for (size_t s = 0; s < samples.size(); ++s) {
     hull_visibility(layer.hull, points.xyz, samples[s].dir, traced, visibility);
     uint8_t* v = lit.data() + s * size_t(pixels);
