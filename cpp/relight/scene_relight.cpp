@@ -124,6 +124,16 @@ std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lm
   return out;
 }
 
+// Where visibility is traced: the layer's traced pixels that `only` wants (null: all of them);
+// 1 elsewhere. The buffer is the calling thread's, valid until its next call.
+const uint8_t* traced_and_wanted(const ShadowLayer& layer, const uint8_t* only) {
+  if (!only) return layer.traced.data();
+  static thread_local std::vector<uint8_t> kept;
+  kept.resize(layer.traced.size());
+  for (size_t p = 0; p < kept.size(); ++p) kept[p] = layer.traced[p] & only[p];
+  return kept.data();
+}
+
 // out = Σ_samples V_s ⊙ (relit by sample s alone), V_s its visibility per pixel, plus the relight
 // by an environment's unshadowed remainder (its bands above the sky's, split_environment), at
 // the pixels `only` marks (null: all). `relight(w, image)` relights those pixels by one weight
@@ -137,11 +147,6 @@ void shadowed_distant(Relight relight, int lmax, std::span<const Light> lights,
   const long n = long(points.width) * points.height;
   if (out.width != points.width || out.height != points.height || out.channels != 3)
     out = Image(points.width, points.height, 3);
-  std::fill(out.pixels.begin(), out.pixels.end(), 0.f);
-  // Visibility is traced where the layer says so and a pixel is wanted; 1 elsewhere.
-  std::vector<uint8_t> traced(layer.traced);
-  if (only)
-    for (long p = 0; p < n; ++p) traced[size_t(p)] &= only[p];
   // Kept between relights on this thread: fresh megabyte buffers each time cost page faults
   // comparable to the relight itself.
   // (References: inside the parallel loops a thread_local name would be each worker's own.)
@@ -149,6 +154,7 @@ void shadowed_distant(Relight relight, int lmax, std::span<const Light> lights,
   static thread_local std::vector<float> kept_visibility;
   Image& relit = kept_relit;
   std::vector<float>& visibility = kept_visibility;
+  const uint8_t* traced = traced_and_wanted(layer, only);
   if (relit.width != points.width || relit.height != points.height || relit.channels != 3)
     relit = Image(points.width, points.height, 3);
   ChannelWeights unshadowed;
@@ -156,6 +162,10 @@ void shadowed_distant(Relight relight, int lmax, std::span<const Light> lights,
   bool any_unshadowed = false;
   for (const auto& w : unshadowed.w)
     for (float v : w) any_unshadowed = any_unshadowed || v != 0;
+  // Every pixel wanted and nothing unshadowed: the first sample is relit straight into `out` and
+  // shadowed there, which saves two passes over the image (a lone light's relight is ~10 ms).
+  const bool first_in_place = !only && !any_unshadowed && !samples.empty();
+  if (!first_in_place) std::fill(out.pixels.begin(), out.pixels.end(), 0.f);
   if (any_unshadowed) {
     relight(unshadowed, relit);
 #pragma omp parallel for schedule(static)
@@ -172,14 +182,155 @@ void shadowed_distant(Relight relight, int lmax, std::span<const Light> lights,
       w.w[c].resize(basis.count());
       for (int k = 0; k < basis.count(); ++k) w.w[c][k] = float(s.rgb[c] * y[k]);
     }
-    relight(w, relit);
-    hull_visibility(layer.hull, points.xyz, s.dir, traced.data(), visibility);
+    const bool in_place = first_in_place && &s == &samples.front();
+    relight(w, in_place ? out : relit);
+    hull_visibility(layer.hull, points.xyz, s.dir, traced, visibility);
+    if (in_place) {
+#pragma omp parallel for schedule(static)
+      for (long p = 0; p < n; ++p)
+        if (visibility[size_t(p)] == 0.f)
+          for (int c = 0; c < 3; ++c) out.pixels[size_t(p) * 3 + c] = 0.f;
+      continue;
+    }
 #pragma omp parallel for schedule(static)
     for (long p = 0; p < n; ++p) {
       if (only && !only[p]) continue;
       for (int c = 0; c < 3; ++c)
         out.pixels[size_t(p) * 3 + c] += visibility[p] * relit.pixels[size_t(p) * 3 + c];
     }
+  }
+}
+
+// The same sum from whole maps, with one pass over them: per pixel,
+//   Σ_s V_s(p)·(w_s · m(p)) = (W − Σ_{s: V_s(p) = 0} w_s) · m(p),   W = Σ_s w_s + unshadowed,
+// so each block of pixels starts from W and subtracts the weights of the samples occluded there:
+// once for the block where a sample is occluded at all its pixels, per pixel only where its
+// shadow's edge crosses the block. Then one dot product per pixel, instead of one weighted sum of
+// the maps and one pass over the image per sample (an environment has ~70 samples).
+constexpr int kBlockPixels = 64;
+
+// How many distant samples the lights make, at least (an environment: many).
+size_t distant_sample_count(std::span<const Light> lights) {
+  size_t n = 0;
+  for (const Light& l : lights)
+    n += l.type == LightType::directional ? 1 : l.type == LightType::environment ? 64 : 0;
+  return n;
+}
+
+struct SampleWeights {
+  int channels = 0, count = 0, samples = 0;
+  std::vector<float> all;  // [c][k]: every sample's and the unshadowed remainder's
+  std::vector<float> per;  // [s][c][k]
+};
+
+SampleWeights sample_weights(std::span<const DistantSample> samples, const ChannelWeights& unshadowed,
+                             int lmax, int channels) {
+  SampleWeights w;
+  ShBasis basis(lmax);
+  w.channels = channels, w.count = basis.count(), w.samples = int(samples.size());
+  const size_t ck = size_t(channels) * w.count;
+  w.all.assign(ck, 0.f);
+  w.per.assign(ck * samples.size(), 0.f);
+  std::vector<double> y(basis.count());
+  for (size_t s = 0; s < samples.size(); ++s) {
+    basis.eval(samples[s].dir, y.data());
+    float* ws = w.per.data() + s * ck;
+    for (int c = 0; c < channels; ++c)
+      for (int k = 0; k < w.count; ++k) {
+        ws[c * w.count + k] = float(samples[s].rgb[c] * y[k]);
+        w.all[c * w.count + k] += ws[c * w.count + k];
+      }
+  }
+  for (int c = 0; c < channels; ++c)
+    for (int k = 0; k < w.count; ++k) w.all[c * w.count + k] += unshadowed.w[c][k];
+  return w;
+}
+
+// out's pixels p0 … p0+n−1 (n ≤ kBlockPixels); lit is [sample][pixel], 1 where visible.
+void relight_visible_block(const CoefficientMaps& maps, const SampleWeights& w,
+                           const std::vector<uint8_t>& lit, long p0, int n, float* out) {
+  const int K = w.count, C = w.channels;
+  const size_t ck = size_t(C) * K, pixels = maps.pixels();
+  // The block's weights [c][k] and per-pixel corrections [c][k][i], on the stack up to l_max 6.
+  constexpr size_t kStackTerms = 3 * 49;
+  float stack_block[kStackTerms];
+  alignas(32) float stack_fix[kStackTerms * kBlockPixels];
+  std::vector<float> heap;
+  float *block = stack_block, *fix = stack_fix;
+  if (ck > kStackTerms) {
+    heap.resize(ck * (kBlockPixels + 1));
+    block = heap.data(), fix = heap.data() + ck;
+  }
+  std::copy(w.all.begin(), w.all.end(), block);
+  bool any_fix = false;
+  float occluded[kBlockPixels];
+  for (int s = 0; s < w.samples; ++s) {
+    const uint8_t* v = lit.data() + size_t(s) * pixels + p0;
+    int visible = 0;
+    for (int i = 0; i < n; ++i) visible += v[i];
+    if (visible == n) continue;
+    const float* ws = w.per.data() + size_t(s) * ck;
+    if (visible == 0) {
+      for (size_t j = 0; j < ck; ++j) block[j] -= ws[j];
+      continue;
+    }
+    if (!any_fix) std::fill_n(fix, ck * kBlockPixels, 0.f), any_fix = true;
+    for (int i = 0; i < n; ++i) occluded[i] = float(1 - v[i]);
+    for (size_t j = 0; j < ck; ++j) {
+      float* f = fix + j * kBlockPixels;
+      const float wj = ws[j];
+      for (int i = 0; i < kBlockPixels; ++i) f[i] -= occluded[i] * wj;
+    }
+  }
+  for (int c = 0; c < 3; ++c) {
+    float acc[kBlockPixels] = {};
+    for (int k = 0; c < C && k < K; ++k) {
+      const float* m = maps.map(c, k) + p0;
+      const float b = block[size_t(c) * K + k];
+      if (any_fix) {
+        const float* f = fix + (size_t(c) * K + k) * kBlockPixels;
+        for (int i = 0; i < n; ++i) acc[i] += (b + f[i]) * m[i];
+      } else {
+        for (int i = 0; i < n; ++i) acc[i] += b * m[i];
+      }
+    }
+    for (int i = 0; i < n; ++i) out[(p0 + i) * 3 + c] = acc[i];
+  }
+}
+
+// `only` ([pixel], null: all): the pixels relit; the others of `out` are left unspecified.
+void shadowed_distant_maps(const CoefficientMaps& maps, std::span<const Light> lights,
+                           const SurfacePoints& points, const ShadowLayer& layer,
+                           const uint8_t* only, Image& out) {
+  ChannelWeights unshadowed;
+  const std::vector<DistantSample> samples = distant_samples(lights, maps.lmax, unshadowed);
+  const SampleWeights w = sample_weights(samples, unshadowed, maps.lmax, std::min(maps.channels, 3));
+  const long pixels = long(maps.pixels());
+  // Each sample's visibility at every pixel, kept between relights on this thread (fresh
+  // megabytes each time cost page faults).
+  static thread_local std::vector<uint8_t> kept_lit;
+  static thread_local std::vector<float> kept_visibility;
+  std::vector<uint8_t>& lit = kept_lit;
+  std::vector<float>& visibility = kept_visibility;
+  lit.resize(size_t(pixels) * samples.size());
+  const uint8_t* traced = traced_and_wanted(layer, only);
+  for (size_t s = 0; s < samples.size(); ++s) {
+    hull_visibility(layer.hull, points.xyz, samples[s].dir, traced, visibility);
+    uint8_t* v = lit.data() + s * size_t(pixels);
+#pragma omp parallel for schedule(static)
+    for (long p = 0; p < pixels; ++p) v[p] = visibility[size_t(p)] > 0.5f;
+  }
+  if (out.width != maps.width || out.height != maps.height || out.channels != 3)
+    out = Image(maps.width, maps.height, 3);
+  const long blocks = (pixels + kBlockPixels - 1) / kBlockPixels;
+#pragma omp parallel for schedule(dynamic, 16)
+  for (long b = 0; b < blocks; ++b) {
+    const long p0 = b * kBlockPixels;
+    if (only && std::none_of(only + p0, only + std::min(pixels, p0 + kBlockPixels),
+                             [](uint8_t v) { return v != 0; }))
+      continue;
+    relight_visible_block(maps, w, lit, p0, int(std::min<long>(kBlockPixels, pixels - p0)),
+                          out.pixels.data());
   }
 }
 
@@ -193,9 +344,17 @@ Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
   if (shadowed && (!points || points->empty()))
     throw Error(source + ": its shadow layer traces from each pixel's surface point, and it has "
                 "no depth");
-  if (shadowed)
-    shadowed_distant([&](const ChannelWeights& w, Image& im) { apply_weights(maps, w, im); },
-                     maps.lmax, lights, *points, *shadows, nullptr, out);
+  if (shadowed) {
+    if (points->xyz.size() != shadows->traced.size() * 3)
+      throw Error(source + ": its surface points do not match the shadow layer's pixels");
+    // A light or two: their weighted sums of the maps (the tuned kernel) cost less than the
+    // per-pixel weights' dot; an environment's ~70 samples cost 2.6x less as per-pixel weights.
+    if (distant_sample_count(lights) <= 2)
+      shadowed_distant([&](const ChannelWeights& w, Image& im) { apply_weights(maps, w, im); },
+                       maps.lmax, lights, *points, *shadows, nullptr, out);
+    else
+      shadowed_distant_maps(maps, lights, *points, *shadows, nullptr, out);
+  }
   else
     apply_weights(maps, fold_distant_lights(lights, maps.lmax), out);
   if (!any_positional(lights)) return out;
@@ -217,8 +376,23 @@ void relight_distant_pixels(CompressedRelightable& pif, std::span<const Light> l
   if (!points || points->empty())
     throw Error(source + ": its shadow layer traces from each pixel's surface point, and it has "
                 "no depth");
-  shadowed_distant([&](const ChannelWeights& w, Image& im) { pif.relight_pixels(w, needed, im); },
-                   lmax, lights, *points, *shadows, needed, out);
+  if (distant_sample_count(lights) <= 2) {
+    shadowed_distant([&](const ChannelWeights& w, Image& im) { pif.relight_pixels(w, needed, im); },
+                     lmax, lights, *points, *shadows, needed, out);
+    return;
+  }
+  // Many samples (an environment): the needed tiles decoded once and relit in one pass, rather
+  // than every tile relit once per sample (the demo's sky: ~70 tile relights).
+  const PifHeader& h = pif.header();
+  CoefficientMaps maps(h.width, h.height, h.lmax, h.channels);
+  for (int t = 0; t < h.tile_count(); ++t) {
+    const PifTileRect r = h.tile_rect(t);
+    bool any = !needed;
+    for (int y = r.y0; y < r.y0 + r.height && !any; ++y)
+      for (int x = r.x0; x < r.x0 + r.width && !any; ++x) any = needed[size_t(y) * h.width + x];
+    if (any) pif.reader().decode_tile(t, maps);
+  }
+  shadowed_distant_maps(maps, lights, *points, *shadows, needed, out);
 }
 
 }  // namespace plenillum
