@@ -79,7 +79,7 @@ py::dict capture_povray_py(const std::string& scene, const std::string& output_d
   o.grid = grid_arg(grid);
   o.output_dir = output_dir;
   o.frames = frames_arg(frames);
-  o.jobs = jobs;
+  o.jobs = jobs > 0 ? jobs : default_povray_jobs();  // 0: as many as the CLI runs
   o.probe = probe;
   o.depth = depth;  // the depth pass positional lights need (docs/povray.md)
   o.unshadowed = unshadowed;  // the shadowless twins the hard-shadow relight needs
@@ -155,7 +155,7 @@ void declare_povray(py::module_& m) {
         py::arg("size") = std::make_pair(512, 256), py::arg("eye") = std::vector<double>{0, 0, 0},
         py::arg("look_at") = std::vector<double>{0, 0, 1},
         py::arg("up") = std::vector<double>{0, 1, 0}, py::arg("fov_deg") = 60.0,
-        py::arg("vertical_fov_deg") = 90.0, py::arg("frames") = py::none(), py::arg("jobs") = 2,
+        py::arg("vertical_fov_deg") = 90.0, py::arg("frames") = py::none(), py::arg("jobs") = 0,
         py::arg("probe") = false, py::arg("declares") = std::vector<std::string>{},
         py::arg("povray") = "povray", py::arg("progress") = py::none(), py::arg("log") = py::none(),
         py::arg("depth") = false, py::arg("unshadowed") = true, py::arg("static_layer") = true,
@@ -163,7 +163,8 @@ void declare_povray(py::module_& m) {
 Renders a geometry-only POV-Ray scene once per light direction of the grid (a SphereGrid or
 (n_theta, n_phi[, layout])) into output_dir and writes its manifest; resumes (valid frames are kept). camera is
 "equirect", "cylindrical" or "perspective"; size is (width, height); eye, look_at and up are POV-Ray
-coordinates. frames "A-B" or (A, B) renders a subset. depth=True also renders the depth pass
+coordinates. frames "A-B" or (A, B) renders a subset. jobs: POV-Ray processes at once (0: the
+CLI's default, four per core: a small frame mostly waits on POV-Ray's start-up). depth=True also renders the depth pass
 (depth.exr; point, spot, projector and area lights need it), like the CLI's --depth.
 unshadowed=True (the default) also renders every direction with a shadowless light
 (unshadowed_NNNN.exr, the manifest's frames[i].unshadowed); unshadowed=False is the CLI's
