@@ -188,7 +188,7 @@ for t in "offgrid:off-grid directional" "point:Fig 7a: point light" "spot:Fig 7c
           "${t%%:*}_sh:${t#*:}, plain SH")
 done
 tiles+=("fig8_pillar:Fig 8h: view of the pillar" "fig8_pillar_povray:pillar view, POV-Ray"
-        "fig8_chair:Fig 8i: view of the chair")
+        "fig8_chair:Fig 8i: view of the chair" "fig8_chair_povray:chair view, POV-Ray")
 files=()
 for t in "${tiles[@]}"; do files+=("$(tile "${t%%:*}" "${t#*:}")"); done
 oiiotool "${files[@]}" --mosaic:pad=4 3x10 -o "$OUT/contact_sheet.png"

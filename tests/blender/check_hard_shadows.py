@@ -12,7 +12,6 @@ Usage: blender -b --factory-startup --python check_hard_shadows.py -- OUT_DIR RE
 """
 import math
 import sys
-import time
 from pathlib import Path
 
 import bpy
@@ -48,13 +47,8 @@ def run():
     core = import_plenillum()
     scene = light_scene.build_cube_on_plane(bpy.context.scene)
     p = scene.plenillum
-    for k, v in BAKE.items():
-        setattr(p, k, v)
-    p.output_dir = str(out / "bake")
     p.preview_world = 'NONE'
-    t0 = time.perf_counter()
-    assert bpy.ops.plenillum.bake() == {'FINISHED'}
-    results = {"bake_seconds": time.perf_counter() - t0,
+    results = {"bake_seconds": common.bake(scene, out / "bake", BAKE),
                "bake_timings": dict(p["last_bake_timings"])}
     capture = out / "bake" / "capture"
     results["manifest_version"] = core.read_manifest(str(capture / "manifest.json"))["version"]

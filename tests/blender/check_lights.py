@@ -9,7 +9,6 @@ fitted. For the handedness, the same comparison with the relit image mirrored le
 Usage: blender -b --factory-startup --python check_lights.py -- OUT_DIR RESULTS_JSON
 """
 import sys
-import time
 from pathlib import Path
 
 import bpy
@@ -46,12 +45,7 @@ def run():
     common.enable_addon()
     scene = light_scene.build(bpy.context.scene)
     p = scene.plenillum
-    for k, v in BAKE.items():
-        setattr(p, k, v)
-    p.output_dir = str(out / "bake")
-    t0 = time.perf_counter()
-    assert bpy.ops.plenillum.bake() == {'FINISHED'}
-    results = {"bake_seconds": time.perf_counter() - t0}
+    results = {"bake_seconds": common.bake(scene, out / "bake", BAKE)}
     p.preview_world = 'LIVE'
     for name in light_scene.LIGHTS:
         obj = light_scene.add_light(scene, name)

@@ -37,10 +37,7 @@ def run():
     scene = light_scene.build(bpy.context.scene)
     light_scene.add_lantern(scene)
     p = scene.plenillum
-    for k, v in BAKE.items():
-        setattr(p, k, v)
-    p.output_dir = str(out / "bake")
-    assert bpy.ops.plenillum.bake() == {'FINISHED'}
+    common.bake(scene, out / "bake", BAKE)
     for name in LIGHTS:
         light_scene.add_light(scene, name)
     light_scene.world_colour(scene)

@@ -9,7 +9,6 @@ HDRI live as an environment light).
 Usage: blender -b --factory-startup --python check_static_gallery.py -- OUT_DIR RESULTS_JSON
 """
 import sys
-import time
 from pathlib import Path
 
 import bpy
@@ -54,12 +53,7 @@ def run():
     # Cycles' importance map of a 64x32 sky at its default 1024 resolution took 15 s per sync.
     world.cycles.sampling_method, world.cycles.sample_map_resolution = 'MANUAL', 128
     p = scene.plenillum
-    for k, v in BAKE.items():
-        setattr(p, k, v)
-    p.output_dir = str(out / "bake")
-    t0 = time.perf_counter()
-    assert bpy.ops.plenillum.bake() == {'FINISHED'}
-    results = {"bake_seconds": time.perf_counter() - t0}
+    results = {"bake_seconds": common.bake(scene, out / "bake", BAKE)}
     capture = out / "bake" / "capture"
     manifest = core.read_manifest(str(capture / "manifest.json"))
     results["manifest_version"] = manifest["version"]

@@ -44,6 +44,18 @@ def build_demo(output_dir, centre=None, **settings):
     return scene
 
 
+def bake(scene, output_dir, settings):
+    """Bakes `scene` with the add-on `settings` into output_dir (blocking); returns the seconds."""
+    import time
+    p = scene.plenillum
+    for k, v in settings.items():
+        setattr(p, k, v)
+    p.output_dir = str(output_dir)
+    t0 = time.perf_counter()
+    assert bpy.ops.plenillum.bake() == {'FINISHED'}
+    return time.perf_counter() - t0
+
+
 def set_sun(scene, direction, energy=3.0, colour=(1, 1, 1)):
     """Points the demo's own Sun so its light comes from `direction` (Blender coordinates)."""
     from plenillum_blender.light_mapping import sun_euler_for_direction
