@@ -25,7 +25,7 @@ set(PLENILLUM_PUBLIC_HEADERS
   camera/camera.h light/environment_image.h light/lights.h relight/positional.h
   relight/compressed_relightable.h relight/relight.h relight/relight_kernel.h
   relight/scene_relight.h container/constant_pixels.h
-  sh/basis.h sh/projection.h sphere/direction.h sphere/grid.h sphere/vec3.h
+  sh/basis.h sh/projection.h sphere/direction.h sphere/grid.h sphere/mat3.h sphere/vec3.h
   sphere/world_frame.h util/error.h util/progress.h)
 foreach(header ${PLENILLUM_PUBLIC_HEADERS})
   get_filename_component(sub ${header} DIRECTORY)

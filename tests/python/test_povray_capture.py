@@ -371,8 +371,9 @@ exec {shutil.which("povray")} "$@"
 def test_povray_threads_slow_to_start_are_run_again(tmp_path):
     script, counter = flaky_povray(tmp_path, failures=2)  # `--version`, then the first run
     out = tmp_path / "cap"
+    # One process at a time: the script's call counter is not safe for concurrent runs.
     plenillum("capture", "povray", CUBE, "--grid", "2x4", "--size", "8x4", "--eye", "2,1,-2",
-              "--no-unshadowed", "--povray", script, "-o", out)
+              "--no-unshadowed", "--jobs", "1", "--povray", script, "-o", out)
     manifest = json.loads((out / "manifest.json").read_text())
     assert len(manifest["frames"]) == 8
     assert all((out / f["file"]).exists() for f in manifest["frames"])
