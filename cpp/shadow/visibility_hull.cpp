@@ -3,9 +3,12 @@
 #include "shadow/visibility_hull.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstring>
 #include <limits>
+
+#include <omp.h>
 
 #include "codec/zstd_buffer.h"
 #include "util/error.h"
@@ -181,29 +184,56 @@ VisibilityHull HullCarver::finish(int min_votes) const {
 
 namespace {
 
+// In parallel over slabs of i, each thread's slabs contiguous (static schedule): a first pass
+// counts each thread's voxels per face set, a second writes them at their places in one list.
+// The same list, in the same order, as one thread makes, and nothing copied or regrown.
 void collect_boundary(VisibilityHull& hull) {
   const VoxelGrid& g = hull.grid;
   auto solid = [&](int i, int j, int k) {
     return i >= 0 && j >= 0 && k >= 0 && i < g.nx && j < g.ny && k < g.nz &&
            hull.solid[g.index(i, j, k)];
   };
-  std::vector<std::vector<float>> groups(64);
-  for (int i = 0; i < g.nx; ++i)
-    for (int j = 0; j < g.ny; ++j)
+  // Calls visit(faces, i, j, k) for each solid voxel of slab i with an empty face neighbour.
+  auto for_each_boundary_voxel = [&](int i, auto&& visit) {
+    for (int j = 0; j < g.ny; ++j) {
+      const uint8_t* row = hull.solid.data() + g.index(i, j, 0);
       for (int k = 0; k < g.nz; ++k) {
-        if (!hull.solid[g.index(i, j, k)]) continue;
+        if (!row[k]) continue;
         const uint8_t faces = uint8_t((!solid(i - 1, j, k) << 0) | (!solid(i + 1, j, k) << 1) |
                                       (!solid(i, j - 1, k) << 2) | (!solid(i, j + 1, k) << 3) |
-                                      (!solid(i, j, k - 1) << 4) | (!solid(i, j, k + 1) << 5));
-        if (!faces) continue;
-        Vec3 c = g.center(i, j, k);
-        groups[faces].insert(groups[faces].end(), {float(c.x), float(c.y), float(c.z)});
+                                      ((k == 0 || !row[k - 1]) << 4) |
+                                      ((k == g.nz - 1 || !row[k + 1]) << 5));
+        if (faces) visit(faces, i, j, k);
       }
-  hull.boundary.clear();
+    }
+  };
+  std::vector<std::array<uint32_t, 64>> counts;  // [thread][faces]
+  std::vector<std::array<uint32_t, 64>> at;      // where each thread writes its next voxel
   hull.face_groups.assign(65, 0);
-  for (int f = 0; f < 64; ++f) {
-    hull.boundary.insert(hull.boundary.end(), groups[f].begin(), groups[f].end());
-    hull.face_groups[size_t(f) + 1] = uint32_t(hull.boundary.size() / 3);
+#pragma omp parallel
+  {
+#pragma omp single
+    counts.assign(size_t(omp_get_num_threads()), {}), at.resize(counts.size());
+    const size_t me = size_t(omp_get_thread_num());
+#pragma omp for schedule(static)
+    for (int i = 0; i < g.nx; ++i)
+      for_each_boundary_voxel(i, [&](uint8_t faces, int, int, int) { ++counts[me][faces]; });
+#pragma omp single
+    {
+      uint32_t total = 0;
+      for (int f = 0; f < 64; ++f) {
+        for (size_t t = 0; t < counts.size(); ++t) at[t][size_t(f)] = total, total += counts[t][size_t(f)];
+        hull.face_groups[size_t(f) + 1] = total;
+      }
+      hull.boundary.resize(size_t(total) * 3);
+    }
+#pragma omp for schedule(static)
+    for (int i = 0; i < g.nx; ++i)
+      for_each_boundary_voxel(i, [&](uint8_t faces, int ii, int j, int k) {
+        const Vec3 c = g.center(ii, j, k);
+        float* out = hull.boundary.data() + size_t(at[me][faces]++) * 3;
+        out[0] = float(c.x), out[1] = float(c.y), out[2] = float(c.z);
+      });
   }
 }
 
@@ -216,10 +246,15 @@ void compute_brick_clearance(VisibilityHull& hull) {
   auto bidx = [&](int i, int j, int k) { return (size_t(i) * hull.by + j) * hull.bz + k; };
   std::vector<uint8_t>& c = hull.brick_clearance;
   c.assign(size_t(hull.bx) * hull.by * hull.bz, 255);
-  for (int i = 0; i < g.nx; ++i)
-    for (int j = 0; j < g.ny; ++j)
-      for (int k = 0; k < g.nz; ++k)
-        if (hull.solid[g.index(i, j, k)]) c[bidx(i / B, j / B, k / B)] = 0;
+  // In parallel over rows of bricks: a row's voxels are its thread's alone.
+#pragma omp parallel for schedule(static)
+  for (int bi = 0; bi < hull.bx; ++bi)
+    for (int i = bi * B; i < std::min(g.nx, (bi + 1) * B); ++i)
+      for (int j = 0; j < g.ny; ++j) {
+        const uint8_t* row = hull.solid.data() + g.index(i, j, 0);
+        for (int k = 0; k < g.nz; ++k)
+          if (row[k]) c[bidx(bi, j / B, k / B)] = 0;
+      }
   // Chebyshev distance: a forward and a backward raster pass over the 26-neighbourhood.
   auto relax = [&](int i, int j, int k, int sign) {
     uint8_t best = c[bidx(i, j, k)];
@@ -333,7 +368,12 @@ VisibilityHull decode_hull(std::span<const uint8_t> bytes, const std::string& wh
       zstd_decompress(bytes.data() + kHullHeaderBytes, bytes.size() - kHullHeaderBytes,
                       (g.count() + 7) / 8, where + ": visibility_hull");
   hull.solid.resize(g.count());
-  for (size_t v = 0; v < g.count(); ++v) hull.solid[v] = (bits[v / 8] >> (v % 8)) & 1;
+  const long bytes_of_bits = long(g.count() / 8);
+#pragma omp parallel for schedule(static)
+  for (long b = 0; b < bytes_of_bits; ++b)
+    for (int bit = 0; bit < 8; ++bit) hull.solid[size_t(b) * 8 + bit] = (bits[size_t(b)] >> bit) & 1;
+  for (size_t v = size_t(bytes_of_bits) * 8; v < g.count(); ++v)
+    hull.solid[v] = (bits[v / 8] >> (v % 8)) & 1;
   derive_hull_acceleration(hull);
   return hull;
 }
