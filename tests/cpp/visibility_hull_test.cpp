@@ -150,12 +150,6 @@ TEST(ShadowLayer, SelectorRoundTrips) {
   EXPECT_THROW(decode_selector(encode_selector(traced), 1009, "t"), Error);  // 127 bytes, not 125
 }
 
-}  // namespace
-}  // namespace plenillum
-
-namespace plenillum {
-namespace {
-
 // The shadow map (boundary voxels facing the light, splatted row by row) against an independent
 // ray march through the same hull, from every floor point, at off-grid directions away from the
 // eye (whose own direction hides the slab's shadow).
@@ -204,12 +198,6 @@ TEST(ShadowLayer, SurfaceNormalsOfAPlaneFaceTheEye) {
     }
   }
 }
-
-}  // namespace
-}  // namespace plenillum
-
-namespace plenillum {
-namespace {
 
 // A hull of random boxes in a 48³ grid: thin slats, blocks and single voxels, so that shadow
 // edges run in every direction.
@@ -287,12 +275,6 @@ TEST(ShadowLayer, ShadowMapMatchesTheRayMarchOnRandomHulls) {
   EXPECT_GT(shadowed, tested / 10);
   EXPECT_GE(double(agreed) / double(tested), 0.99) << agreed << " of " << tested;
 }
-
-}  // namespace
-}  // namespace plenillum
-
-namespace plenillum {
-namespace {
 
 // A point light's shadows on a floor under random boxes, through add_emitters (which marches
 // every other pixel of every other row and lets the pixels between copy agreeing neighbours),
