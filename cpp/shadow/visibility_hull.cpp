@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <cstring>
 #include <limits>
 
@@ -173,39 +174,57 @@ void HullCarver::mark_shadowed_rays(Vec3 direction, std::span<const float> point
 
 VisibilityHull HullCarver::finish(int min_votes) const {
   VisibilityHull hull;
-  hull.grid = grid_;
-  hull.solid.resize(grid_.count());
-  for (size_t v = 0; v < grid_.count(); ++v)
-    hull.solid[v] = maybe_solid_[v] && !seen_by_eye_[v] &&
-                    light_votes_[v] < uint32_t(std::max(1, min_votes));
+  hull.reset(grid_);
+  const uint32_t votes = uint32_t(std::max(1, min_votes));
+  const long rows = long(grid_.nx) * grid_.ny;
+#pragma omp parallel for schedule(static)
+  for (long r = 0; r < rows; ++r) {
+    const int i = int(r / grid_.ny), j = int(r % grid_.ny);
+    for (int k = 0; k < grid_.nz; ++k) {
+      const size_t v = grid_.index(i, j, k);
+      if (maybe_solid_[v] && !seen_by_eye_[v] && light_votes_[v] < votes) hull.set_solid(i, j, k);
+    }
+  }
   derive_hull_acceleration(hull);
   return hull;
 }
 
 namespace {
 
+// Word w of row (i, j)'s face masks: masks[f] has bit k set where voxel k is solid and its face
+// neighbour f (0 −x, 1 +x, 2 −y, 3 +y, 4 −z, 5 +z) is empty or outside the grid. `outside` is a
+// row of zeros; the bits past nz are zero, so the last voxel's +z neighbour is empty.
+void row_face_masks(const VisibilityHull& hull, int i, int j, int w, const uint64_t* outside,
+                    std::array<uint64_t, 6>& masks) {
+  const VoxelGrid& g = hull.grid;
+  auto row = [&](int a, int b) { return a < 0 || b < 0 || a >= g.nx || b >= g.ny ? outside : hull.row(a, b); };
+  const uint64_t* s = row(i, j);
+  const uint64_t below = (s[w] << 1) | (w > 0 ? s[w - 1] >> 63 : 0);
+  const uint64_t above = (s[w] >> 1) | (w + 1 < hull.row_words ? s[w + 1] << 63 : 0);
+  masks = {s[w] & ~row(i - 1, j)[w], s[w] & ~row(i + 1, j)[w], s[w] & ~row(i, j - 1)[w],
+           s[w] & ~row(i, j + 1)[w], s[w] & ~below,             s[w] & ~above};
+}
+
 // In parallel over slabs of i, each thread's slabs contiguous (static schedule): a first pass
 // counts each thread's voxels per face set, a second writes them at their places in one list.
-// The same list, in the same order, as one thread makes, and nothing copied or regrown.
+// The same list, in the same order (i, j, then k), as one thread makes, and nothing regrown.
 void collect_boundary(VisibilityHull& hull) {
   const VoxelGrid& g = hull.grid;
-  auto solid = [&](int i, int j, int k) {
-    return i >= 0 && j >= 0 && k >= 0 && i < g.nx && j < g.ny && k < g.nz &&
-           hull.solid[g.index(i, j, k)];
-  };
+  const std::vector<uint64_t> outside(size_t(hull.row_words), 0);
   // Calls visit(faces, i, j, k) for each solid voxel of slab i with an empty face neighbour.
   auto for_each_boundary_voxel = [&](int i, auto&& visit) {
-    for (int j = 0; j < g.ny; ++j) {
-      const uint8_t* row = hull.solid.data() + g.index(i, j, 0);
-      for (int k = 0; k < g.nz; ++k) {
-        if (!row[k]) continue;
-        const uint8_t faces = uint8_t((!solid(i - 1, j, k) << 0) | (!solid(i + 1, j, k) << 1) |
-                                      (!solid(i, j - 1, k) << 2) | (!solid(i, j + 1, k) << 3) |
-                                      ((k == 0 || !row[k - 1]) << 4) |
-                                      ((k == g.nz - 1 || !row[k + 1]) << 5));
-        if (faces) visit(faces, i, j, k);
+    std::array<uint64_t, 6> masks;
+    for (int j = 0; j < g.ny; ++j)
+      for (int w = 0; w < hull.row_words; ++w) {
+        row_face_masks(hull, i, j, w, outside.data(), masks);
+        for (uint64_t any = masks[0] | masks[1] | masks[2] | masks[3] | masks[4] | masks[5]; any;
+             any &= any - 1) {
+          const int bit = std::countr_zero(any);
+          uint8_t faces = 0;
+          for (int f = 0; f < 6; ++f) faces |= uint8_t(((masks[size_t(f)] >> bit) & 1) << f);
+          visit(faces, i, j, 64 * w + bit);
+        }
       }
-    }
   };
   std::vector<std::array<uint32_t, 64>> counts;  // [thread][faces]
   std::vector<std::array<uint32_t, 64>> at;      // where each thread writes its next voxel
@@ -217,7 +236,7 @@ void collect_boundary(VisibilityHull& hull) {
     const size_t me = size_t(omp_get_thread_num());
 #pragma omp for schedule(static)
     for (int i = 0; i < g.nx; ++i)
-      for_each_boundary_voxel(i, [&](uint8_t faces, int, int, int) { ++counts[me][faces]; });
+      for_each_boundary_voxel(i, [&](uint8_t f, int, int, int) { ++counts[me][f]; });
 #pragma omp single
     {
       uint32_t total = 0;
@@ -229,52 +248,73 @@ void collect_boundary(VisibilityHull& hull) {
     }
 #pragma omp for schedule(static)
     for (int i = 0; i < g.nx; ++i)
-      for_each_boundary_voxel(i, [&](uint8_t faces, int ii, int j, int k) {
+      for_each_boundary_voxel(i, [&](uint8_t f, int ii, int j, int k) {
         const Vec3 c = g.center(ii, j, k);
-        float* out = hull.boundary.data() + size_t(at[me][faces]++) * 3;
+        float* out = hull.boundary.data() + size_t(at[me][f]++) * 3;
         out[0] = float(c.x), out[1] = float(c.y), out[2] = float(c.z);
       });
   }
 }
 
+// Bricks padded by one on every side, so the chamfer passes read their 26 neighbours without
+// bounds checks; the padding stays at the cap (255) and never lowers a neighbour.
+struct PaddedBricks {
+  int bx, by, bz;
+  std::vector<uint8_t> d;
+  size_t at(int i, int j, int k) const { return (size_t(i + 1) * (by + 2) + (j + 1)) * (bz + 2) + (k + 1); }
+  ptrdiff_t offset(int di, int dj, int dk) const {
+    return (ptrdiff_t(di) * (by + 2) + dj) * (bz + 2) + dk;
+  }
+};
+
+// Which bricks hold a solid voxel. A brick is 4 bits of a row's word (kHullBrick divides 64),
+// so each word's nonzero nibbles name the bricks it marks.
+void mark_solid_bricks(const VisibilityHull& hull, PaddedBricks& b) {
+  static_assert(64 % kHullBrick == 0 && kHullBrick == 4);
+  const VoxelGrid& g = hull.grid;
+  constexpr uint64_t kNibbleLow = 0x1111111111111111ull;
+#pragma omp parallel for schedule(static)
+  for (int bi = 0; bi < b.bx; ++bi)
+    for (int i = bi * kHullBrick; i < std::min(g.nx, (bi + 1) * kHullBrick); ++i)
+      for (int j = 0; j < g.ny; ++j)
+        for (int w = 0; w < hull.row_words; ++w) {
+          const uint64_t x = hull.row(i, j)[w];
+          for (uint64_t nibbles = (x | x >> 1 | x >> 2 | x >> 3) & kNibbleLow; nibbles;
+               nibbles &= nibbles - 1)
+            b.d[b.at(bi, j / kHullBrick, (64 * w + std::countr_zero(nibbles)) / kHullBrick)] = 0;
+        }
+}
+
 void compute_brick_clearance(VisibilityHull& hull) {
   const VoxelGrid& g = hull.grid;
   const int B = kHullBrick;
-  hull.bx = (g.nx + B - 1) / B;
-  hull.by = (g.ny + B - 1) / B;
-  hull.bz = (g.nz + B - 1) / B;
-  auto bidx = [&](int i, int j, int k) { return (size_t(i) * hull.by + j) * hull.bz + k; };
-  std::vector<uint8_t>& c = hull.brick_clearance;
-  c.assign(size_t(hull.bx) * hull.by * hull.bz, 255);
-  // In parallel over rows of bricks: a row's voxels are its thread's alone.
-#pragma omp parallel for schedule(static)
-  for (int bi = 0; bi < hull.bx; ++bi)
-    for (int i = bi * B; i < std::min(g.nx, (bi + 1) * B); ++i)
-      for (int j = 0; j < g.ny; ++j) {
-        const uint8_t* row = hull.solid.data() + g.index(i, j, 0);
-        for (int k = 0; k < g.nz; ++k)
-          if (row[k]) c[bidx(bi, j / B, k / B)] = 0;
-      }
-  // Chebyshev distance: a forward and a backward raster pass over the 26-neighbourhood.
-  auto relax = [&](int i, int j, int k, int sign) {
-    uint8_t best = c[bidx(i, j, k)];
-    for (int di = -1; di <= 1; ++di)
-      for (int dj = -1; dj <= 1; ++dj)
-        for (int dk = -1; dk <= 1; ++dk) {
-          int order = di * 9 + dj * 3 + dk;  // neighbours already visited in this pass
-          if (order * sign >= 0) continue;
-          int a = i + di, b = j + dj, e = k + dk;
-          if (a < 0 || b < 0 || e < 0 || a >= hull.bx || b >= hull.by || e >= hull.bz) continue;
-          best = std::min<int>(best, c[bidx(a, b, e)] + 1);
-        }
-    c[bidx(i, j, k)] = best;
+  PaddedBricks b{(g.nx + B - 1) / B, (g.ny + B - 1) / B, (g.nz + B - 1) / B, {}};
+  b.d.assign(size_t(b.bx + 2) * (b.by + 2) * (b.bz + 2), 255);
+  mark_solid_bricks(hull, b);
+  // Chebyshev distance: a forward and a backward raster pass over the 26-neighbourhood, each
+  // reading the 13 neighbours the pass has already visited.
+  std::array<ptrdiff_t, 13> before;
+  int n = 0;
+  for (int di = -1; di <= 1; ++di)
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int dk = -1; dk <= 1; ++dk)
+        if (di * 9 + dj * 3 + dk < 0) before[size_t(n++)] = b.offset(di, dj, dk);
+  auto relax = [&](uint8_t* c, int sign) {
+    int best = *c;
+    for (ptrdiff_t o : before) best = std::min(best, c[sign * o] + 1);
+    *c = uint8_t(best);
   };
-  for (int i = 0; i < hull.bx; ++i)
-    for (int j = 0; j < hull.by; ++j)
-      for (int k = 0; k < hull.bz; ++k) relax(i, j, k, +1);
-  for (int i = hull.bx - 1; i >= 0; --i)
-    for (int j = hull.by - 1; j >= 0; --j)
-      for (int k = hull.bz - 1; k >= 0; --k) relax(i, j, k, -1);
+  for (int i = 0; i < b.bx; ++i)
+    for (int j = 0; j < b.by; ++j)
+      for (int k = 0; k < b.bz; ++k) relax(&b.d[b.at(i, j, k)], +1);
+  for (int i = b.bx - 1; i >= 0; --i)
+    for (int j = b.by - 1; j >= 0; --j)
+      for (int k = b.bz - 1; k >= 0; --k) relax(&b.d[b.at(i, j, k)], -1);
+  hull.bx = b.bx, hull.by = b.by, hull.bz = b.bz;
+  hull.brick_clearance.resize(size_t(b.bx) * b.by * b.bz);
+  for (int i = 0; i < b.bx; ++i)
+    for (int j = 0; j < b.by; ++j)
+      std::memcpy(&hull.brick_clearance[(size_t(i) * b.by + j) * b.bz], &b.d[b.at(i, j, 0)], size_t(b.bz));
 }
 
 }  // namespace
@@ -299,7 +339,7 @@ bool hull_ray_clear(const VisibilityHull& hull, Vec3 o, Vec3 d, double t_start, 
     int c = hull.brick_clearance[(size_t(i / kHullBrick) * hull.by + j / kHullBrick) * hull.bz +
                                  k / kHullBrick];
     if (c == 0) {
-      if (hull.solid[g.index(i, j, k)]) return false;
+      if (hull.solid_at(i, j, k)) return false;
       t += fine;
     } else {
       t += std::max(fine, (c - 1) * brick + fine);
@@ -327,13 +367,29 @@ double get_f64(const uint8_t* p) {
   return v;
 }
 constexpr size_t kHullHeaderBytes = 4 + 4 * 8 + 3 * 4;
+// The 64 bits of `bits` from bit `at` on (bit b of byte n is bit 8·n + b); bits has 8 bytes
+// past the last one `at` can name.
+uint64_t read_bits(const std::vector<uint8_t>& bits, size_t at) {
+  const size_t byte = at / 8;
+  const int shift = int(at % 8);
+  uint64_t word = 0;
+  for (int b = 0; b < 8; ++b) word |= uint64_t(bits[byte + size_t(b)]) << (8 * b);
+  if (shift) word = (word >> shift) | (uint64_t(bits[byte + 8]) << (64 - shift));
+  return word;
+}
 }  // namespace
 
 std::vector<uint8_t> encode_hull(const VisibilityHull& hull) {
   const VoxelGrid& g = hull.grid;
+  // The section keeps the voxels' bits in index order, rows unpadded.
   std::vector<uint8_t> bits((g.count() + 7) / 8, 0);
-  for (size_t v = 0; v < g.count(); ++v)
-    if (hull.solid[v]) bits[v / 8] |= uint8_t(1u << (v % 8));
+  for (int i = 0; i < g.nx; ++i)
+    for (int j = 0; j < g.ny; ++j)
+      for (int k = 0; k < g.nz; ++k)
+        if (hull.solid_at(i, j, k)) {
+          const size_t v = g.index(i, j, k);
+          bits[v / 8] |= uint8_t(1u << (v % 8));
+        }
   std::vector<uint8_t> out;
   put_u32(out, kHullMagic);
   put_f64(out, g.lo.x);
@@ -367,13 +423,18 @@ VisibilityHull decode_hull(std::span<const uint8_t> bytes, const std::string& wh
   std::vector<uint8_t> bits =
       zstd_decompress(bytes.data() + kHullHeaderBytes, bytes.size() - kHullHeaderBytes,
                       (g.count() + 7) / 8, where + ": visibility_hull");
-  hull.solid.resize(g.count());
-  const long bytes_of_bits = long(g.count() / 8);
+  bits.resize(bits.size() + 8, 0);  // read_bits reads a word past any position
+  hull.reset(g);
+  const long rows = long(g.nx) * g.ny;
 #pragma omp parallel for schedule(static)
-  for (long b = 0; b < bytes_of_bits; ++b)
-    for (int bit = 0; bit < 8; ++bit) hull.solid[size_t(b) * 8 + bit] = (bits[size_t(b)] >> bit) & 1;
-  for (size_t v = size_t(bytes_of_bits) * 8; v < g.count(); ++v)
-    hull.solid[v] = (bits[v / 8] >> (v % 8)) & 1;
+  for (long r = 0; r < rows; ++r) {
+    uint64_t* row = hull.solid.data() + size_t(r) * hull.row_words;
+    for (int w = 0; w < hull.row_words; ++w) {
+      const int n = std::min(64, g.nz - 64 * w);
+      const uint64_t word = read_bits(bits, size_t(r) * g.nz + 64 * size_t(w));
+      row[w] = n == 64 ? word : word & ((uint64_t(1) << n) - 1);
+    }
+  }
   derive_hull_acceleration(hull);
   return hull;
 }

@@ -45,7 +45,11 @@ VoxelGrid hull_grid_around(std::span<const float> points, int resolution, double
 
 struct VisibilityHull {
   VoxelGrid grid;
-  std::vector<uint8_t> solid;  // one byte per voxel: 1 solid, 0 empty
+  // One bit per voxel, 1 solid. Each row along k (fixed i, j) fills whole 64-bit words, its bits
+  // past nz zero, so a row's face neighbours are word operations (the boundary, the bricks) and
+  // a 230×94×230 hull takes 0.6 MB instead of a byte per voxel's 5 MB.
+  std::vector<uint64_t> solid;
+  int row_words = 0;
   // Empty-space skipping: bricks of kHullBrick³ voxels, each with its Chebyshev distance in
   // bricks to the nearest brick holding a solid voxel (0: it holds one; ≤ 255).
   int bx = 0, by = 0, bz = 0;
@@ -59,6 +63,17 @@ struct VisibilityHull {
   std::vector<float> boundary;
   std::vector<uint32_t> face_groups;  // 65 offsets
 
+  // Every voxel of `g` empty.
+  void reset(const VoxelGrid& g) {
+    grid = g;
+    row_words = (g.nz + 63) / 64;
+    solid.assign(size_t(g.nx) * g.ny * row_words, 0);
+  }
+  const uint64_t* row(int i, int j) const { return solid.data() + (size_t(i) * grid.ny + j) * row_words; }
+  bool solid_at(int i, int j, int k) const { return (row(i, j)[k >> 6] >> (k & 63)) & 1; }
+  void set_solid(int i, int j, int k) {
+    solid[(size_t(i) * grid.ny + j) * row_words + size_t(k >> 6)] |= uint64_t(1) << (k & 63);
+  }
   bool empty() const { return solid.empty(); }
 };
 
@@ -98,7 +113,7 @@ class HullCarver {
 };
 
 constexpr int kHullBrick = 4;
-// Fills what relighting derives from hull.solid: the bricks' clearance (two chamfer passes over
+// Fills what relighting derives from the solid bits: the bricks' clearance (two chamfer passes over
 // the 26-neighbourhood) and the boundary voxels.
 void derive_hull_acceleration(VisibilityHull& hull);
 

@@ -81,7 +81,7 @@ Counts count(const VisibilityHull& hull, const Scene& s) {
       for (int k = 0; k < g.nz; ++k) {
         const Vec3 p = g.center(i, j, k);
         if (p.y < 0.02 || p.y > 2.0) continue;
-        const bool solid = hull.solid[g.index(i, j, k)] != 0;
+        const bool solid = hull.solid_at(i, j, k);
         const Vec3 to = p - s.camera.eye;
         const double dist = length(to), surface = trace(s.camera.eye, to * (1 / dist));
         if (in_wall(p)) {

@@ -33,13 +33,14 @@ CoefficientMaps smooth_maps(int w, int h, int lmax, float phase) {
 // A solid box in front of the panorama's eye, with every pixel traced: the shadows move.
 void add_shadow_layer(PifWriteOptions& o, size_t pixels) {
   VisibilityHull hull;
-  hull.grid.lo = {-1, 0, 1};
-  hull.grid.cell = 0.1;
-  hull.grid.nx = hull.grid.ny = hull.grid.nz = 20;
-  hull.solid.assign(hull.grid.count(), 0);
+  VoxelGrid g;
+  g.lo = {-1, 0, 1};
+  g.cell = 0.1;
+  g.nx = g.ny = g.nz = 20;
+  hull.reset(g);
   for (int i = 8; i < 12; ++i)
     for (int j = 12; j < 16; ++j)
-      for (int k = 4; k < 8; ++k) hull.solid[hull.grid.index(i, j, k)] = 1;
+      for (int k = 4; k < 8; ++k) hull.set_solid(i, j, k);
   derive_hull_acceleration(hull);
   o.visibility_hull = encode_hull(hull);
   o.shadow_selector = encode_selector(std::vector<uint8_t>(pixels, 1));

@@ -117,7 +117,7 @@ TEST(VisibilityHull, OccludersAreSolidAndOpenSpaceIsEmpty) {
   auto solid_at = [&](Vec3 p) {
     int i = int((p.x - g.lo.x) / g.cell), j = int((p.y - g.lo.y) / g.cell),
         k = int((p.z - g.lo.z) / g.cell);
-    return hull.solid[g.index(i, j, k)] != 0;
+    return hull.solid_at(i, j, k);
   };
   EXPECT_TRUE(solid_at({0.0, 0.9, 0.0}));    // inside the slab
   EXPECT_FALSE(solid_at({1.2, 1.5, 1.2}));   // open air the eye and the light crossed
@@ -203,17 +203,18 @@ TEST(ShadowLayer, SurfaceNormalsOfAPlaneFaceTheEye) {
 // edges run in every direction.
 VisibilityHull random_box_hull(std::mt19937& rng) {
   VisibilityHull hull;
-  hull.grid.lo = {-1, -0.5, -1.2};
-  hull.grid.cell = 0.05;
-  hull.grid.nx = 48, hull.grid.ny = 40, hull.grid.nz = 44;
-  hull.solid.assign(hull.grid.count(), 0);
+  VoxelGrid g;
+  g.lo = {-1, -0.5, -1.2};
+  g.cell = 0.05;
+  g.nx = 48, g.ny = 40, g.nz = 44;
+  hull.reset(g);
   std::uniform_int_distribution<int> at(2, 37), size(1, 8);
   for (int box = 0; box < 30; ++box) {
     const int i0 = at(rng), j0 = at(rng), k0 = at(rng);
     const int si = size(rng), sj = box % 3 == 0 ? 1 : size(rng), sk = size(rng);
     for (int i = i0; i < std::min(hull.grid.nx, i0 + si); ++i)
       for (int j = j0; j < std::min(hull.grid.ny, j0 + sj); ++j)
-        for (int k = k0; k < std::min(hull.grid.nz, k0 + sk); ++k) hull.solid[hull.grid.index(i, j, k)] = 1;
+        for (int k = k0; k < std::min(hull.grid.nz, k0 + sk); ++k) hull.set_solid(i, j, k);
   }
   derive_hull_acceleration(hull);
   return hull;
@@ -237,7 +238,7 @@ TEST(ShadowLayer, ShadowMapMatchesTheRayMarchOnRandomHulls) {
       const Vec3 p = g.lo + Vec3{unit(rng) * g.nx, unit(rng) * g.ny, unit(rng) * g.nz} * g.cell;
       const int i = int((p.x - g.lo.x) / g.cell), j = int((p.y - g.lo.y) / g.cell),
                 k = int((p.z - g.lo.z) / g.cell);
-      if (hull.solid[g.index(i, j, k)]) continue;
+      if (hull.solid_at(i, j, k)) continue;
       points.insert(points.end(), {float(p.x), float(p.y), float(p.z)});
       only.push_back(uint8_t(points.size() / 3 % 2));
     }
