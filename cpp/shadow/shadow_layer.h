@@ -7,6 +7,7 @@
 // the seed's method unchanged.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -64,7 +65,13 @@ inline std::vector<float> surface_normals(const VisibilityHull& hull, std::span<
 // light's side and is checked from kNormalStart voxels on. Elsewhere the plain offset along the
 // ray stays: offsetting every ray along its normal leaked light at the roof opening's edges
 // (0.7 dB lost on the demo's point light). The constants were chosen on that light.
+// Between grazing and head-on, the ray starts where it has risen kLift voxels above the surface
+// (kLift / |n·l| along it, at most kLiftMax): at n·l ≈ 0.4 the plain offset ends a voxel above
+// a wall, inside the band of maybe-solid voxels the hull keeps beside every surface, which
+// speckled the walls behind the demo's chair under its spot light. The chair view gains
+// 0.17 dB, the area light 0.23 dB; point, spot and Fig. 8 stay within 0.05 dB.
 constexpr double kGrazing = 0.3, kNormalOffset = 0.75, kNormalStart = 1.0;
+constexpr double kLift = 2.0, kLiftMax = 6.0;
 inline bool point_light_clear(const VisibilityHull& hull, const float* x, const float* light,
                               const float* n = nullptr) {
   Vec3 o{x[0], x[1], x[2]};
@@ -75,6 +82,8 @@ inline bool point_light_clear(const VisibilityHull& hull, const float* x, const 
     if (std::abs(c) < kGrazing) {
       o = o + nn * ((c < 0 ? -kNormalOffset : kNormalOffset) * hull.grid.cell);
       start = kNormalStart * hull.grid.cell;
+    } else {
+      start = std::max(start, std::min(kLiftMax, kLift / std::abs(c)) * hull.grid.cell);
     }
   }
   Vec3 d = Vec3{light[0], light[1], light[2]} - o;
