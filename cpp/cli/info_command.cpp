@@ -1,5 +1,6 @@
 // plenillum info FILE.pif: what a .pif holds (sizes, header, tile grid, bytes per tile, meta),
 // as text or --json. Reads the header and tile index only; the core's describe_pif does the work.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -108,6 +109,22 @@ void print_contents(const json& c, int channels) {
               bytes_field(m["bytes"]).c_str());
 }
 
+// The codec's parameters as compact JSON, each long list of numbers (a dct file's 147 plane
+// steps) shortened to its count and range; --json prints them whole.
+std::string codec_params_text(json params) {
+  for (auto& [key, value] : params.items()) {
+    if (!value.is_array() || value.size() <= 6 ||
+        !std::all_of(value.begin(), value.end(), [](const json& v) { return v.is_number(); }))
+      continue;
+    double lo = value[0].get<double>(), hi = lo;
+    for (const json& v : value) lo = std::min(lo, v.get<double>()), hi = std::max(hi, v.get<double>());
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%zu values, %.4g to %.4g", value.size(), lo, hi);
+    value = buf;
+  }
+  return params.dump();
+}
+
 void print_text(const std::string& file, const json& d) {
   std::printf("%s: %s, .pif version %d\n", file.c_str(), bytes_field(d["file_size"]).c_str(),
               d["version"].get<int>());
@@ -117,7 +134,7 @@ void print_text(const std::string& file, const json& d) {
               d["lmax"].get<int>(), d["coefficients"].get<int>(),
               d["coefficients"].get<int>() * d["channels"].get<int>());
   std::printf("  codec       %s %s\n", d["codec"].get<std::string>().c_str(),
-              d["codec_params"].dump().c_str());
+              codec_params_text(d["codec_params"]).c_str());
   std::printf("  tiles       %d x %d of %d px = %d tiles\n", d["tiles_x"].get<int>(),
               d["tiles_y"].get<int>(), d["tile_size"].get<int>(), d["tile_count"].get<int>());
   const json& t = d["tile_bytes"];

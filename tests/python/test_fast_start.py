@@ -149,3 +149,11 @@ def test_many_lights_files_are_all_checked_before_any_image_is_written(scene, tm
     r = cli("relight", path / "s.pif", "--lights", *lights[:2], "-o", tmp_path / "x.exr",
             check=False)
     assert r.returncode != 0 and "folder" in r.stderr, r.stderr
+
+
+def test_info_prints_a_dct_files_plane_steps_as_a_count_and_range(scene):
+    path, _ = scene
+    steps = json.loads(cli("info", path / "s.pif", "--json").stdout)["codec_params"]["plane_steps"]
+    assert len(steps) == 9 * 3  # (l_max 2 + 1)² coefficients × 3 channels
+    line = next(l for l in cli("info", path / "s.pif").stdout.splitlines() if "codec" in l)
+    assert f'"plane_steps":"{len(steps)} values, {min(steps):.4g} to {max(steps):.4g}"' in line, line
