@@ -327,13 +327,12 @@ uint64_t parse_memory_size(const std::string& text, const std::string& field) {
   return uint64_t(v);
 }
 
-StreamPlan plan_stream(int W, int H, int loaded, int lmax, const CodecChoice& codec, bool depth,
-                       uint64_t budget) {
+StreamPlan plan_stream(int W, int H, int loaded, int lmax, const CodecChoice& codec,
+                       uint64_t held, uint64_t budget) {
   const int K = sh_count(lmax), T = codec.tile_size, tiles_x = (W + T - 1) / T;
   const int tiles_y = (H + T - 1) / T;
   auto bytes = [&](int strip, int band) {
-    return plan_bytes(W, loaded, K, codec, strip, band, tiles_x, budget != 0) +
-           (depth ? uint64_t(W) * H * 4 : 0);
+    return plan_bytes(W, loaded, K, codec, strip, band, tiles_x, budget != 0) + held;
   };
   StreamPlan plan;
   auto make = [&](int strip, int band) {
@@ -343,7 +342,6 @@ StreamPlan plan_stream(int W, int H, int loaded, int lmax, const CodecChoice& co
     // dct's first pass only reads (no maps, no writer): it may read in longer bands, on chunks.
     plan.scan_rows = band;
     if (plan.passes == 2 && codec.codec == "dct") {
-      const uint64_t held = depth ? uint64_t(W) * H * 4 : 0;
       for (int r = H; r > band; r = (r - 1) / kExrChunkRows * kExrChunkRows)
         if (held + frame_bytes(W, loaded, r) <= budget) {
           plan.scan_rows = r;
@@ -404,8 +402,8 @@ StreamEncodeReport encode_capture_to_pif(const fs::path& dir, const fs::path& ou
   PifStreamSpec spec{W, H, lmax, 3, pif_meta(manifest, report.projector), {}};
   spec.options.depth = load_capture_depth(root, manifest);
   const std::vector<float> static_layer = load_capture_static(root, manifest);
-  const StreamPlan plan = plan_stream(W, H, p.cols, lmax, o.codec, !spec.options.depth.empty(),
-                                      o.memory_budget);
+  const uint64_t held = (spec.options.depth.size() + static_layer.size()) * sizeof(float);
+  const StreamPlan plan = plan_stream(W, H, p.cols, lmax, o.codec, held, o.memory_budget);
   report.plan = plan;
   spec.batch = writer_batch((W + o.codec.tile_size - 1) / o.codec.tile_size, o.memory_budget != 0);
 

@@ -62,9 +62,10 @@ StreamEncodeReport encode_capture_to_pif(const std::filesystem::path& dir,
                                          const std::filesystem::path& output,
                                          const StreamEncodeOptions& options);
 
-// The plan for an image, or an Error naming the smallest budget that works.
+// The plan for an image, or an Error naming the smallest budget that works. held_bytes: the
+// whole-image buffers the encoder holds beside the plan's (the depth, the static layer).
 StreamPlan plan_stream(int width, int height, int loaded, int lmax, const CodecChoice& codec,
-                       bool has_depth, uint64_t budget);
+                       uint64_t held_bytes, uint64_t budget);
 
 // "512M", "2G", "65536", "48k": bytes (K, M, G, T are powers of 1024; a trailing B is allowed).
 uint64_t parse_memory_size(const std::string& text, const std::string& field);

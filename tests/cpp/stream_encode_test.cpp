@@ -164,10 +164,10 @@ TEST(ApplyProjector, ResultsDoNotDependOnChunkingAndMatchADoubleSum) {
 // Every plan a shrinking budget gives, from the unbounded one down to the last that fits.
 std::vector<StreamPlan> plans_down_to_the_smallest(int w, int h, int loaded, int lmax,
                                                    const CodecChoice& codec) {
-  std::vector<StreamPlan> plans = {plan_stream(w, h, loaded, lmax, codec, true, 0)};
+  std::vector<StreamPlan> plans = {plan_stream(w, h, loaded, lmax, codec, uint64_t(w) * h * 4, 0)};
   for (uint64_t b = plans[0].bytes - 1;; b = b * 99 / 100) {
     try {
-      StreamPlan p = plan_stream(w, h, loaded, lmax, codec, true, b);
+      StreamPlan p = plan_stream(w, h, loaded, lmax, codec, uint64_t(w) * h * 4, b);
       EXPECT_LE(p.bytes, b);
       if (p.strip_rows != plans.back().strip_rows || p.band_rows != plans.back().band_rows)
         plans.push_back(p);
@@ -177,13 +177,28 @@ std::vector<StreamPlan> plans_down_to_the_smallest(int w, int h, int loaded, int
   }
 }
 
+// The depth and the static layer (whole-image buffers held beside the strips) count against the
+// budget: the same budget gives a smaller plan when they are held, and each plan's bytes hold them.
+TEST(StreamPlan, CountsTheBuffersHeldBesideIt) {
+  CodecChoice codec;
+  codec.tile_size = 16;
+  const uint64_t depth_and_static = uint64_t(64) * 50 * 4 * 4;  // depth: 1 float, static: 3
+  const StreamPlan free_plan = plan_stream(64, 50, 30, 2, codec, 0, 0);
+  const StreamPlan held = plan_stream(64, 50, 30, 2, codec, depth_and_static, 0);
+  EXPECT_EQ(held.bytes, free_plan.bytes + depth_and_static);
+  const StreamPlan tight = plan_stream(64, 50, 30, 2, codec, depth_and_static, free_plan.bytes);
+  EXPECT_LE(tight.bytes, free_plan.bytes);
+  EXPECT_LT(uint64_t(tight.strip_rows) * tight.band_rows,
+            uint64_t(free_plan.strip_rows) * free_plan.band_rows);
+}
+
 TEST(StreamPlan, FitsTheBudgetOrNamesTheSmallestThatWorks) {
   CodecChoice codec;
   codec.tile_size = 16;
   const auto plans = plans_down_to_the_smallest(64, 50, 30, 2, codec);
   EXPECT_EQ(plans[0].strips, 1);
   EXPECT_EQ(plans[0].band_rows, 50);
-  EXPECT_EQ(plan_stream(1024, 256, 200, 6, codec, false, 0).band_rows, 32);  // ~96 MiB of frames
+  EXPECT_EQ(plan_stream(1024, 256, 200, 6, codec, 0, 0).band_rows, 32);  // ~96 MiB of frames
   ASSERT_GE(plans.size(), 3u);
   for (const StreamPlan& p : plans) {
     EXPECT_TRUE(p.strip_rows % 16 == 0 || p.strips == 1);
@@ -193,7 +208,7 @@ TEST(StreamPlan, FitsTheBudgetOrNamesTheSmallestThatWorks) {
   EXPECT_EQ(plans.back().strip_rows, 16);
   EXPECT_LT(plans.back().band_rows, 16);  // the smallest plans read less than a tile row at once
   try {
-    plan_stream(8192, 4096, 200, 4, codec, false, uint64_t(64) << 20);
+    plan_stream(8192, 4096, 200, 4, codec, 0, uint64_t(64) << 20);
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("cannot hold even one row"), std::string::npos);
