@@ -10,6 +10,7 @@
 
 #include "capture/capture_stack.h"
 #include "common.h"
+#include "relight/environment.h"
 #include "relight/interpolate.h"
 #include "light/lights.h"
 #include "relight/relight.h"
@@ -154,26 +155,74 @@ void require_depth(const MapsWithMeta& maps, std::span<const Light> lights) {
                   "environment lights need no depth.");
 }
 
+// The surface points of the maps (cached on them), computed once with the GIL released.
+std::shared_ptr<const SurfacePoints> maps_points(const MapsWithMeta& maps,
+                                                 std::shared_ptr<const SurfacePoints> points) {
+  if (points) return points;
+  return std::make_shared<const SurfacePoints>(surface_points_from_meta(
+      maps.meta, maps.maps.width, maps.maps.height, maps.depth, maps.source));
+}
+
+// relight_scene's plain-SH path (its branch without a shadow layer: the distant lights' folded
+// weights, then the positional lights' emitters added) into `out`, which keeps its buffer
+// between calls. relight_scene returns a fresh image each time; at 1024x512 its first touch of
+// 6 MB of new pages cost a live preview more than the relight (test_relight_into_buffer checks
+// the two give the same numbers).
+void relight_plain_into(const CoefficientMaps& maps, std::span<const Light> lights,
+                        const SurfacePoints* points, const std::string& source, Image& out) {
+  apply_weights(maps, fold_distant_lights(lights, maps.lmax), out);
+  if (!any_positional(lights)) return;
+  require_points(lights, points, source);
+  std::vector<Image> slides;
+  std::vector<Emitter> emitters = make_emitters(lights, slides);
+  add_emitters(maps, emitters, *points, out);
+}
+
+// `out` as an (H, W, 3) float32 C-contiguous writable array of the maps' size, or an error.
+float* output_buffer(const py::object& out, const MapsWithMeta& maps) {
+  const bool is_array = py::isinstance<py::array>(out);
+  py::array a = is_array ? py::reinterpret_borrow<py::array>(out) : py::array();
+  const bool ok = is_array && a.ndim() == 3 && a.shape(0) == maps.maps.height &&
+                  a.shape(1) == maps.maps.width && a.shape(2) == 3 &&
+                  a.dtype().is(py::dtype::of<float>()) && a.writeable() &&
+                  (a.flags() & py::array::c_style);
+  if (!ok)
+    throw Error("relight: out must be a writable C-contiguous float32 array of shape (" +
+                std::to_string(maps.maps.height) + ", " + std::to_string(maps.maps.width) +
+                ", 3), the maps' size");
+  return static_cast<float*>(a.mutable_data());
+}
+
 // The CLI's relight of a whole .pif: relight_scene with the surface points from the maps' meta
-// (camera, world frame) and depth, computed only when a light is positional.
-py::array_t<float> relight_maps(MapsWithMeta& maps, const py::object& lights,
-                                const py::object& frame, bool static_layer, bool shadows) {
+// (camera, world frame) and depth, computed only when a light is positional. With `out`, the
+// image is written there (and returned) instead of into a new array.
+py::object relight_maps(MapsWithMeta& maps, const py::object& lights, const py::object& frame,
+                        bool static_layer, bool shadows, const py::object& out) {
   std::vector<Light> ls = relight_lights(maps, lights, frame);
   require_depth(maps, ls);
+  float* dst = out.is_none() ? nullptr : output_buffer(out, maps);
   std::shared_ptr<const SurfacePoints> points = maps.points;  // read and written under the GIL
   const ShadowLayer* shadow_layer = shadows && !maps.shadows.empty() ? &maps.shadows : nullptr;
-  Image out;
+  // This thread's image, kept between relights into `out` (a live preview's worker relights one
+  // light after another at the same size).
+  static thread_local Image kept;
+  Image fresh;
+  Image& image = dst ? kept : fresh;
   {
     py::gil_scoped_release nogil;
-    if ((any_positional(ls) || shadow_layer) && !points)
-      points = std::make_shared<const SurfacePoints>(surface_points_from_meta(
-          maps.meta, maps.maps.width, maps.maps.height, maps.depth, maps.source));
+    if (any_positional(ls) || shadow_layer) points = maps_points(maps, points);
     SurfacePoints none;
-    out = relight_scene(maps.maps, ls, points ? points.get() : &none, maps.source, shadow_layer);
-    if (static_layer) add_static_layer(out, maps.static_layer, maps.maps.width);
+    const SurfacePoints* pts = points ? points.get() : &none;
+    if (dst && !shadow_layer)
+      relight_plain_into(maps.maps, ls, pts, maps.source, image);
+    else
+      image = relight_scene(maps.maps, ls, pts, maps.source, shadow_layer);
+    if (static_layer) add_static_layer(image, maps.static_layer, maps.maps.width);
+    if (dst) std::copy(image.pixels.begin(), image.pixels.end(), dst);
   }
   if (points) maps.points = points;
-  return image_to_numpy(std::move(out));
+  if (dst) return out;
+  return image_to_numpy(std::move(fresh));
 }
 
 void declare_relighting(py::module_& m) {
@@ -190,7 +239,7 @@ void declare_relighting(py::module_& m) {
       "The per-channel SH weights (3, K) that the lights fold into: w_c[k] = sum_i L_i,c Y_k(L_i).");
   m.def("relight", &relight_maps, py::arg("maps"), py::arg("lights"),
         py::arg("frame") = py::none(), py::arg("static_layer") = true,
-        py::arg("shadows") = true, R"doc(
+        py::arg("shadows") = true, py::arg("out") = py::none(), R"doc(
 Relights coefficient maps under any lights the CLI's `relight --lights` takes (the seed's eq. 5
 and, for positional lights, eq. 6): returns linear float32 (H, W, 3), the same numbers as
 `plenillum relight FILE.pif --lights L.json`.
@@ -212,7 +261,10 @@ its own lights, sky, emitters; maps.static_layer, kept by the capture), as the C
 
 shadows: use the maps' shadow layer when they have one (the default); False relights them as
 plain SH, the same numbers as a .pif encoded without it: the fast estimate a live preview shows
-while a light moves, before the shadowed relight.)doc");
+while a light moves, before the shadowed relight.
+
+out: an (H, W, 3) float32 C-contiguous array of the maps' size to write the image into (and
+return) instead of a new array; a live preview relighting again and again reuses its buffers.)doc");
   m.def(
       "relight_samples",
       [](const CaptureStack& capture, const py::object& lights, const std::string& interp,

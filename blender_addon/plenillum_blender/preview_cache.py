@@ -9,7 +9,14 @@ light dicts it converts to (light_mapping) and the files those name, and sums th
 An entry is either exact (the core's relight with the bake's shadow layer) or an estimate (plain
 SH, `relight(..., shadows=False)`: tens of milliseconds where a shadowed area light takes
 seconds). While a light moves the preview shows estimates for the moved lights; once the user
-pauses it refines them (preview.py's timer). Without a shadow layer an estimate is exact.
+pauses it refines them (preview.py's timer). An estimate also relights an area light from
+ESTIMATE_AREA_SAMPLES of its samples (a sample costs one SH basis per pixel); without a shadow
+layer an estimate of any other light is exact.
+
+The sum is kept, not redone: while one light is dragged the others do not change, so their sum
+is made once and each update is one addition of the moved light's image (a fresh sum of seven
+1024x512 images was as slow as the relight). Images are written into buffers the cache keeps
+(the core's `relight(..., out=)`), so an update allocates nothing.
 """
 
 from __future__ import annotations
@@ -23,6 +30,9 @@ from typing import Callable, Dict, List, Optional, Sequence
 import numpy as np
 
 STATIC_ENTRY = "\x00static layer"  # the entry of the static layer (not a Blender name)
+# An area light's samples in an estimate. Its refinement (with the shadow layer) uses the full
+# count the light asks for; 4 stratified samples put the light in the right place and spread.
+ESTIMATE_AREA_SAMPLES = 4
 
 
 def _file_stamp(path: str) -> list:
@@ -41,15 +51,41 @@ def light_key(lights: Sequence[dict]) -> str:
     return json.dumps([list(lights), stamps], sort_keys=True, default=float)
 
 
+def estimate_lights(lights: Sequence[dict]) -> List[dict]:
+    """The lights an estimate relights: area lights with at most ESTIMATE_AREA_SAMPLES."""
+    return [{**l, "samples": min(int(l.get("samples", ESTIMATE_AREA_SAMPLES)),
+                                 ESTIMATE_AREA_SAMPLES)} if l.get("type") == "area" else l
+            for l in lights]
+
+
 @dataclass
 class Entry:
     key: str
     image: np.ndarray   # (H, W, 3) float32
-    exact: bool         # the shadow layer's relight (or the maps have none)
+    exact: bool         # the shadow layer's relight (or the maps have none), every sample
+    serial: int = 0     # which stored image this is (the kept sums know what they hold)
 
 
-# relight(lights, shadows: bool, static_layer: bool) -> (H, W, 3) float32: the core's relight.
-RelightFn = Callable[[List[dict], bool, bool], np.ndarray]
+# relight(lights, shadows: bool, static_layer: bool, out) -> (H, W, 3) float32: the core's
+# relight, written into `out` (an (H, W, 3) float32 array to reuse, or None for a new one).
+RelightFn = Callable[[List[dict], bool, bool, Optional[np.ndarray]], np.ndarray]
+
+
+class _Sum:
+    """An image buffer and which entries (name: serial) it is the sum of."""
+
+    def __init__(self):
+        self.image: Optional[np.ndarray] = None
+        self.ids: Dict[str, int] = {}
+
+    def add(self, images: List[np.ndarray], ids: Dict[str, int]) -> np.ndarray:
+        if self.image is None or self.image.shape != images[0].shape:
+            self.image = np.empty_like(images[0])
+        np.copyto(self.image, images[0])
+        for im in images[1:]:
+            np.add(self.image, im, out=self.image)
+        self.ids = ids
+        return self.image
 
 
 class LightCache:
@@ -61,12 +97,17 @@ class LightCache:
         self.maps_key = None
         self.lock = threading.Lock()
         self.relights = 0  # core relight calls made (tests and measurements read it)
+        self._serial = 0
+        self._spare: Optional[np.ndarray] = None  # a replaced entry's buffer, for the next relight
+        self._sum = _Sum()   # the shown image: every entry
+        self._rest = _Sum()  # every entry but the one last changed alone (a dragged light)
 
     def use_maps(self, maps_key) -> None:
         with self.lock:
             if maps_key != self.maps_key:
                 self.entries.clear()
                 self.maps_key = maps_key
+                self._spare, self._sum, self._rest = None, _Sum(), _Sum()
 
     def missing(self, groups: Dict[str, str], exact: bool) -> List[str]:
         """Names (of {name: key}) whose entry is absent, stale, or (exact) only an estimate."""
@@ -79,10 +120,11 @@ class LightCache:
                shadow_layer: bool, static_layer: bool,
                cancelled: Callable[[], bool] = lambda: False) -> Optional[np.ndarray]:
         """Relights the lights of `groups` ({name: plenillum lights}) whose entries are missing
-        (as estimates unless `exact`; every result is exact when the maps have no shadow
-        layer) and returns the sum of the entries, or None if `cancelled()` turned true
-        (checked between lights: the core's relight of one light cannot be interrupted).
-        Entries of names no longer in `groups` are dropped."""
+        (as estimates unless `exact`; see the module's header for when an estimate is exact)
+        and returns the sum of the entries, or None if `cancelled()` turned true (checked
+        between lights: the core's relight of one light cannot be interrupted). The sum is the
+        cache's own buffer, valid until the next update: read it under `lock`, copy it to keep
+        it. Entries of names no longer in `groups` are dropped."""
         groups = {**groups, STATIC_ENTRY: []}  # the relight of no light: the layer, or zeros
         keys = {n: light_key(ls) for n, ls in groups.items()}
         keys[STATIC_ENTRY] = f"static layer {'on' if static_layer else 'off'}"
@@ -91,27 +133,47 @@ class LightCache:
                 return None
             is_static = name == STATIC_ENTRY
             shadows = exact and shadow_layer and not is_static
-            image = np.asarray(relight(groups[name], shadows, is_static and static_layer),
+            lights = groups[name] if exact or is_static else estimate_lights(groups[name])
+            with self.lock:
+                out, self._spare = self._spare, None
+            image = np.asarray(relight(lights, shadows, is_static and static_layer, out),
                                np.float32)
             with self.lock:
                 self.relights += 1
                 if cancelled():  # stale: a newer update may have stored this name already
                     return None
-                self.entries[name] = Entry(keys[name], image,
-                                           shadows or not shadow_layer or is_static)
+                self._store(name, Entry(keys[name], image, shadows or is_static or (
+                    not shadow_layer and lights == groups[name])))
         with self.lock:
             for name in [n for n in self.entries if n not in keys]:
                 del self.entries[name]
             return self.total(keys)
 
+    def _store(self, name: str, entry: Entry) -> None:
+        self._serial += 1
+        entry.serial = self._serial
+        old = self.entries.get(name)
+        self.entries[name] = entry
+        if old is not None and old.image.shape == entry.image.shape and not (
+                self._spare is not None and self._spare.shape == old.image.shape):
+            self._spare = old.image  # no one else holds it (the sums are copies)
+
     def total(self, keys: Dict[str, str]) -> np.ndarray:
-        """The sum of the entries of `keys` (all present and current; the static entry first)."""
-        images = [self.entries[STATIC_ENTRY].image] + [
-            self.entries[n].image for n in keys if n != STATIC_ENTRY]
-        out = images[0].copy()
-        for im in images[1:]:
-            out += im
-        return out
+        """The sum of the entries of `keys` (all present and current), under `lock`: kept, so
+        when one entry changed since the last sum it is the sum of the others (made once per
+        dragged light) plus that entry, and a full sum (the static entry first) otherwise."""
+        order = [STATIC_ENTRY] + [n for n in keys if n != STATIC_ENTRY]
+        ids = {n: self.entries[n].serial for n in order}
+        if ids == self._sum.ids:
+            return self._sum.image
+        changed = [n for n in order if self._sum.ids.get(n) != ids[n]]
+        if len(changed) != 1 or set(ids) != set(self._sum.ids) or len(order) < 2:
+            return self._sum.add([self.entries[n].image for n in order], ids)
+        moved = changed[0]
+        rest_ids = {n: ids[n] for n in order if n != moved}
+        if self._rest.ids != rest_ids:
+            self._rest.add([self.entries[n].image for n in rest_ids], rest_ids)
+        return self._sum.add([self._rest.image, self.entries[moved].image], ids)
 
     def all_exact(self) -> bool:
         with self.lock:

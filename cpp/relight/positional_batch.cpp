@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <span>
 #include <vector>
@@ -119,6 +120,19 @@ struct Scratch {
   }
 };
 
+// This thread's scratch for `count` SH terms, kept between relights: a fresh ~300 KB buffer
+// per thread and call is an mmap and its page faults, which cost a live preview's 1024x512
+// relight more than the relight itself (the zeros region is never written, so reuse is safe).
+Scratch& thread_scratch(int count) {
+  static thread_local std::unique_ptr<Scratch> kept;
+  static thread_local int kept_count = -1;
+  if (!kept || kept_count != count) {
+    kept = std::make_unique<Scratch>(count);
+    kept_count = count;
+  }
+  return *kept;
+}
+
 // Surface points of pixels p0 … p0+n−1 into SoA; lanes without a surface (or masked, or past
 // the end) get valid 0 (their point may be NaN). False when no lane is valid.
 PLENILLUM_ALWAYS_INLINE bool load_points(const Job& job, long p0, long n, Scratch& s) {
@@ -199,7 +213,11 @@ PLENILLUM_ALWAYS_INLINE bool emitter_lanes(const Emitter& e, float scale, bool g
       f[i] = c > 0 ? f[i] * edge : 0.f;
       d2v[i] = c;  // kept for the tightness below
     }
-    if (e.tightness > 0)
+    // Tightness 1 (Blender's spots, every one-sided area sample) is a product: std::pow per
+    // lane does not vectorise and was most of an area light's cost.
+    if (e.tightness == 1.f)
+      for (int i = 0; i < B; ++i) f[i] *= d2v[i];
+    else if (e.tightness > 0)
       for (int i = 0; i < B; ++i)
         if (f[i] != 0.f) f[i] *= std::pow(d2v[i], e.tightness);
   }
@@ -497,7 +515,7 @@ void add_emitters(const CoefficientMaps& maps, std::span<const Emitter> emitters
 #endif
 #pragma omp parallel
   {
-    Scratch scratch(rec.count);
+    Scratch& scratch = thread_scratch(rec.count);
 #pragma omp for schedule(dynamic, 1)
     for (long b = 0; b < blocks; ++b) {
 #if defined(__x86_64__)

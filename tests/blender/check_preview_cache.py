@@ -33,6 +33,7 @@ def run():
     from plenillum_blender.core_path import import_plenillum
     from plenillum_blender.light_mapping import lights_for_relight
     from plenillum_blender.operators import preview
+    from plenillum_blender.preview_cache import estimate_lights
     core = import_plenillum()
     scene = light_scene.build(bpy.context.scene)
     light_scene.add_lantern(scene)
@@ -51,32 +52,48 @@ def run():
     def fresh(**kw):
         return np.asarray(core.relight(maps, preview.relight_scene(scene)[1], **kw))
 
-    rgb = preview.relight_scene(scene)[0]
+    rgb = preview.relight_scene(scene)[0].copy()  # the cache's buffer: the next relight reuses it
     r["entries"] = sorted(n.replace("\x00", "") for n in cache.entries)
     r["sum_vs_fresh"] = rel_err(rgb, fresh())
-    before = {n: e.image for n, e in cache.entries.items()}
+    before = {n: e.image.copy() for n, e in cache.entries.items()}
     calls = cache.relights
     scene.objects["point"].location.x += 0.3
     bpy.context.view_layer.update()
     rgb = preview.relight_scene(scene)[0]
     r["relights_after_moving_point"] = cache.relights - calls
     r["entries_changed"] = sorted(n.replace("\x00", "") for n, e in cache.entries.items()
-                                  if e.image is not before.get(n))
+                                  if not np.array_equal(e.image, before.get(n)))
     r["moved_sum_vs_fresh"] = rel_err(rgb, fresh())
     r["moved_entry_differs"] = rel_err(cache.entries["point"].image, before["point"])
+
+    # Dragging: each step adds the moved light to the kept sum of the others.
+    drag = []
+    for step in range(4):
+        scene.objects["point"].location.y += 0.1
+        bpy.context.view_layer.update()
+        drag.append(rel_err(preview.relight_scene(scene)[0], fresh()))
+    r["drag_sum_vs_fresh"] = max(drag)
+    # relight(..., out=) (the cache's buffers) gives a new array's numbers, every light type.
+    every = preview.relight_scene(scene)[1]
+    buf = np.full((maps.height, maps.width, 3), np.nan, np.float32)
+    r["out_vs_new_array"] = max(
+        float(np.abs(core.relight(maps, [l], shadows=sh, out=buf) -
+                     core.relight(maps, [l], shadows=sh)).max())
+        for l in every + estimate_lights(every) for sh in (False, True))
 
     # The estimate a window shows while a light moves: the moved light as plain SH, the others
     # as cached; then the refinement gives the exact image again.
     scene.objects["area_square"].location.x -= 0.2
     bpy.context.view_layer.update()
-    est = preview.compute_relight(preview.gather_relight(scene), exact=False)
+    est = preview.compute_relight(preview.gather_relight(scene), exact=False).copy()
     others = sum(e.image for n, e in cache.entries.items() if n != "area_square")
     area = lights_for_relight([rec for rec in preview.scene_light_records(scene)
                                if rec["name"] == "area_square"])[0]
-    plain_area = np.asarray(core.relight(maps, area, static_layer=False, shadows=False))
+    plain_area = np.asarray(core.relight(maps, estimate_lights(area), static_layer=False,
+                                         shadows=False))
     r["estimate_vs_plain_sh"] = rel_err(est, others + plain_area)
     r["estimate_exact"] = cache.entries["area_square"].exact
-    fine = preview.compute_relight(preview.gather_relight(scene), exact=True)
+    fine = preview.compute_relight(preview.gather_relight(scene), exact=True).copy()
     r["refined_vs_fresh"] = rel_err(fine, fresh())
     r["refined_differs_from_estimate"] = rel_err(est, fine)
 

@@ -290,11 +290,14 @@ def test_manifest_with_a_static_layer_is_version_3():
 # ----- preview cache -------------------------------------------------------------------------------
 def _fake_relight(calls):
     """A linear stand-in for the core: each light adds its intensity times its (shadowed?) map."""
-    def relight(lights, shadows, static_layer):
+    def relight(lights, shadows, static_layer, out=None):
         calls.append((tuple(l["intensity"] for l in lights), shadows, static_layer))
-        out = np.full((2, 3, 3), 100.0 if static_layer else 0.0, np.float32)
+        if out is None:
+            out = np.empty((2, 3, 3), np.float32)
+        out[...] = 100.0 if static_layer else 0.0
         for l in lights:
-            out += l["intensity"] * (0.5 if shadows else 1.0)
+            out += l["intensity"] * (0.5 if shadows else 1.0) * (
+                l.get("samples", 16) / 16 if l["type"] == "area" else 1.0)
         return out
     return relight
 
@@ -332,6 +335,49 @@ def test_cache_estimates_then_refines_and_drops_lights_that_went():
     cache.update({"Sun": _groups()["Sun"]}, relight, exact=True, shadow_layer=True,
                  static_layer=False)
     assert "Lamp" not in cache.entries
+
+
+def test_cache_keeps_the_sum_while_one_light_is_dragged():
+    """Each drag step relights the moved light into the buffer it replaced and adds it to the
+    kept sum of the others; the shown sum is always the fresh sum of the entries."""
+    cache, calls = preview_cache.LightCache(), []
+    relight = _fake_relight(calls)
+    outs = []
+
+    def tracking(lights, shadows, static_layer, out):
+        outs.append(out)
+        return relight(lights, shadows, static_layer, out)
+    groups = {**_groups(), "Fill": [{"type": "point", "position": [0, 0, 1], "intensity": 8.0}]}
+    cache.update(groups, tracking, exact=True, shadow_layer=True, static_layer=True)
+    for step in range(1, 6):
+        groups["Sun"] = [{"type": "directional", "direction": [0, 0, 1], "intensity": step}]
+        shown = cache.update(groups, tracking, exact=True, shadow_layer=True, static_layer=True)
+        fresh = sum(e.image for e in cache.entries.values())
+        np.testing.assert_array_equal(shown, fresh)
+        np.testing.assert_array_equal(shown, 100 + 0.5 * (step + 2 + 8))
+    assert all(o is not None for o in outs[5:])  # after the first move: the replaced buffer
+    cache.update({"Sun": groups["Sun"]}, tracking, exact=True, shadow_layer=True,
+                 static_layer=True)  # lights removed: a full sum
+    np.testing.assert_array_equal(cache.total({"Sun": "", preview_cache.STATIC_ENTRY: ""}),
+                                  100 + 0.5 * 5)
+
+
+def test_area_estimate_takes_fewer_samples_and_is_refined_even_without_a_shadow_layer():
+    cache, calls = preview_cache.LightCache(), []
+    area = {"Area": [{"type": "area", "position": [0, 0, 2], "samples": 16, "intensity": 4.0}]}
+    est = cache.update(area, _fake_relight(calls), exact=False, shadow_layer=False,
+                       static_layer=False)
+    n = preview_cache.ESTIMATE_AREA_SAMPLES
+    np.testing.assert_array_equal(est, 4.0 * n / 16)  # the fake scales by its samples
+    assert not cache.all_exact()
+    fine = cache.update(area, _fake_relight(calls), exact=True, shadow_layer=False,
+                        static_layer=False)
+    np.testing.assert_array_equal(fine, 4.0)
+    assert cache.all_exact()
+    sun_only = cache.update(_groups(), _fake_relight(calls), exact=False, shadow_layer=False,
+                            static_layer=False)
+    np.testing.assert_array_equal(sun_only, 3.0)
+    assert cache.all_exact()  # no area light: without a shadow layer the estimate is the image
 
 
 def test_cache_stops_between_lights_when_cancelled():

@@ -185,17 +185,19 @@ def gather_relight(scene):
 def compute_relight(req, exact=True, cancelled=lambda: False):
     """The relit (H, W, 3) float32 image, top row first, from the cache, relighting the lights
     that changed (`exact`: with the shadow layer; else plain SH estimates); None if
-    `cancelled()` turned true. No bpy: safe in a worker thread."""
+    `cancelled()` turned true. The image is the cache's buffer (read it under _lights.lock,
+    copy it to keep it). No bpy: safe in a worker thread."""
     core, maps = import_plenillum(), req["maps"]
 
-    def relight(lights, shadows, static_layer):
-        return core.relight(maps, lights, static_layer=static_layer, shadows=shadows)
+    def relight(lights, shadows, static_layer, out):
+        return core.relight(maps, lights, static_layer=static_layer, shadows=shadows, out=out)
     return _lights.update(req["groups"], relight, exact=exact, cancelled=cancelled,
                           shadow_layer=maps.has_shadow_layer, static_layer=req["static"])
 
 
 def relight_scene(scene):
-    """(relit (H, W, 3) float32 top row first, lights used, names of lights not relit)."""
+    """(relit (H, W, 3) float32 top row first, lights used, names of lights not relit); the
+    image is the cache's buffer, valid until the next relight."""
     req = gather_relight(scene)
     lights = [light for group in req["groups"].values() for light in group]
     return compute_relight(req), lights, req["ignored"]
@@ -229,6 +231,13 @@ def write_image(rgb: np.ndarray):
     return img
 
 
+def _write_relit(scene):
+    """Relights `scene` and puts the image into IMAGE_NAME (the sum read under the cache's lock)."""
+    rgb = relight_scene(scene)[0]
+    with _lights.lock:
+        return write_image(rgb)
+
+
 def update_preview(scene):
     t0 = time.perf_counter()
     rgb, lights, ignored = relight_scene(scene)
@@ -238,7 +247,8 @@ def update_preview(scene):
 
 def _show(scene, rgb, t0):
     """Puts a relit image where the preview shows; the update's time since t0 in ms."""
-    img = write_image(rgb)
+    with _lights.lock:  # rgb is the cache's sum, which a worker may be writing
+        img = write_image(rgb)
     ms = (time.perf_counter() - t0) * 1000
     scene.plenillum.last_preview_ms = ms
     if scene.plenillum.preview_as_world:
@@ -263,7 +273,7 @@ def set_preview_in_camera(scene, on: bool):
         cam.data.background_images.remove(bg)
     if not on:
         return
-    img = bpy.data.images.get(IMAGE_NAME) or write_image(relight_scene(scene)[0])
+    img = bpy.data.images.get(IMAGE_NAME) or _write_relit(scene)
     bg = cam.data.background_images.new()
     bg.image, bg.alpha, bg.display_depth, bg.frame_method = img, 1.0, 'FRONT', 'FIT'
     cam.data.show_background_images = True
@@ -290,7 +300,7 @@ def set_preview_as_world(scene, on: bool):
     if on:
         img = bpy.data.images.get(IMAGE_NAME)
         if img is None:
-            img = write_image(relight_scene(scene)[0])
+            img = _write_relit(scene)
         world = _preview_world(img)
         if scene.world != world:
             props.saved_world = scene.world

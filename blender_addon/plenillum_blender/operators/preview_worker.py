@@ -7,6 +7,7 @@ this module only schedules.
 
 from __future__ import annotations
 
+import queue
 import threading
 import time
 
@@ -18,6 +19,34 @@ from . import preview
 # its refinement with the shadow layer. `gen` counts light changes; a refinement started at an
 # older count is stale and stops at its next light.
 _job = {"estimate": None, "refine": None, "scene": None, "again": False, "gen": 0}
+
+
+class _Worker:
+    """One long-lived thread running jobs in turn. A thread per relight made the core start a new
+    OpenMP team and its per-thread scratch buffers (and their page faults) each time."""
+
+    def __init__(self, name):
+        self.name, self.jobs, self.thread = name, queue.SimpleQueue(), None
+
+    def submit(self, fn) -> threading.Event:
+        if self.thread is None or not self.thread.is_alive():
+            self.thread = threading.Thread(target=self._loop, name=self.name, daemon=True)
+            self.thread.start()
+        done = threading.Event()
+        self.jobs.put((fn, done))
+        return done
+
+    def _loop(self):
+        while True:
+            fn, done = self.jobs.get()
+            try:
+                fn()
+            finally:
+                done.set()
+
+
+_workers = {"estimate": _Worker("plenillum preview estimate"),
+            "refine": _Worker("plenillum preview refine")}
 
 
 def _run(kind, scene, exact, then):
@@ -33,12 +62,11 @@ def _run(kind, scene, exact, then):
             box["result"] = preview.compute_relight(req, exact, cancelled=lambda: _job["gen"] != gen)
         except BaseException as e:  # shown on the main thread
             box["error"] = e
-    thread = threading.Thread(target=work, name=f"plenillum preview {kind}", daemon=True)
-    _job[kind], _job["scene"] = thread, scene.name
-    thread.start()
+    done = _workers[kind].submit(work)
+    _job[kind], _job["scene"] = done, scene.name
 
     def poll():
-        if thread.is_alive():
+        if not done.is_set():
             return 0.002
         _job[kind] = None
         try:
