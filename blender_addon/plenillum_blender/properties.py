@@ -105,6 +105,12 @@ class PlenillumSettings(bpy.types.PropertyGroup):
                                     "background image (a bake from the active camera)")
     saved_world: PointerProperty(type=bpy.types.World,
                                  description="The world replaced by the preview world")
+    render_in_background: BoolProperty(
+        name="Render in Background", default=True,
+        description="With a window, render the bake's frames in a background Blender (on a copy "
+        "of this file, unsaved changes included): the UI stays live during each frame and Esc "
+        "stops a render at once. Off: each frame renders in this Blender, blocking the UI "
+        "until it is done")
     last_preview_ms: FloatProperty(name="Last Update", default=0, subtype='TIME_ABSOLUTE')
 
 

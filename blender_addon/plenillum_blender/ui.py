@@ -39,6 +39,7 @@ class PLENILLUM_PT_bake(bpy.types.Panel):
         if p.codec == 'DCT':
             col.prop(p, "quality")
         layout.prop(p, "output_dir")
+        layout.prop(p, "render_in_background")
         layout.operator("plenillum.bake", icon='RENDER_ANIMATION')
         layout.operator("plenillum.export_web", icon='WORLD')
         layout.operator("plenillum.farm_submit", icon='NETWORK_DRIVE')

@@ -8,8 +8,12 @@ script can press Esc:
 A ticker (bpy.app.timers, which only run when Blender's event loop has control) records, at each
 tick, how many images the bake has written: ticks seen between frames are the UI's turns.
 Between the two bakes it moves the Sun: the live preview relights in a worker thread, so the
-image changes after the depsgraph handler has returned, not inside it.
+image changes after the depsgraph handler has returned, not inside it. A third bake has frames
+that take many seconds each: once the background Blender's log shows Cycles sampling, it takes
+a screenshot and presses Esc, and records how long the cancel took, whether any image or
+scratch file is left, and whether the child process is gone.
 """
+import os
 import sys
 import time
 from pathlib import Path
@@ -23,6 +27,7 @@ import common  # noqa: E402
 SMALL = dict(theta_steps=2, phi_steps=4, lmax=1, samples=4, probe=False, bake_world=False, depth=True)
 TICK = 0.02     # seconds between the ticker's calls
 LIMIT = 240.0   # seconds before the script gives up (a loaded machine: the bake alone took 75 s)
+LONG = dict(samples=4096, resolution_x=128, resolution_y=64)  # a frame of many seconds
 
 
 class Run:
@@ -94,13 +99,23 @@ class Run:
             elif self.phase == "cancelling":
                 if not preview.is_baking():
                     self.finish_second()
+                    self.start_long()
+                    self.phase = "long"
+            elif self.phase == "long":
+                self.long_ticks += 1
+                log = self.out / "long" / f".plenillum_bake_{os.getpid()}.log"
+                if log.is_file() and "Sample " in log.read_text(errors="replace"):
+                    self.esc_during_render(log)
+                    self.phase = "long cancelling"
+            elif self.phase == "long cancelling":
+                if not preview.is_baking():
+                    self.finish_long()
                     return None
             return TICK
         except BaseException:
             import traceback
             traceback.print_exc()
             sys.stdout.flush()
-            import os
             os._exit(1)
 
     def finish_first(self):
@@ -146,8 +161,52 @@ class Run:
         after = common.scene_snapshot(bpy.context.scene)
         self.results["cancel_changed"] = {k: (self.before[k], after[k]) for k in self.before
                                           if self.before[k] != after[k]}
+
+    def start_long(self):
+        scene = bpy.context.scene
+        for k, v in LONG.items():
+            setattr(scene.plenillum, k, v)
+        self.long_ticks = 0
+        self.t_long = time.perf_counter()
+        self.results["invoke_long"] = sorted(self.invoke_bake(self.out / "long"))
+
+    def esc_during_render(self, log):
+        """Cycles is sampling a frame in the background Blender: the UI is live (this timer
+        runs); screenshot, then Esc."""
+        self.results["long_ticks_before_esc"] = self.long_ticks
+        self.results["long_seconds_before_esc"] = time.perf_counter() - self.t_long
+        self.results["long_log_sample_lines"] = log.read_text(errors="replace").count("Sample ")
+        win, area = self.context()
+        shot = self.out / "long_render_screenshot.png"
+        with bpy.context.temp_override(window=win, area=area):
+            bpy.ops.screen.screenshot(filepath=str(shot))
+        self.results["screenshot"] = str(shot)
+        self.results["long_images_at_esc"] = self.images(self.out / "long")
+        win.event_simulate(type='ESC', value='PRESS')
+        win.event_simulate(type='ESC', value='RELEASE')
+        self.t_esc = time.perf_counter()
+
+    def finish_long(self):
+        folder = self.out / "long"
+        self.results["long_cancel_seconds_after_esc"] = time.perf_counter() - self.t_esc
+        self.results["long_images_after"] = self.images(folder)
+        self.results["long_pif"] = (folder / "scene.pif").is_file()
+        self.results["long_leftovers"] = sorted(
+            p.name for p in list(folder.glob(".*")) + list((folder / "capture").glob(".*")))
+        copy = f".plenillum_bake_{os.getpid()}.blend"
+        self.results["long_child_alive"] = any(
+            copy in p.read_bytes().decode(errors="replace")
+            for p in Path("/proc").glob("[0-9]*/cmdline") if _readable(p))
         common.write_results(self.results_path, self.results)
         bpy.ops.wm.quit_blender()
+
+
+def _readable(path):
+    try:
+        path.read_bytes()
+        return True
+    except OSError:
+        return False
 
 
 def run():

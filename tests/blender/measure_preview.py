@@ -1,8 +1,10 @@
 """Measures (not a test): bake time of the demo and the live preview's update time at 1024×512.
 
 Usage: blender -b --factory-startup --python measure_preview.py -- OUT_DIR [WIDTH HEIGHT SAMPLES
-       [all] [reuse]]
+       [all] [reuse] [drag]]
 `reuse` takes the bake already in OUT_DIR (the same scene and settings) instead of baking.
+`all drag` times only what a window's preview does while each light (and the World) is dragged:
+the plain-SH estimate of the moved light added to the others, and the whole update.
 Prints the bake time, then the time of each preview update driven by moving the Sun (through
 the depsgraph handler, as when an artist drags it), split into relight and image upload. With
 `all`, the bake is from the active camera with depth (so with the unshadowed pass and the
@@ -43,6 +45,9 @@ def run():
         bake = time.perf_counter() - t0
         print(f"MEASURE bake {w}x{h}, 6x12 grid, {samples} samples: {bake:.2f} s")
     bpy.ops.plenillum.preview()
+    if every_type and "drag" in a[4:]:  # the window's estimates alone, every light type
+        _drag_updates(scene, preview)
+        return
     if every_type:
         if "reuse" not in a[4:]:  # a second run measures the cache alone
             _breakdown(scene, preview)
@@ -69,6 +74,53 @@ def _median_ms(fn, n=5):
         fn()
         times.append((time.perf_counter() - t) * 1000)
     return statistics.median(times)
+
+
+def _drag_changes(scene):
+    """(name, change(k)) for each light type and the World: what dragging it does."""
+    def move(name):
+        def change(k):
+            obj = scene.objects[name]
+            if obj.data.type == 'SUN':  # a Sun's place does not matter, its direction does
+                obj.rotation_euler.x += 0.01
+            else:
+                obj.location.x += 0.02 * (1 if k % 2 else -1)
+        return change
+
+    def world(k):
+        bg = scene.world.node_tree.nodes["Background"]
+        bg.inputs["Strength"].default_value = 1.0 + 0.01 * k
+    return [(n, move(n)) for n in ("Sun", "point", "spot", "area_square", "area_disk")
+            if n in scene.objects] + [("World", world)]
+
+
+def _drag_updates(scene, preview, steps=9):
+    """What a window's estimate costs while one light is dragged, from a cache holding every
+    light exactly (the shadow layer's relight): the relight (compute_relight, the worker's
+    part) and the whole update (gathering the lights from bpy, the relight, the upload into
+    the image), median of `steps` drag steps after a first one."""
+    live, scene.plenillum.live_preview = scene.plenillum.live_preview, False  # no handler relight
+    preview.relight_scene(scene)
+    for what, change in _drag_changes(scene):
+        relight, whole, upload = [], [], []
+        for k in range(steps + 1):
+            change(k)
+            bpy.context.view_layer.update()
+            t0 = time.perf_counter()
+            req = preview.gather_relight(scene)
+            t1 = time.perf_counter()
+            rgb = preview.compute_relight(req, exact=False)
+            t2 = time.perf_counter()
+            preview._show(scene, rgb, t0)
+            t3 = time.perf_counter()
+            if k:  # the first step sums the other lights once
+                relight.append((t2 - t1) * 1000)
+                whole.append((t3 - t0) * 1000)
+                upload.append((t3 - t2) * 1000)
+        print(f"MEASURE drag {what}: relight {statistics.median(relight):.1f} ms "
+              f"(min {min(relight):.1f}), whole update {statistics.median(whole):.1f} ms "
+              f"(upload {statistics.median(upload):.1f} ms)")
+    scene.plenillum.live_preview = live
 
 
 def _cached_updates(scene, preview):

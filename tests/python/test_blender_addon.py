@@ -339,13 +339,24 @@ def test_modal_bake_hands_the_ui_back_between_frames_and_esc_cancels(out):
     print(json.dumps(r, indent=1))
     assert r["invoke"] == ["RUNNING_MODAL"] and r["baking_after_invoke"]
     assert r["first_pif"] and r["first_images"] == r["first_total"]
-    # A timer of the UI's own ran between the frames: it saw the image count grow step by step
-    # (measured: after every frame). A bake that blocked until the end would show one count.
-    assert r["first_counts_seen"] >= r["first_total"] // 2, r
+    # A timer of the UI's own ran while the background Blender rendered (the frames here are
+    # tiny, so the child renders them faster than a loaded virtual X server redraws: the UI's
+    # loop measured 1–2 turns a second there, with or without a bake).
+    assert r["first_ticks"] >= 3, r
     # Esc (a simulated key press) stopped the second bake early, left no .pif and no partial
     # file, and gave the scene back as it was.
-    assert 3 <= r["cancel_images"] < r["first_total"] and not r["cancel_pif"]
+    # (The child renders these tiny frames faster than the Esc arrives: it may have finished
+    # them all, but the encode never ran.)
+    assert 3 <= r["cancel_images"] <= r["first_total"] and not r["cancel_pif"]
     assert r["cancel_partials"] == [] and r["cancel_changed"] == {}
+    # Esc in the middle of a frame of many seconds (Cycles' samples in the child's log): the
+    # UI ran during the frame, the child is killed at once, no frame was finished, nothing
+    # half-written is left, no .pif.
+    assert r["invoke_long"] == ["RUNNING_MODAL"] and r["long_ticks_before_esc"] >= 2, r
+    assert r["long_log_sample_lines"] >= 1 and r["long_images_at_esc"] == 0, r
+    assert r["long_cancel_seconds_after_esc"] < 1.5, r
+    assert r["long_images_after"] == 0 and not r["long_pif"], r
+    assert r["long_leftovers"] == [] and not r["long_child_alive"], r
     # The live preview with a window: moving the Sun returns from the depsgraph handler before
     # the relight is done (a worker thread relights, a timer shows it), and the image follows.
     assert not r["image_changed_in_handler"] and r["live_preview_followed"], r

@@ -1,10 +1,12 @@
 """bpy.ops.plenillum.bake(): render the light grid of the open scene with Cycles and encode it.
 
-With a window the operator is modal: a timer renders one step (one light direction) at a time
-and hands the UI back between steps, the encode runs in a thread beside the UI, the progress bar
-and the status line follow both, and Esc cancels either. Without a window (`blender -b`) it runs
-the same steps synchronously. Either way the scene is restored at the end. The settings are
-read once, when the bake starts.
+With a window the operator is modal: with *Render in Background* (the default) the renders run
+in a child `blender -b` on a copy of the open file (bake_process), so the UI stays live during
+every frame and Esc kills the child at once; otherwise a timer renders one step (one light
+direction) at a time in this process and hands the UI back between steps. The encode runs in a
+thread beside the UI; the progress bar and the status line follow every stage, and Esc cancels
+any. Without a window (`blender -b`) it runs the same steps synchronously. Either way the
+scene is restored at the end. The settings are read once, when the bake starts.
 """
 
 import time
@@ -13,7 +15,8 @@ import bpy
 from bpy.props import EnumProperty, StringProperty
 
 from . import preview
-from .bake_session import BakeCancelled, BakeSession
+from .bake_process import RenderProcess
+from .bake_session import BakeCancelled, BakeSession, settings_snapshot
 
 STAGES = [('ALL', "Render and Encode", "Render the missing directions, then encode"),
           ('RENDER', "Render Only", "Render the chosen frames (one share of a render farm job)"),
@@ -38,6 +41,9 @@ class PLENILLUM_OT_bake(bpy.types.Operator):
 
     _timer = None
     _session = None
+    _process = None
+    _props = None
+    _shown_done = -1
 
     @classmethod
     def poll(cls, context):
@@ -46,9 +52,10 @@ class PLENILLUM_OT_bake(bpy.types.Operator):
             return False
         return getattr(context.scene, "plenillum", None) is not None
 
-    def _begin(self, context, threaded=False):
-        session = BakeSession(context.scene, self.frames, self.stage,
-                              report=lambda msg: self.report({'INFO'}, msg), threaded=threaded)
+    def _begin(self, context, threaded=False, stage=None, props=None):
+        session = BakeSession(context.scene, self.frames, stage or self.stage,
+                              report=lambda msg: self.report({'INFO'}, msg), threaded=threaded,
+                              props=props)
         preview.set_baking(True)
         try:
             session.start()
@@ -93,18 +100,27 @@ class PLENILLUM_OT_bake(bpy.types.Operator):
     def invoke(self, context, event):
         if bpy.app.background or context.window is None:
             return self.execute(context)
+        wm = context.window_manager
         try:
-            self._session = self._begin(context, threaded=True)
+            if self.stage != 'ENCODE' and context.scene.plenillum.render_in_background:
+                self._props = settings_snapshot(context.scene.plenillum)  # the encode's too
+                self._process = RenderProcess(context.scene, self.frames)
+                preview.set_baking(True)
+                total = self._process.total
+            else:
+                self._session = self._begin(context, threaded=True)
+                total = self._session.total
         except Exception as e:
             self.report({'ERROR'}, f"plenillum bake: {e}")
             return {'CANCELLED'}
-        wm = context.window_manager
-        wm.progress_begin(0, max(1, self._session.total))
+        wm.progress_begin(0, max(1, total))
         self._timer = wm.event_timer_add(0.01, window=context.window)
         wm.modal_handler_add(self)
         return {'RUNNING_MODAL'}
 
     def modal(self, context, event):
+        if self._process is not None:
+            return self._modal_process(context, event)
         session = self._session
         if event.type == 'ESC':
             session.cancel()  # a running encode stops at its next progress report
@@ -117,11 +133,54 @@ class PLENILLUM_OT_bake(bpy.types.Operator):
             return self._end_modal(context, 'CANCELLED',
                                    f"plenillum bake failed at {session.describe_next()}: {e}")
         context.window_manager.progress_update(session.progress)
-        if context.workspace:
-            context.workspace.status_text_set(
-                f"plenillum: {session.done}/{session.total} · next {session.describe_next()} · Esc "
-                "to cancel")
+        self._status(context, f"{session.done}/{session.total} · next {session.describe_next()}")
         return {'RUNNING_MODAL'} if more else self._end_modal(context, 'FINISHED', None)
+
+    def _status(self, context, text):
+        if context.workspace:
+            context.workspace.status_text_set(f"plenillum: {text} · Esc to cancel")
+
+    def _modal_process(self, context, event):
+        """The renders in the child Blender: Esc kills it (finished images stay); when it is
+        done the encode follows in this process (stage ALL)."""
+        proc = self._process
+        if event.type == 'ESC':
+            proc.kill()
+            proc.close()
+            return self._end_modal(context, 'CANCELLED', "plenillum bake cancelled (the images "
+                                   f"rendered so far are kept in {proc.capture})")
+        if event.type != 'TIMER':
+            return {'PASS_THROUGH'}
+        code = proc.poll()
+        if code is None:
+            done = proc.done
+            if done != self._shown_done:  # a redraw per tick kept the event loop busy drawing
+                self._shown_done = done
+                context.window_manager.progress_update(done)
+                self._status(context, f"rendered {done}/{proc.total} in a background Blender")
+            return {'RUNNING_MODAL'}
+        if code != 0:
+            tail = proc.log_tail()
+            proc.close(keep_log=True)
+            return self._end_modal(context, 'CANCELLED', f"plenillum bake: the background "
+                                   f"render failed (exit {code}; log {proc.log_path}):\n{tail}")
+        proc.close()
+        self._process = None
+        self.render_seconds = time.perf_counter() - proc.t_start
+        if self.stage == 'RENDER':
+            return self._end_modal(context, 'FINISHED', f"plenillum: rendered {proc.total} "
+                                   f"images in {self.render_seconds:.1f} s → {proc.capture}")
+        try:  # the manifest the child wrote, then the encode, in a thread as before
+            self._session = self._begin(context, threaded=True, stage='ENCODE',
+                                        props=self._props)
+        except Exception as e:
+            return self._end_modal(context, 'CANCELLED', f"plenillum bake: {e}")
+        self._session.timings["render (background)"] = self.render_seconds
+        self._session.t_start = proc.t_start  # the bake's time includes the renders
+        wm = context.window_manager
+        wm.progress_end()
+        wm.progress_begin(0, max(1, self._session.total))
+        return {'RUNNING_MODAL'}
 
     def _end_modal(self, context, outcome, message):
         wm = context.window_manager
@@ -132,8 +191,12 @@ class PLENILLUM_OT_bake(bpy.types.Operator):
         if message:
             print(message)  # a modal operator's reports reach only the status bar and Info log
             self.report({'WARNING'} if outcome == 'CANCELLED' else {'INFO'}, message)
-        self._finish(context, self._session, outcome)
-        if outcome == 'FINISHED' and context.scene.plenillum.live_preview:
+        if self._session is not None:
+            self._finish(context, self._session, outcome)
+        else:
+            preview.set_baking(False)
+        if outcome == 'FINISHED' and context.scene.plenillum.live_preview and \
+                self._session is not None:
             try:
                 preview.update_preview(context.scene)
             except Exception as e:

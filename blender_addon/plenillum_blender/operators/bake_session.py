@@ -63,9 +63,9 @@ class BakeSession:
     """Create with the user's scene, call start(), step() until it returns False, then close()."""
 
     def __init__(self, scene, frames: str = "", stage: str = 'ALL', report=print,
-                 threaded: bool = False):
+                 threaded: bool = False, props=None):
         self.scene = scene
-        self.props = settings_snapshot(scene.plenillum)
+        self.props = props or settings_snapshot(scene.plenillum)  # or the bake's, read earlier
         self.frames_text = frames
         self.stage = stage
         self.report = report
