@@ -29,7 +29,40 @@ Image image_from_numpy(const FloatArray& a, const std::string& what) {
   return image;
 }
 
+// rgb (H, W, 3) float32 into rgba (H, W, 4) float32, alpha 1, rows bottom-up when `flip_rows`
+// (Blender's image pixels start at the bottom row). Both C-contiguous; one parallel pass
+// where numpy's strided copy took 2.4 ms at 1024x512.
+void pack_rgba(const py::array_t<float, py::array::c_style>& rgb, py::array& rgba,
+               bool flip_rows) {
+  const bool ok = rgba.ndim() == 3 && rgb.ndim() == 3 && rgb.shape(2) == 3 &&
+                  rgba.shape(0) == rgb.shape(0) && rgba.shape(1) == rgb.shape(1) &&
+                  rgba.shape(2) == 4 && rgba.dtype().is(py::dtype::of<float>()) &&
+                  rgba.writeable() && (rgba.flags() & py::array::c_style);
+  if (!ok)
+    throw Error("pack_rgba: expected rgb (H, W, 3) and a writable C-contiguous float32 rgba "
+                "(H, W, 4) of the same H and W");
+  const long h = long(rgb.shape(0)), w = long(rgb.shape(1));
+  const float* src = rgb.data();
+  float* dst = static_cast<float*>(rgba.mutable_data());
+  py::gil_scoped_release nogil;
+#pragma omp parallel for schedule(static)
+  for (long y = 0; y < h; ++y) {
+    const float* s = src + (flip_rows ? h - 1 - y : y) * w * 3;
+    float* d = dst + y * w * 4;
+    for (long x = 0; x < w; ++x) {
+      d[4 * x] = s[3 * x];
+      d[4 * x + 1] = s[3 * x + 1];
+      d[4 * x + 2] = s[3 * x + 2];
+      d[4 * x + 3] = 1.f;
+    }
+  }
+}
+
 void declare_image(py::module_& m) {
+  m.def("pack_rgba", &pack_rgba, py::arg("rgb"), py::arg("rgba"), py::arg("flip_rows") = true,
+        "Writes linear RGB (H, W, 3) float32 into `rgba` (H, W, 4) float32 with alpha 1, rows "
+        "in reverse order when flip_rows (an image top row first into Blender's bottom-up "
+        "pixels): a live preview's upload buffer, in one pass.");
   m.def(
       "read_image",
       [](const std::string& path) {

@@ -80,6 +80,11 @@ def run():
         float(np.abs(core.relight(maps, [l], shadows=sh, out=buf) -
                      core.relight(maps, [l], shadows=sh)).max())
         for l in every + estimate_lights(every) for sh in (False, True))
+    try:
+        core.relight(maps, every[:1], out=np.zeros((maps.height, maps.width, 4), np.float32))
+        r["out_wrong_shape_error"] = None
+    except Exception as e:  # the core says what `out` must be
+        r["out_wrong_shape_error"] = str(e)
 
     # The estimate a window shows while a light moves: the moved light as plain SH, the others
     # as cached; then the refinement gives the exact image again.

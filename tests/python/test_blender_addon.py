@@ -313,6 +313,7 @@ def test_preview_cache_sum_is_a_fresh_relight_of_every_light(preview_cache):
                 "static_off_vs_fresh"):
         assert r[key] < 2e-6, (key, r)
     assert r["out_vs_new_array"] == 0, r  # relight(..., out=) is the same computation
+    assert "out must be" in (r["out_wrong_shape_error"] or ""), r
 
 
 def test_preview_estimate_is_plain_sh_until_refined(preview_cache):

@@ -411,3 +411,19 @@ def test_core_path_order(tmp_path):
     assert core_path.find_core(addon, environ={"PLENILLUM_PYTHON_PATH": str(env)}) == env
     (addon / core_path.CORE_PATH_FILE).unlink()
     assert core_path.find_core(addon, environ={}) is None
+
+
+# ----- the preview's upload buffer (the core's pack_rgba) ------------------------------------------
+def test_pack_rgba_flips_rows_and_sets_alpha():
+    core = pytest.importorskip("plenillum")
+    rgb = np.arange(2 * 3 * 3, dtype=np.float32).reshape(2, 3, 3)
+    rgba = np.zeros((2, 3, 4), np.float32)
+    core.pack_rgba(rgb, rgba)
+    np.testing.assert_array_equal(rgba[..., :3], rgb[::-1])  # Blender's rows start at the bottom
+    np.testing.assert_array_equal(rgba[..., 3], 1.0)
+    core.pack_rgba(rgb, rgba, flip_rows=False)
+    np.testing.assert_array_equal(rgba[..., :3], rgb)
+    with pytest.raises(Exception, match="rgba"):
+        core.pack_rgba(rgb, np.zeros((2, 3, 3), np.float32))  # not RGBA
+    with pytest.raises(Exception, match="rgba"):
+        core.pack_rgba(rgb, np.zeros((2, 3, 4), np.float64))  # not float32

@@ -225,8 +225,8 @@ def write_image(rgb: np.ndarray):
     elif tuple(img.size) != (w, h):
         img.scale(w, h)
     rgba = _rgba_buffer(h, w)
-    np.copyto(rgba[..., :3], rgb[::-1])
-    img.pixels.foreach_set(rgba.ravel())
+    import_plenillum().pack_rgba(np.ascontiguousarray(rgb, np.float32), rgba, flip_rows=True)
+    img.pixels.foreach_set(rgba.ravel())  # a float32 buffer: Blender copies it in one go
     img.update()
     return img
 
