@@ -169,12 +169,13 @@ std::shared_ptr<const SurfacePoints> maps_points(const MapsWithMeta& maps,
 // 6 MB of new pages cost a live preview more than the relight (test_relight_into_buffer checks
 // the two give the same numbers).
 void relight_plain_into(const CoefficientMaps& maps, std::span<const Light> lights,
-                        const SurfacePoints* points, const std::string& source, Image& out) {
+                        const SurfacePoints* points, const std::string& source, Image& out,
+                        bool area_estimate) {
   apply_weights(maps, fold_distant_lights(lights, maps.lmax), out);
   if (!any_positional(lights)) return;
   require_points(lights, points, source);
   std::vector<Image> slides;
-  std::vector<Emitter> emitters = make_emitters(lights, slides);
+  std::vector<Emitter> emitters = make_emitters(lights, slides, area_estimate);
   add_emitters(maps, emitters, *points, out);
 }
 
@@ -197,7 +198,8 @@ float* output_buffer(const py::object& out, const MapsWithMeta& maps) {
 // (camera, world frame) and depth, computed only when a light is positional. With `out`, the
 // image is written there (and returned) instead of into a new array.
 py::object relight_maps(MapsWithMeta& maps, const py::object& lights, const py::object& frame,
-                        bool static_layer, bool shadows, const py::object& out) {
+                        bool static_layer, bool shadows, const py::object& out,
+                        bool area_estimate) {
   std::vector<Light> ls = relight_lights(maps, lights, frame);
   require_depth(maps, ls);
   float* dst = out.is_none() ? nullptr : output_buffer(out, maps);
@@ -213,8 +215,8 @@ py::object relight_maps(MapsWithMeta& maps, const py::object& lights, const py::
     if (any_positional(ls) || shadow_layer) points = maps_points(maps, points);
     SurfacePoints none;
     const SurfacePoints* pts = points ? points.get() : &none;
-    if (dst && !shadow_layer)
-      relight_plain_into(maps.maps, ls, pts, maps.source, image);
+    if (!shadow_layer && (dst || area_estimate))
+      relight_plain_into(maps.maps, ls, pts, maps.source, image, area_estimate);
     else
       image = relight_scene(maps.maps, ls, pts, maps.source, shadow_layer);
     if (static_layer) add_static_layer(image, maps.static_layer, maps.maps.width);
@@ -239,7 +241,8 @@ void declare_relighting(py::module_& m) {
       "The per-channel SH weights (3, K) that the lights fold into: w_c[k] = sum_i L_i,c Y_k(L_i).");
   m.def("relight", &relight_maps, py::arg("maps"), py::arg("lights"),
         py::arg("frame") = py::none(), py::arg("static_layer") = true,
-        py::arg("shadows") = true, py::arg("out") = py::none(), R"doc(
+        py::arg("shadows") = true, py::arg("out") = py::none(),
+        py::arg("area_estimate") = false, R"doc(
 Relights coefficient maps under any lights the CLI's `relight --lights` takes (the seed's eq. 5
 and, for positional lights, eq. 6): returns linear float32 (H, W, 3), the same numbers as
 `plenillum relight FILE.pif --lights L.json`.
@@ -264,7 +267,12 @@ plain SH, the same numbers as a .pif encoded without it: the fast estimate a liv
 while a light moves, before the shadowed relight.
 
 out: an (H, W, 3) float32 C-contiguous array of the maps' size to write the image into (and
-return) instead of a new array; a live preview relighting again and again reuses its buffers.)doc");
+return) instead of a new array; a live preview relighting again and again reuses its buffers.
+
+area_estimate: without the shadow layer, each area light's samples share one SH basis per
+pixel, at their light-weighted mean direction with their summed light: about one point light's
+cost whatever the sample count, an estimate that keeps the light's amount and direction but
+not its spread (a live preview's first image, refined by an exact relight).)doc");
   m.def(
       "relight_samples",
       [](const CaptureStack& capture, const py::object& lights, const std::string& interp,

@@ -10,8 +10,9 @@ An entry is either exact (the core's relight with the bake's shadow layer) or an
 SH, `relight(..., shadows=False)`: tens of milliseconds where a shadowed area light takes
 seconds). While a light moves the preview shows estimates for the moved lights; once the user
 pauses it refines them (preview.py's timer). An estimate also relights an area light from
-ESTIMATE_AREA_SAMPLES of its samples (a sample costs one SH basis per pixel); without a shadow
-layer an estimate of any other light is exact.
+ESTIMATE_AREA_SAMPLES of its samples sharing one SH basis per pixel (the core's
+`area_estimate`: a sample costs a basis per pixel, the shared basis one for all); without a
+shadow layer an estimate of any other light is exact.
 
 The sum is kept, not redone: while one light is dragged the others do not change, so their sum
 is made once and each update is one addition of the moved light's image (a fresh sum of seven
@@ -30,8 +31,10 @@ from typing import Callable, Dict, List, Optional, Sequence
 import numpy as np
 
 STATIC_ENTRY = "\x00static layer"  # the entry of the static layer (not a Blender name)
-# An area light's samples in an estimate. Its refinement (with the shadow layer) uses the full
-# count the light asks for; 4 stratified samples put the light in the right place and spread.
+# An area light's samples in an estimate. Its refinement uses the full count the light asks for.
+# On the demo's square Area at 1024x512, against its 16-sample plain-SH relight: 4 samples
+# sharing one basis 39.7 dB (21-24 ms on one core), 4 samples 40.8 dB (27-30 ms), 2 samples
+# 33.7 dB, 1 sample 27.2 dB (tests/blender/measure_preview.py's area figures).
 ESTIMATE_AREA_SAMPLES = 4
 
 
@@ -66,9 +69,10 @@ class Entry:
     serial: int = 0     # which stored image this is (the kept sums know what they hold)
 
 
-# relight(lights, shadows: bool, static_layer: bool, out) -> (H, W, 3) float32: the core's
-# relight, written into `out` (an (H, W, 3) float32 array to reuse, or None for a new one).
-RelightFn = Callable[[List[dict], bool, bool, Optional[np.ndarray]], np.ndarray]
+# relight(lights, shadows: bool, static_layer: bool, out, estimate: bool) -> (H, W, 3) float32:
+# the core's relight, written into `out` (an (H, W, 3) float32 array to reuse, or None for a new
+# one); `estimate`: area lights' samples may share one basis (the core's area_estimate).
+RelightFn = Callable[[List[dict], bool, bool, Optional[np.ndarray], bool], np.ndarray]
 
 
 class _Sum:
@@ -133,17 +137,19 @@ class LightCache:
                 return None
             is_static = name == STATIC_ENTRY
             shadows = exact and shadow_layer and not is_static
-            lights = groups[name] if exact or is_static else estimate_lights(groups[name])
+            estimate = not exact and not is_static
+            lights = estimate_lights(groups[name]) if estimate else groups[name]
+            approximate = estimate and any(l.get("type") == "area" for l in lights)
             with self.lock:
                 out, self._spare = self._spare, None
-            image = np.asarray(relight(lights, shadows, is_static and static_layer, out),
-                               np.float32)
+            image = np.asarray(relight(lights, shadows, is_static and static_layer, out,
+                                       estimate), np.float32)
             with self.lock:
                 self.relights += 1
                 if cancelled():  # stale: a newer update may have stored this name already
                     return None
                 self._store(name, Entry(keys[name], image, shadows or is_static or (
-                    not shadow_layer and lights == groups[name])))
+                    not shadow_layer and not approximate)))
         with self.lock:
             for name in [n for n in self.entries if n not in keys]:
                 del self.entries[name]

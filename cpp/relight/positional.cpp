@@ -61,6 +61,18 @@ Emitter point_emitter(const Light& l, Vec3 position, double share) {
   return e;
 }
 
+// One of an area light's `count` samples at p: a point light with its share of the intensity.
+Emitter area_sample_emitter(const Light& l, Vec3 p, size_t count) {
+  Emitter e = point_emitter(l, p, 1.0 / double(count));
+  if (l.one_sided) {  // cos to the normal, nothing behind: a spot of 90° with tightness 1
+    e.cone = true;
+    set3(e.axis, l.axis);
+    e.cos_outer = e.cos_inner = 0.f;
+    e.tightness = 1.f;
+  }
+  return e;
+}
+
 }  // namespace
 
 SurfacePoints surface_points(const CameraModel& camera, const WorldFrame& frame, int width,
@@ -118,7 +130,8 @@ std::vector<Vec3> area_light_samples(const Light& l) {
   return out;
 }
 
-std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Image>& slides) {
+std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Image>& slides,
+                                   bool area_estimate) {
   std::vector<Emitter> out;
   size_t projectors = 0;
   for (const Light& l : lights) projectors += l.type == LightType::projector ? 1 : 0;
@@ -154,16 +167,9 @@ std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Im
       }
       case LightType::area: {
         auto samples = area_light_samples(l);
-        for (Vec3 p : samples) {
-          Emitter e = point_emitter(l, p, 1.0 / double(samples.size()));
-          if (l.one_sided) {  // cos to the normal, nothing behind: a spot of 90° with tightness 1
-            e.cone = true;
-            set3(e.axis, l.axis);
-            e.cos_outer = e.cos_inner = 0.f;
-            e.tightness = 1.f;
-          }
-          out.push_back(e);
-        }
+        const size_t first = out.size();
+        for (Vec3 p : samples) out.push_back(area_sample_emitter(l, p, samples.size()));
+        if (area_estimate && !samples.empty()) out[first].group = int(samples.size());
         break;
       }
       default: break;

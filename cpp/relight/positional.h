@@ -54,11 +54,18 @@ struct Emitter {
   const Image* slide = nullptr;  // projector
   float right[3] = {1, 0, 0}, up[3] = {0, 1, 0};
   float tan_x = 1, tan_y = 1;
+  // The first emitter of a group of `group` consecutive ones (an area light's samples) that
+  // share one SH basis per pixel, evaluated at their light-weighted mean direction with their
+  // summed factor: an estimate (their total light, without its spread over the sphere) for
+  // about one emitter's cost. 1: an emitter of its own. Ignored with a shadow layer.
+  int group = 1;
 };
 
 // The positional lights of `lights` as emitters; projector slides are loaded into `slides`
-// (which must outlive the emitters). Area lights become their stratified samples.
-std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Image>& slides);
+// (which must outlive the emitters). Area lights become their stratified samples; with
+// `area_estimate`, each area light's samples are one group (Emitter::group).
+std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Image>& slides,
+                                   bool area_estimate = false);
 
 // The stratified sample positions of an area light (core frame), for it and for its tests.
 std::vector<Vec3> area_light_samples(const Light& light);

@@ -102,11 +102,13 @@ struct Job {
 struct Scratch {
   std::vector<float> buf;
   float *x, *y, *z, *valid, *dx, *dy, *dz, *d2, *f, *col, *pmm, *cm, *sm, *p, *pp, *basis, *w;
+  float *gx, *gy, *gz, *gf;  // a group's light-weighted direction sum and summed factor
   const float* zeros;
   explicit Scratch(int count) {
-    buf.assign(size_t(B) * (17 + count) + size_t(3) * count * kBlock + kBlock, 0.f);
+    buf.assign(size_t(B) * (21 + count) + size_t(3) * count * kBlock + kBlock, 0.f);
     float* q = buf.data();
-    for (float** v : {&x, &y, &z, &valid, &dx, &dy, &dz, &d2, &f, &pmm, &cm, &sm, &p, &pp}) {
+    for (float** v : {&x, &y, &z, &valid, &dx, &dy, &dz, &d2, &f, &pmm, &cm, &sm, &p, &pp, &gx,
+                      &gy, &gz, &gf}) {
       *v = q;
       q += B;
     }
@@ -239,6 +241,42 @@ PLENILLUM_ALWAYS_INLINE bool emitter_lanes(const Emitter& e, float scale, bool g
   int lit = 0;
   for (int i = 0; i < B; ++i) lit += f[i] != 0.f ? 1 : 0;
   return lit > 0;
+}
+
+// A group of n emitters from `first` (Emitter::group) as one: each member's directions and
+// factors (emitter_lanes), summed into f = Σ f_j and d = normalize(Σ f_j·d_j), which the basis
+// then takes as one emitter's. The members' colours are one light's, so col is any member's.
+// False when no lane is lit.
+PLENILLUM_ALWAYS_INLINE bool group_lanes(const Job& job, size_t first, size_t n, bool grey,
+                                         Scratch& s) {
+  float* __restrict gx = s.gx;
+  float* __restrict gy = s.gy;
+  float* __restrict gz = s.gz;
+  float* __restrict gf = s.gf;
+  for (int i = 0; i < B; ++i) gx[i] = gy[i] = gz[i] = gf[i] = 0.f;
+  bool any = false;
+  for (size_t e = first; e < first + n; ++e) {
+    const float scale = grey ? job.plan->scale[e] : 1.f;
+    if ((scale == 0.f && grey) || !emitter_lanes(job.emitters[e], scale, grey, s)) continue;
+    any = true;
+    for (int i = 0; i < B; ++i) {
+      gx[i] += s.f[i] * s.dx[i];
+      gy[i] += s.f[i] * s.dy[i];
+      gz[i] += s.f[i] * s.dz[i];
+      gf[i] += s.f[i];
+    }
+  }
+  if (!any) return false;
+  for (int i = 0; i < B; ++i) {
+    float len2 = gx[i] * gx[i] + gy[i] * gy[i] + gz[i] * gz[i];
+    float ok = float(len2 > 0.f);
+    float inv = 1.f / std::sqrt(ok != 0.f ? len2 : 1.f);
+    s.dx[i] = ok != 0.f ? gx[i] * inv : 0.f;
+    s.dy[i] = ok != 0.f ? gy[i] * inv : 1.f;
+    s.dz[i] = ok != 0.f ? gz[i] * inv : 0.f;
+    s.f[i] = ok * gf[i];
+  }
+  return true;
 }
 
 // Zeroes the factor of lanes in emitter e's shadow (job.visible). False when no lane is lit any
@@ -381,11 +419,19 @@ PLENILLUM_ALWAYS_INLINE void relight_block(const Job& job, long p0, Scratch& s) 
   for (int sub = 0; sub * B < n; ++sub) {
     const long q0 = p0 + sub * B;
     if (!load_points(job, q0, std::min<long>(B, n - sub * B), s)) continue;
-    for (size_t e = 0; e < job.emitters.size(); ++e) {
-      const float scale = grey ? job.plan->scale[e] : 1.f;
-      if (scale == 0.f && grey) continue;
-      if (!emitter_lanes(job.emitters[e], scale, grey, s)) continue;
-      if (job.shadows && !shadow_lanes(job, q0, e, s)) continue;
+    for (size_t e = 0; e < job.emitters.size();) {
+      const size_t group = job.shadows ? 1 : size_t(std::max(1, job.emitters[e].group));
+      if (group > 1) {  // shares one basis: an area light's estimate
+        const bool lit = group_lanes(job, e, std::min(group, job.emitters.size() - e), grey, s);
+        e += group;
+        if (!lit) continue;
+      } else {
+        const float scale = grey ? job.plan->scale[e] : 1.f;
+        const size_t at = e++;
+        if (scale == 0.f && grey) continue;
+        if (!emitter_lanes(job.emitters[at], scale, grey, s)) continue;
+        if (job.shadows && !shadow_lanes(job, q0, at, s)) continue;
+      }
       batch_basis(*job.rec, s);
       add_weights(count, job.channels, grey, !batch_lit[sub], sub, s);
       batch_lit[sub] = true;

@@ -80,6 +80,20 @@ def run():
         float(np.abs(core.relight(maps, [l], shadows=sh, out=buf) -
                      core.relight(maps, [l], shadows=sh)).max())
         for l in every + estimate_lights(every) for sh in (False, True))
+    # area_estimate: the samples' shared basis. For a light so small that its samples see every
+    # pixel from one direction it is the sampled relight; for the test's square Area, close.
+    area_light = [l for l in every if l["type"] == "area"][0]
+    tiny = {**area_light, "samples": 4,
+            "axis1": [1e-4 * v for v in area_light["axis1"]],
+            "axis2": [1e-4 * v for v in area_light["axis2"]]}
+    sampled = core.relight(maps, [tiny], shadows=False, static_layer=False)
+    r["area_estimate_tiny_vs_sampled"] = rel_err(
+        core.relight(maps, [tiny], shadows=False, static_layer=False, area_estimate=True), sampled)
+    full = core.relight(maps, [area_light], shadows=False, static_layer=False)
+    shared = core.relight(maps, estimate_lights([area_light]), shadows=False, static_layer=False,
+                          area_estimate=True)
+    r["area_estimate_psnr"] = common.psnr(shared, full)
+    r["area_estimate_mean_ratio"] = float(shared.mean() / full.mean())
     try:
         core.relight(maps, every[:1], out=np.zeros((maps.height, maps.width, 4), np.float32))
         r["out_wrong_shape_error"] = None
@@ -95,7 +109,7 @@ def run():
     area = lights_for_relight([rec for rec in preview.scene_light_records(scene)
                                if rec["name"] == "area_square"])[0]
     plain_area = np.asarray(core.relight(maps, estimate_lights(area), static_layer=False,
-                                         shadows=False))
+                                         shadows=False, area_estimate=True))
     r["estimate_vs_plain_sh"] = rel_err(est, others + plain_area)
     r["estimate_exact"] = cache.entries["area_square"].exact
     fine = preview.compute_relight(preview.gather_relight(scene), exact=True).copy()

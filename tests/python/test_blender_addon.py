@@ -314,6 +314,10 @@ def test_preview_cache_sum_is_a_fresh_relight_of_every_light(preview_cache):
         assert r[key] < 2e-6, (key, r)
     assert r["out_vs_new_array"] == 0, r  # relight(..., out=) is the same computation
     assert "out must be" in (r["out_wrong_shape_error"] or ""), r
+    # The area estimate (4 samples sharing one basis): the sampled relight where the samples
+    # are one direction, and close to the 16-sample relight otherwise.
+    assert r["area_estimate_tiny_vs_sampled"] < 1e-3, r
+    assert r["area_estimate_psnr"] > 30 and abs(r["area_estimate_mean_ratio"] - 1) < 0.15, r
 
 
 def test_preview_estimate_is_plain_sh_until_refined(preview_cache):

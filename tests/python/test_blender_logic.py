@@ -290,7 +290,7 @@ def test_manifest_with_a_static_layer_is_version_3():
 # ----- preview cache -------------------------------------------------------------------------------
 def _fake_relight(calls):
     """A linear stand-in for the core: each light adds its intensity times its (shadowed?) map."""
-    def relight(lights, shadows, static_layer, out=None):
+    def relight(lights, shadows, static_layer, out=None, estimate=False):
         calls.append((tuple(l["intensity"] for l in lights), shadows, static_layer))
         if out is None:
             out = np.empty((2, 3, 3), np.float32)
@@ -344,9 +344,9 @@ def test_cache_keeps_the_sum_while_one_light_is_dragged():
     relight = _fake_relight(calls)
     outs = []
 
-    def tracking(lights, shadows, static_layer, out):
+    def tracking(lights, shadows, static_layer, out, estimate):
         outs.append(out)
-        return relight(lights, shadows, static_layer, out)
+        return relight(lights, shadows, static_layer, out, estimate)
     groups = {**_groups(), "Fill": [{"type": "point", "position": [0, 0, 1], "intensity": 8.0}]}
     cache.update(groups, tracking, exact=True, shadow_layer=True, static_layer=True)
     for step in range(1, 6):
@@ -374,6 +374,9 @@ def test_area_estimate_takes_fewer_samples_and_is_refined_even_without_a_shadow_
                         static_layer=False)
     np.testing.assert_array_equal(fine, 4.0)
     assert cache.all_exact()
+    few = {"Area": [{**area["Area"][0], "samples": 2}]}  # shares a basis: still an estimate
+    cache.update(few, _fake_relight(calls), exact=False, shadow_layer=False, static_layer=False)
+    assert not cache.all_exact()
     sun_only = cache.update(_groups(), _fake_relight(calls), exact=False, shadow_layer=False,
                             static_layer=False)
     np.testing.assert_array_equal(sun_only, 3.0)

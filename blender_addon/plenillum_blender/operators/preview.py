@@ -189,8 +189,9 @@ def compute_relight(req, exact=True, cancelled=lambda: False):
     copy it to keep it). No bpy: safe in a worker thread."""
     core, maps = import_plenillum(), req["maps"]
 
-    def relight(lights, shadows, static_layer, out):
-        return core.relight(maps, lights, static_layer=static_layer, shadows=shadows, out=out)
+    def relight(lights, shadows, static_layer, out, estimate):
+        return core.relight(maps, lights, static_layer=static_layer, shadows=shadows, out=out,
+                            area_estimate=estimate)
     return _lights.update(req["groups"], relight, exact=exact, cancelled=cancelled,
                           shadow_layer=maps.has_shadow_layer, static_layer=req["static"])
 
