@@ -109,7 +109,10 @@ class RenderProcess:
         it was writing; finished images stay."""
         if self.proc.poll() is None:
             try:
-                os.killpg(self.proc.pid, signal.SIGKILL)
+                if hasattr(os, "killpg"):  # POSIX: the child leads its own process group
+                    os.killpg(self.proc.pid, signal.SIGKILL)
+                else:
+                    self.proc.kill()
             except ProcessLookupError:
                 pass
             self.proc.wait()
