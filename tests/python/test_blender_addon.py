@@ -326,6 +326,17 @@ def test_preview_estimate_is_plain_sh_until_refined(preview_cache):
     assert r["refined_differs_from_estimate"] > 1e-3, r  # the shadow layer changes the image
 
 
+def test_background_render_is_the_bake_in_this_process(out):
+    """The modal bake's child Blender renders the saved copy of the open file: the same images,
+    bit for bit, as this process's bake; nothing left behind; a failing child says why."""
+    r = results_of("check_bake_process.py", out / "bake_process")
+    assert r["child_exit"] == 0 and r["child_done"] == r["child_total"] == 18, r
+    assert r["child_images"] == r["images"] and len(r["images"]) == 17, r  # 16 + depth
+    assert r["max_difference"] == 0.0, r
+    assert r["leftovers"] == [], r
+    assert r["bad_exit"] == 1 and "is not an index or a range" in r["bad_tail"], r
+
+
 # ----- the bake with a window ----------------------------------------------------------------------
 XVFB_RUN = shutil.which("xvfb-run")
 
