@@ -102,16 +102,19 @@ class LightCache:
         self.lock = threading.Lock()
         self.relights = 0  # core relight calls made (tests and measurements read it)
         self._serial = 0
-        self._spare: Optional[np.ndarray] = None  # a replaced entry's buffer, for the next relight
+        self._pool: List[np.ndarray] = []  # replaced or dropped entries' buffers, to relight into
         self._sum = _Sum()   # the shown image: every entry
         self._rest = _Sum()  # every entry but the one last changed alone (a dragged light)
 
     def use_maps(self, maps_key) -> None:
         with self.lock:
             if maps_key != self.maps_key:
+                # A new bake, usually of the same size: its first relights reuse the buffers
+                # (relighting every light into new arrays took 5 times as long, page faults).
+                self._recycle([e.image for e in self.entries.values()])
                 self.entries.clear()
                 self.maps_key = maps_key
-                self._spare, self._sum, self._rest = None, _Sum(), _Sum()
+                self._sum.ids, self._rest.ids = {}, {}
 
     def missing(self, groups: Dict[str, str], exact: bool) -> List[str]:
         """Names (of {name: key}) whose entry is absent, stale, or (exact) only an estimate."""
@@ -141,18 +144,19 @@ class LightCache:
             lights = estimate_lights(groups[name]) if estimate else groups[name]
             approximate = estimate and any(l.get("type") == "area" for l in lights)
             with self.lock:
-                out, self._spare = self._spare, None
+                out = self._pool.pop() if self._pool else None
             image = np.asarray(relight(lights, shadows, is_static and static_layer, out,
                                        estimate), np.float32)
             with self.lock:
                 self.relights += 1
                 if cancelled():  # stale: a newer update may have stored this name already
+                    self._recycle([image])
                     return None
                 self._store(name, Entry(keys[name], image, shadows or is_static or (
                     not shadow_layer and not approximate)))
         with self.lock:
             for name in [n for n in self.entries if n not in keys]:
-                del self.entries[name]
+                self._recycle([self.entries.pop(name).image])
             return self.total(keys)
 
     def _store(self, name: str, entry: Entry) -> None:
@@ -160,9 +164,16 @@ class LightCache:
         entry.serial = self._serial
         old = self.entries.get(name)
         self.entries[name] = entry
-        if old is not None and old.image.shape == entry.image.shape and not (
-                self._spare is not None and self._spare.shape == old.image.shape):
-            self._spare = old.image  # no one else holds it (the sums are copies)
+        if old is not None:
+            self._recycle([old.image])  # no one else holds it (the sums are copies)
+
+    def _recycle(self, images: List[np.ndarray], keep: int = 8) -> None:
+        """Keeps up to `keep` buffers of the newest image's shape for the next relights."""
+        for im in images:
+            if self._pool and self._pool[0].shape != im.shape:
+                self._pool.clear()
+            if len(self._pool) < keep:
+                self._pool.append(im)
 
     def total(self, keys: Dict[str, str]) -> np.ndarray:
         """The sum of the entries of `keys` (all present and current), under `lock`: kept, so
