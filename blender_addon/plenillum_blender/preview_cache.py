@@ -167,12 +167,14 @@ class LightCache:
         if old is not None:
             self._recycle([old.image])  # no one else holds it (the sums are copies)
 
-    def _recycle(self, images: List[np.ndarray], keep: int = 8) -> None:
-        """Keeps up to `keep` buffers of the newest image's shape for the next relights."""
+    def _recycle(self, images: List[np.ndarray], keep: int = 8, budget: int = 64 << 20) -> None:
+        """Keeps buffers of the newest image's shape for the next relights: up to `keep`, and
+        beyond the first no more than `budget` bytes in all (a 4K bake keeps one)."""
         for im in images:
             if self._pool and self._pool[0].shape != im.shape:
                 self._pool.clear()
-            if len(self._pool) < keep:
+            if not self._pool or (len(self._pool) < keep and
+                                  (len(self._pool) + 1) * im.nbytes <= budget):
                 self._pool.append(im)
 
     def total(self, keys: Dict[str, str]) -> np.ndarray:
