@@ -30,8 +30,9 @@ Image image_from_numpy(const FloatArray& a, const std::string& what) {
 }
 
 // rgb (H, W, 3) float32 into rgba (H, W, 4) float32, alpha 1, rows bottom-up when `flip_rows`
-// (Blender's image pixels start at the bottom row). Both C-contiguous; one parallel pass
-// where numpy's strided copy took 2.4 ms at 1024x512.
+// (Blender's image pixels start at the bottom row). Both C-contiguous; one pass where numpy's
+// strided copy took 2.4 ms at 1024x512. Serial on purpose: a copy gains little from a second
+// thread, and on a busy machine two threads waited for each other (7.7 ms instead of 1.6).
 void pack_rgba(const py::array_t<float, py::array::c_style>& rgb, py::array& rgba,
                bool flip_rows) {
   const bool ok = rgba.ndim() == 3 && rgb.ndim() == 3 && rgb.shape(2) == 3 &&
@@ -45,7 +46,6 @@ void pack_rgba(const py::array_t<float, py::array::c_style>& rgb, py::array& rgb
   const float* src = rgb.data();
   float* dst = static_cast<float*>(rgba.mutable_data());
   py::gil_scoped_release nogil;
-#pragma omp parallel for schedule(static)
   for (long y = 0; y < h; ++y) {
     const float* s = src + (flip_rows ? h - 1 - y : y) * w * 3;
     float* d = dst + y * w * 4;
