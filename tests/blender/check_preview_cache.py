@@ -116,6 +116,13 @@ def run():
     r["refined_vs_fresh"] = rel_err(fine, fresh())
     r["refined_differs_from_estimate"] = rel_err(est, fine)
 
+    # A new bake of another size: the kept buffers of the old size are not relit into.
+    key = preview._cache["key"]
+    cache.use_maps(None)
+    cache._pool[:] = [np.zeros((5, 7, 3), np.float32)] * 3
+    cache.use_maps(key)
+    r["after_resize_vs_fresh"] = rel_err(preview.relight_scene(scene)[0], fresh())
+
     p.preview_static = False
     r["static_off_vs_fresh"] = rel_err(preview.relight_scene(scene)[0], fresh(static_layer=False))
     p.preview_static = True

@@ -310,7 +310,7 @@ def test_preview_cache_sum_is_a_fresh_relight_of_every_light(preview_cache):
     r = preview_cache
     # Float32 sums in another order: measured within 3e-7 of the peak.
     for key in ("sum_vs_fresh", "moved_sum_vs_fresh", "drag_sum_vs_fresh", "refined_vs_fresh",
-                "static_off_vs_fresh"):
+                "after_resize_vs_fresh", "static_off_vs_fresh"):
         assert r[key] < 2e-6, (key, r)
     assert r["out_vs_new_array"] == 0, r  # relight(..., out=) is the same computation
     assert "out must be" in (r["out_wrong_shape_error"] or ""), r

@@ -189,7 +189,11 @@ def compute_relight(req, exact=True, cancelled=lambda: False):
     copy it to keep it). No bpy: safe in a worker thread."""
     core, maps = import_plenillum(), req["maps"]
 
+    shape = (maps.height, maps.width, 3)
+
     def relight(lights, shadows, static_layer, out, estimate):
+        if out is not None and out.shape != shape:
+            out = None  # a buffer of the last bake's size: a new array instead
         return core.relight(maps, lights, static_layer=static_layer, shadows=shadows, out=out,
                             area_estimate=estimate)
     return _lights.update(req["groups"], relight, exact=exact, cancelled=cancelled,
