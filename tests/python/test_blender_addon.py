@@ -309,14 +309,32 @@ def test_preview_cache_relights_only_the_moved_light(preview_cache):
 def test_preview_cache_sum_is_a_fresh_relight_of_every_light(preview_cache):
     r = preview_cache
     # Float32 sums in another order: measured within 3e-7 of the peak.
-    for key in ("sum_vs_fresh", "moved_sum_vs_fresh", "refined_vs_fresh", "static_off_vs_fresh"):
+    for key in ("sum_vs_fresh", "moved_sum_vs_fresh", "drag_sum_vs_fresh", "refined_vs_fresh",
+                "after_resize_vs_fresh", "static_off_vs_fresh"):
         assert r[key] < 2e-6, (key, r)
+    assert r["out_vs_new_array"] == 0, r  # relight(..., out=) is the same computation
+    assert "out must be" in (r["out_wrong_shape_error"] or ""), r
+    # The area estimate (4 samples sharing one basis): the sampled relight where the samples
+    # are one direction, and close to the 16-sample relight otherwise.
+    assert r["area_estimate_tiny_vs_sampled"] < 1e-3, r
+    assert r["area_estimate_psnr"] > 30 and abs(r["area_estimate_mean_ratio"] - 1) < 0.15, r
 
 
 def test_preview_estimate_is_plain_sh_until_refined(preview_cache):
     r = preview_cache
     assert not r["estimate_exact"] and r["estimate_vs_plain_sh"] < 2e-6, r
     assert r["refined_differs_from_estimate"] > 1e-3, r  # the shadow layer changes the image
+
+
+def test_background_render_is_the_bake_in_this_process(out):
+    """The modal bake's child Blender renders the saved copy of the open file: the same images,
+    bit for bit, as this process's bake; nothing left behind; a failing child says why."""
+    r = results_of("check_bake_process.py", out / "bake_process")
+    assert r["child_exit"] == 0 and r["child_done"] == r["child_total"] == 18, r
+    assert r["child_images"] == r["images"] and len(r["images"]) == 17, r  # 16 + depth
+    assert r["max_difference"] == 0.0, r
+    assert r["leftovers"] == [], r
+    assert r["bad_exit"] == 1 and "is not an index or a range" in r["bad_tail"], r
 
 
 # ----- the bake with a window ----------------------------------------------------------------------
@@ -337,13 +355,24 @@ def test_modal_bake_hands_the_ui_back_between_frames_and_esc_cancels(out):
     print(json.dumps(r, indent=1))
     assert r["invoke"] == ["RUNNING_MODAL"] and r["baking_after_invoke"]
     assert r["first_pif"] and r["first_images"] == r["first_total"]
-    # A timer of the UI's own ran between the frames: it saw the image count grow step by step
-    # (measured: after every frame). A bake that blocked until the end would show one count.
-    assert r["first_counts_seen"] >= r["first_total"] // 2, r
+    # A timer of the UI's own ran while the background Blender rendered (the frames here are
+    # tiny, so the child renders them faster than a loaded virtual X server redraws: the UI's
+    # loop measured 1–2 turns a second there, with or without a bake).
+    assert r["first_ticks"] >= 3, r
     # Esc (a simulated key press) stopped the second bake early, left no .pif and no partial
     # file, and gave the scene back as it was.
-    assert 3 <= r["cancel_images"] < r["first_total"] and not r["cancel_pif"]
+    # (The child renders these tiny frames faster than the Esc arrives: it may have finished
+    # them all, but the encode never ran.)
+    assert 3 <= r["cancel_images"] <= r["first_total"] and not r["cancel_pif"]
     assert r["cancel_partials"] == [] and r["cancel_changed"] == {}
+    # Esc in the middle of a frame of many seconds (Cycles' samples in the child's log): the
+    # UI ran during the frame, the child is killed at once, no frame was finished, nothing
+    # half-written is left, no .pif.
+    assert r["invoke_long"] == ["RUNNING_MODAL"] and r["long_ticks_before_esc"] >= 2, r
+    assert r["long_log_sample_lines"] >= 1 and r["long_images_at_esc"] == 0, r
+    assert r["long_cancel_seconds_after_esc"] < 1.5, r
+    assert r["long_images_after"] == 0 and not r["long_pif"], r
+    assert r["long_leftovers"] == [] and not r["long_child_alive"], r
     # The live preview with a window: moving the Sun returns from the depsgraph handler before
     # the relight is done (a worker thread relights, a timer shows it), and the image follows.
     assert not r["image_changed_in_handler"] and r["live_preview_followed"], r
