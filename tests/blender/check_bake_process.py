@@ -5,7 +5,8 @@ a child that fails says so with its log.
 Bakes a tiny demo twice: in this process (the RENDER stage), then in the child with one setting
 changed in the open file and not saved (so the child must be rendering the copy, unsaved edits
 included); every image of the two captures is compared pixel for pixel. Then a child given a bad
-direction list: its exit code and the tail of its log.
+direction list: its exit code and the tail of its log. Last, a child left rendering when this
+Blender quits, which the test then looks for.
 
 Usage: blender -b --factory-startup --python check_bake_process.py -- OUT_DIR RESULTS_JSON
 """
@@ -62,6 +63,12 @@ def run():
     r["bad_exit"] = wait(bad)
     r["bad_tail"] = bad.log_tail()
     bad.close()
+
+    # A bake still rendering when Blender quits: its child must go with it (atexit), not render
+    # on alone. The pid is checked by the test once this Blender has exited.
+    scene.plenillum.samples = 100000
+    scene.plenillum.output_dir = str(out / "quit")
+    r["orphan_pid"] = RenderProcess(scene, "").proc.pid
     common.write_results(results_path, r)
 
 

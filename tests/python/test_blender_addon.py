@@ -335,6 +335,7 @@ def test_background_render_is_the_bake_in_this_process(out):
     assert r["max_difference"] == 0.0, r
     assert r["leftovers"] == [], r
     assert r["bad_exit"] == 1 and "is not an index or a range" in r["bad_tail"], r
+    assert not Path(f"/proc/{r['orphan_pid']}").exists(), "the child outlived its Blender"
 
 
 # ----- the bake with a window ----------------------------------------------------------------------

@@ -13,6 +13,7 @@ probe files are removed. The encode then runs in the UI's process as before (bak
 
 from __future__ import annotations
 
+import atexit
 import os
 import shutil
 import signal
@@ -87,6 +88,9 @@ class RenderProcess:
         self.t_start = time.perf_counter()
         self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT,
                                      stdin=subprocess.DEVNULL, start_new_session=True)
+        # Blender quitting mid-bake ends its Python, which runs this: the child (in a session
+        # of its own, so no signal from the terminal reaches it) must not render on alone.
+        atexit.register(self.kill)
 
     @property
     def done(self) -> int:
@@ -120,6 +124,7 @@ class RenderProcess:
 
     def close(self, keep_log=False):
         """After the child is gone: the copy and (unless keep_log) the log go."""
+        atexit.unregister(self.kill)
         self.log.close()
         self._remove_scratch()
         for f in [self.copy, self.copy.with_suffix(".blend1")] + ([] if keep_log else
