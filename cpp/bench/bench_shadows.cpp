@@ -178,16 +178,19 @@ void speed_rows(const LayerFile& l, const std::vector<ReferenceRender>& refs, co
   const double sh_ms =
       best_ms([&] { apply_weights(maps, fold_directional_lights(lights, maps.lmax), out); });
   // Each iteration's light is a fresh direction (a degree apart), so nothing of one shadow map
-  // can serve the next: what is timed is one splat of the hull and one look-up per pixel.
+  // can serve the next: what is timed is one splat of the hull and one look-up per pixel. Like
+  // the SH kernel's, the relight writes into an image kept between iterations (a fresh 3 MB
+  // image is paged in each time: about 1 ms of page faults, as much as the shadow map).
   int iteration = 0;
   std::vector<Light> moving = lights;
+  Image relit;
   const double shadow_ms = best_ms(
       [&] {
         const double a = 0.0175 * (++iteration % 16);
         const Vec3 d = lights[0].direction;
         moving[0].direction = {d.x * std::cos(a) - d.z * std::sin(a), d.y,
                                d.x * std::sin(a) + d.z * std::cos(a)};
-        relight_scene(maps, moving, &points, "bench", &layer);
+        relight_scene(maps, moving, &points, "bench", &layer, relit);
       },
       10, 0.3, 60);
   // The same ratio in CPU time on one thread, best of 20: on this shared machine the wall-clock
@@ -202,7 +205,7 @@ void speed_rows(const LayerFile& l, const std::vector<ReferenceRender>& refs, co
       }));
       shadow_cpu = std::min(shadow_cpu, thread_cpu_ms([&] {
         moving[0].direction = normalize(lights[0].direction + Vec3{0.001 * (i % 7), 0, 0});
-        relight_scene(maps, moving, &points, "bench", &layer);
+        relight_scene(maps, moving, &points, "bench", &layer, relit);
       }));
     }
     omp_set_num_threads(threads);
@@ -244,7 +247,8 @@ void speed_rows(const LayerFile& l, const std::vector<ReferenceRender>& refs, co
   for (const auto& o : others) {
     const std::string name = o["name"].get<std::string>();
     const std::vector<Light> ls = parse_lights(o["lights"], povray_frame(), "bench", scratch);
-    const double ms = best_ms([&] { relight_scene(maps, ls, &points, "bench", &layer); }, 3, 0.3, 10);
+    const double ms =
+        best_ms([&] { relight_scene(maps, ls, &points, "bench", &layer, relit); }, 3, 0.3, 10);
     std::snprintf(note, sizeof note, "%.1fx the SH kernel; the demo's %s light", ms / sh_ms,
                   name.c_str());
     report.rows.push_back(timing_row("shadow", "shadow layer " + name + " 1024x256 l4", ms,

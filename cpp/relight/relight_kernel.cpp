@@ -194,21 +194,31 @@ void weighted_sum_rgb_chunks(const RgbTerms<T>& terms, long first, long pixels, 
   // image back, the other takes its share.
   constexpr long kChunk = 1024;
   const long chunks = (pixels + kChunk - 1) / kChunk;
-#pragma omp parallel if (parallel && chunks > 1)
-  {
+  auto sum_chunks = [&](bool shared) {
     alignas(64) float acc[3][kChunk];
     std::vector<const T*> ptrs[3];
     for (int c = 0; c < 3; ++c) ptrs[c].resize(terms.maps[c].size());
-#pragma omp for schedule(dynamic, 8)
-    for (long chunk = 0; chunk < chunks; ++chunk) {
+    auto chunk_sum = [&](long chunk) {
       const long p0 = chunk * kChunk, n = std::min(kChunk, pixels - p0);
       for (int c = 0; c < 3; ++c) {
         for (size_t j = 0; j < ptrs[c].size(); ++j) ptrs[c][j] = terms.maps[c][j] + first + p0;
         weighted_sum(acc[c], ptrs[c].data(), terms.w[c].data(), int(ptrs[c].size()), n);
       }
       interleave_rgb(acc[0], acc[1], acc[2], rgb + p0 * 3, n);
+    };
+    if (!shared) {
+      for (long chunk = 0; chunk < chunks; ++chunk) chunk_sum(chunk);
+      return;
     }
-  }
+#pragma omp for schedule(dynamic, 8)
+    for (long chunk = 0; chunk < chunks; ++chunk) chunk_sum(chunk);
+  };
+  // Without `parallel` no region at all: even a region of one thread (`parallel if (false)`)
+  // costs microseconds a call, which callers summing a block at a time inside their own
+  // parallel loop pay per block.
+  if (!parallel || chunks <= 1) return sum_chunks(false);
+#pragma omp parallel
+  sum_chunks(true);
 }
 
 }  // namespace

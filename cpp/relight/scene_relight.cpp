@@ -5,6 +5,8 @@
 
 #include "capture/manifest.h"
 #include "relight/environment.h"
+#include "relight/relight.h"
+#include "relight/relight_kernel.h"
 #include "shadow/shadow_layer.h"
 #include "sh/basis.h"
 #include "sphere/grid.h"
@@ -334,12 +336,79 @@ void shadowed_distant_maps(const CoefficientMaps& maps, std::span<const Light> l
   }
 }
 
+// A light or two from whole maps at every pixel (relight_scene's common case), in one parallel
+// region: per light, its shadow map built by every thread, then each block of pixels relit by
+// that light's weights (the SH kernel's weighted sum) and shadowed while the block is still in
+// the cache. Against a weighted sum, a shadow map and a pass that multiplies, each its own
+// parallel region with a buffer of visibility between them, this is one fork and three barriers
+// per light: on 2 cores every region's end waits for the slower thread (measured, at 1024×256:
+// bench/README.md, "Shadow layer").
+constexpr long kShadowBlock = 2048;
+
+void shadowed_directional_maps(const CoefficientMaps& maps, std::span<const DistantSample> samples,
+                               const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
+  const long pixels = long(maps.pixels());
+  std::vector<kernel::RgbTerms<float>> terms;
+  {
+    ShBasis basis(maps.lmax);
+    std::vector<double> y(basis.count());
+    for (const DistantSample& s : samples) {
+      ChannelWeights w;
+      w.lmax = maps.lmax;
+      basis.eval(s.dir, y.data());
+      for (int c = 0; c < 3; ++c) {
+        w.w[c].resize(basis.count());
+        for (int k = 0; k < basis.count(); ++k) w.w[c][k] = float(s.rgb[c] * y[k]);
+      }
+      terms.push_back(map_terms(maps, w));
+    }
+  }
+  static thread_local DirectionalShadowMap kept;
+  DirectionalShadowMap& map = kept;  // (inside the region a thread_local name is each worker's)
+  const long blocks = (pixels + kShadowBlock - 1) / kShadowBlock;
+  float* rgb = out.pixels.data();
+  map.prepare(layer.hull, pixels);
+#pragma omp parallel
+  {
+    std::vector<float> scratch;  // a later light's block, before it is added
+    for (size_t s = 0; s < samples.size(); ++s) {
+      map.build(layer.hull, points.xyz, samples[s].dir, layer.traced.data());
+      // Dynamic: on a busy machine a thread that loses its core does not hold the image back.
+#pragma omp for schedule(dynamic, 4)
+      for (long b = 0; b < blocks; ++b) {
+        const long p0 = b * kShadowBlock, n = std::min(kShadowBlock, pixels - p0);
+        float* at = rgb + 3 * p0;
+        if (s == 0) {
+          kernel::weighted_sum_rgb(terms[s], p0, n, at, false);
+          for (long i = 0; i < n; ++i)
+            if (!map.lit(p0 + i)) at[3 * i] = at[3 * i + 1] = at[3 * i + 2] = 0.f;
+          continue;
+        }
+        scratch.resize(size_t(3 * kShadowBlock));
+        kernel::weighted_sum_rgb(terms[s], p0, n, scratch.data(), false);
+        for (long i = 0; i < n; ++i)
+          if (map.lit(p0 + i))
+            for (int c = 0; c < 3; ++c) at[3 * i + c] += scratch[size_t(3 * i + c)];
+      }  // (its barrier: the next light's map reuses this one's buffers)
+    }
+  }
+}
+
 }  // namespace
 
 Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
                     const SurfacePoints* points, const std::string& source,
                     const ShadowLayer* shadows) {
-  Image out(maps.width, maps.height, 3);
+  Image out;
+  relight_scene(maps, lights, points, source, shadows, out);
+  return out;
+}
+
+void relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
+                   const SurfacePoints* points, const std::string& source,
+                   const ShadowLayer* shadows, Image& out) {
+  if (out.width != maps.width || out.height != maps.height || out.channels != 3)
+    out = Image(maps.width, maps.height, 3);
   const bool shadowed = shadows && !shadows->empty();
   if (shadowed && (!points || points->empty()))
     throw Error(source + ": its shadow layer traces from each pixel's surface point, and it has "
@@ -349,20 +418,23 @@ Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
       throw Error(source + ": its surface points do not match the shadow layer's pixels");
     // A light or two: their weighted sums of the maps (the tuned kernel) cost less than the
     // per-pixel weights' dot; an environment's ~70 samples cost 2.6x less as per-pixel weights.
-    if (distant_sample_count(lights) <= 2)
-      shadowed_distant([&](const ChannelWeights& w, Image& im) { apply_weights(maps, w, im); },
-                       maps.lmax, lights, *points, *shadows, nullptr, out);
-    else
+    if (distant_sample_count(lights) <= 2) {
+      ChannelWeights unshadowed;  // (none: only an environment leaves a remainder)
+      const std::vector<DistantSample> samples = distant_samples(lights, maps.lmax, unshadowed);
+      if (samples.empty())
+        std::fill(out.pixels.begin(), out.pixels.end(), 0.f);
+      else
+        shadowed_directional_maps(maps, samples, *points, *shadows, out);
+    } else
       shadowed_distant_maps(maps, lights, *points, *shadows, nullptr, out);
   }
   else
     apply_weights(maps, fold_distant_lights(lights, maps.lmax), out);
-  if (!any_positional(lights)) return out;
+  if (!any_positional(lights)) return;
   require_points(lights, points, source);
   std::vector<Image> slides;
   std::vector<Emitter> emitters = make_emitters(lights, slides);
   add_emitters(maps, emitters, *points, out, nullptr, shadowed ? shadows : nullptr);
-  return out;
 }
 
 void relight_distant_pixels(CompressedRelightable& pif, std::span<const Light> lights,

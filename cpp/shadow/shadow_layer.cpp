@@ -2,6 +2,7 @@
 #include "shadow/shadow_layer.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -158,8 +159,16 @@ Footprint footprint(const VoxelGrid& g, const MapFrame& m) {
 constexpr int kTile = 4;
 struct ReceiverTiles {
   int nu = 0, nv = 0;
-  std::vector<float> threshold;
+  const float* threshold = nullptr;  // [tv][tu]
 };
+
+// floor(x) for a texel coordinate, without a library call (x86-64's baseline has no roundsd);
+// INT_MIN beyond ±2³⁰ texels (off any map).
+inline int floor_to_int(double x) {
+  if (!(std::abs(x) < 1073741824.0)) return std::numeric_limits<int>::min();
+  const int t = int(x);
+  return t - (double(t) > x ? 1 : 0);
+}
 
 // floor for the small range texel coordinates take (≥ −2¹⁰), without a library call.
 inline int floor_int(float x) { return int(x + 1024.f) - 1024; }
@@ -231,55 +240,128 @@ __attribute__((target("avx2"), always_inline)) inline void splat_voxel_avx2(
 }
 #endif
 
-// The maps' memory, kept from one shadow map to the next on the calling thread: fresh buffers of
-// megabytes each time cost more in page faults than the splatting (an environment makes ~67).
-struct ShadowMapBuffers {
-  std::vector<float> depth;
-  std::vector<std::vector<float>> extra;  // the other threads' maps
-  std::vector<int32_t> texel;             // each pixel's texel; −1: not looked up
-  ReceiverTiles tiles;
+// What finding the receivers needs: the map's frame in doubles (texels and keys are decided
+// in double, as the ray march and every earlier map did).
+struct ReceiverFrame {
+  double ux, uy, uz, vx, vy, vz, dx, dy, dz, u0, v0, inv, offset;
+  int nu, nv, tiles_nu;
+  const uint8_t* only;
+  ReceiverFrame(const MapFrame& m, double off, int tiles, const uint8_t* o)
+      : ux(m.u.x), uy(m.u.y), uz(m.u.z), vx(m.v.x), vy(m.v.y), vz(m.v.z),
+        dx(m.d.x), dy(m.d.y), dz(m.d.z), u0(m.u0), v0(m.v0), inv(1 / m.texel), offset(off),
+        nu(m.nu), nv(m.nv), tiles_nu(tiles), only(o) {}
 };
 
-// Each pixel's texel (−1 where it is not looked up: not wanted, no surface, off the map) and
-// the tiles' thresholds.
-void find_receivers(const MapFrame& m, double offset, std::span<const float> points,
-                    const uint8_t* only, std::vector<int32_t>& texel, ReceiverTiles& tiles) {
-  const long pixels = long(points.size() / 3);
-  texel.assign(size_t(pixels), -1);
-  tiles.nu = (m.nu + kTile - 1) / kTile, tiles.nv = (m.nv + kTile - 1) / kTile;
-  const float inf = std::numeric_limits<float>::infinity();
-  std::vector<float> low(size_t(tiles.nu) * tiles.nv, inf);
-  const double inv_texel = 1 / m.texel;
-#pragma omp parallel
-  {
-    std::vector<float> mine(low.size(), inf);
-#pragma omp for schedule(static) nowait
-    for (long i = 0; i < pixels; ++i) {
-      const float* p = points.data() + 3 * i;
-      if ((only && !only[i]) || std::isnan(p[0])) continue;
-      const Vec3 x{p[0], p[1], p[2]};
-      const int tu = int(std::floor((dot(x, m.u) - m.u0) * inv_texel)),
-                tv = int(std::floor((dot(x, m.v) - m.v0) * inv_texel));
-      if (tu < 0 || tv < 0 || tu >= m.nu || tv >= m.nv) continue;
-      texel[size_t(i)] = tv * m.nu + tu;
-      float& t = mine[size_t(tv / kTile) * tiles.nu + tu / kTile];
-      t = std::min(t, float(dot(x, m.d)));
+constexpr long kReceiverBlock = 256;
+
+// low[tile] = min(low[tile], depth) over a block's receivers. Neighbouring pixels mostly share
+// a tile: a run's lowest is kept in a register and stored when the tile changes (a min through
+// memory per pixel waited on the previous pixel's store).
+inline void lower_tiles(const int32_t* tile, const float* depth, long n, float* low) {
+  long run = -1;
+  float run_low = std::numeric_limits<float>::infinity();
+  for (long i = 0; i < n; ++i) {
+    if (tile[i] < 0) continue;
+    if (tile[i] != run) {
+      if (run >= 0) low[run] = std::min(low[run], run_low);
+      run = tile[i], run_low = depth[i];
+      continue;
     }
-#pragma omp critical
-    for (size_t t = 0; t < low.size(); ++t) low[t] = std::min(low[t], mine[t]);
+    run_low = std::min(run_low, depth[i]);
   }
-  // Less a hair for the float rounding of depths the look-up compares in double.
-  const float raise = float(offset * (1 - 1e-3));
-  tiles.threshold.resize(low.size());
-  for (int tv = 0; tv < tiles.nv; ++tv)
-    for (int tu = 0; tu < tiles.nu; ++tu) {
-      float lowest = inf;
-      for (int b = std::max(0, tv - 1); b <= std::min(tiles.nv - 1, tv + 1); ++b)
-        for (int a = std::max(0, tu - 1); a <= std::min(tiles.nu - 1, tu + 1); ++a)
-          lowest = std::min(lowest, low[size_t(b) * tiles.nu + a]);
-      tiles.threshold[size_t(tv) * tiles.nu + tu] = lowest + raise;
-    }
+  if (run >= 0) low[run] = std::min(low[run], run_low);
 }
+
+// Pixels first … first + n − 1 (n ≤ kReceiverBlock): each one's texel (−1: not looked up) and
+// key (its depth towards the light plus the offset), and the lowest depth of each tile's.
+void find_receivers(const ReceiverFrame& r, const float* points, long first, long n,
+                    int32_t* texel, double* key, float* low) {
+  int32_t tile[kReceiverBlock];
+  float depth[kReceiverBlock];
+  for (long j = 0; j < n; ++j) {
+    const long i = first + j;
+    const float* p = points + 3 * i;
+    texel[i] = -1, tile[j] = -1;
+    if ((r.only && !r.only[i]) || std::isnan(p[0])) continue;
+    const double x = p[0], y = p[1], z = p[2];
+    const int tu = floor_to_int(((x * r.ux + y * r.uy + z * r.uz) - r.u0) * r.inv),
+              tv = floor_to_int(((x * r.vx + y * r.vy + z * r.vz) - r.v0) * r.inv);
+    if (tu < 0 || tv < 0 || tu >= r.nu || tv >= r.nv) continue;
+    const double d = x * r.dx + y * r.dy + z * r.dz;
+    texel[i] = tv * r.nu + tu;
+    key[i] = d + r.offset;
+    tile[j] = (tv / kTile) * r.tiles_nu + tu / kTile;
+    depth[j] = float(d);
+  }
+  lower_tiles(tile, depth, n, low);
+}
+
+#if defined(__x86_64__)
+bool receivers_avx2_ok() {
+  static const bool ok = __builtin_cpu_supports("avx2");
+  return ok;
+}
+
+// (x·ax + y·ay) + z·az, as the scalar code rounds it.
+__attribute__((target("avx2"), always_inline)) inline __m256d along_avx2(
+    __m256d x, __m256d y, __m256d z, __m256d ax, __m256d ay, __m256d az) {
+  return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(x, ax), _mm256_mul_pd(y, ay)),
+                       _mm256_mul_pd(z, az));
+}
+
+// find_receivers four pixels to a vector: the same double operations in the same order (no
+// fused multiply-add), so the same texels and keys bit for bit.
+__attribute__((target("avx2"))) void find_receivers_avx2(const ReceiverFrame& r,
+                                                         const float* points, long first, long n,
+                                                         int32_t* texel, double* key, float* low) {
+  alignas(32) int32_t tile[kReceiverBlock];
+  alignas(32) float depth[kReceiverBlock];
+  const __m256d ux = _mm256_set1_pd(r.ux), uy = _mm256_set1_pd(r.uy), uz = _mm256_set1_pd(r.uz);
+  const __m256d vx = _mm256_set1_pd(r.vx), vy = _mm256_set1_pd(r.vy), vz = _mm256_set1_pd(r.vz);
+  const __m256d dx = _mm256_set1_pd(r.dx), dy = _mm256_set1_pd(r.dy), dz = _mm256_set1_pd(r.dz);
+  const __m256d u0 = _mm256_set1_pd(r.u0), v0 = _mm256_set1_pd(r.v0), inv = _mm256_set1_pd(r.inv);
+  const __m256d off = _mm256_set1_pd(r.offset), zero = _mm256_setzero_pd();
+  const __m256d nu = _mm256_set1_pd(r.nu), nv = _mm256_set1_pd(r.nv);
+  const __m128i nu_i = _mm_set1_epi32(r.nu), tiles_nu = _mm_set1_epi32(r.tiles_nu);
+  const __m128i none = _mm_set1_epi32(-1);
+  long j = 0;
+  for (; j + 4 <= n; j += 4) {
+    const float* p = points + 3 * (first + j);
+    const __m256d x = _mm256_cvtps_pd(_mm_set_ps(p[9], p[6], p[3], p[0]));
+    const __m256d y = _mm256_cvtps_pd(_mm_set_ps(p[10], p[7], p[4], p[1]));
+    const __m256d z = _mm256_cvtps_pd(_mm_set_ps(p[11], p[8], p[5], p[2]));
+    const __m256d fu = _mm256_floor_pd(_mm256_mul_pd(_mm256_sub_pd(along_avx2(x, y, z, ux, uy, uz), u0), inv));
+    const __m256d fv = _mm256_floor_pd(_mm256_mul_pd(_mm256_sub_pd(along_avx2(x, y, z, vx, vy, vz), v0), inv));
+    const __m256d d = along_avx2(x, y, z, dx, dy, dz);
+    // On the map (false for NaN: no surface).
+    const __m256d in = _mm256_and_pd(
+        _mm256_and_pd(_mm256_cmp_pd(fu, zero, _CMP_GE_OQ), _mm256_cmp_pd(fu, nu, _CMP_LT_OQ)),
+        _mm256_and_pd(_mm256_cmp_pd(fv, zero, _CMP_GE_OQ), _mm256_cmp_pd(fv, nv, _CMP_LT_OQ)));
+    // The mask's lanes as 32-bit all-ones or zero (an all-ones double is a NaN with its sign
+    // set, and converts to one).
+    __m128i keep = _mm_srai_epi32(_mm_castps_si128(_mm256_cvtpd_ps(in)), 31);
+    if (r.only) {
+      const uint8_t* o = r.only + first + j;
+      keep = _mm_and_si128(keep, _mm_cmpgt_epi32(_mm_set_epi32(o[3], o[2], o[1], o[0]),
+                                                 _mm_setzero_si128()));
+    }
+    const __m256d fu_in = _mm256_and_pd(fu, in), fv_in = _mm256_and_pd(fv, in);
+    const __m128i tu = _mm256_cvttpd_epi32(fu_in), tv = _mm256_cvttpd_epi32(fv_in);
+    const __m128i t = _mm_add_epi32(_mm_mullo_epi32(tv, nu_i), tu);
+    const __m128i tl = _mm_add_epi32(_mm_mullo_epi32(_mm_srli_epi32(tv, 2), tiles_nu),
+                                     _mm_srli_epi32(tu, 2));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(texel + first + j), _mm_blendv_epi8(none, t, keep));
+    _mm_store_si128(reinterpret_cast<__m128i*>(tile + j), _mm_blendv_epi8(none, tl, keep));
+    _mm256_storeu_pd(key + first + j, _mm256_add_pd(d, off));
+    _mm_store_ps(depth + j, _mm256_cvtpd_ps(d));
+  }
+  if (j < n) {  // the block's last pixels, one by one
+    find_receivers(r, points, first + j, n - j, texel, key, low);
+    n = j;
+  }
+  lower_tiles(tile, depth, n, low);
+}
+#endif
 
 // Voxel centres to texel coordinates and depth towards the light, in floats.
 struct TexelTransform {
@@ -292,13 +374,16 @@ struct TexelTransform {
 };
 
 // Splats voxels first … last − 1 of `centres`: their texel coordinates and depths, then the
-// ones above their tile's threshold, compacted (a branch per voxel mispredicts), one by one.
+// ones above their tile's threshold, compacted (a branch per voxel mispredicts), one by one. The
+// tests are a pass of their own: compacting as they are made chained every voxel's store to
+// the previous one's threshold load (measured: the culling took as long as the splatting).
 #define PLENILLUM_SPLAT_RANGE(SPLAT)                                                   \
   constexpr int kChunk = 256;                                                          \
   float cus[kChunk], cvs[kChunk], depths[kChunk];                                      \
+  uint8_t above[kChunk];                                                               \
+  int order[kChunk];                                                                   \
   for (long b0 = first; b0 < last; b0 += kChunk) {                                     \
     const int n = int(std::min<long>(kChunk, last - b0));                              \
-    int kept = 0;                                                                      \
     for (int i = 0; i < n; ++i) {                                                      \
       const float* c = centres + 3 * (b0 + i);                                         \
       const float cu = ((c[0] * t.ux + c[1] * t.uy + c[2] * t.uz) - t.u0) * t.inv;     \
@@ -306,10 +391,15 @@ struct TexelTransform {
       const float depth = c[0] * t.dx + c[1] * t.dy + c[2] * t.dz;                     \
       const int tu = std::clamp(floor_int(cu) / kTile, 0, tiles.nu - 1);              \
       const int tv = std::clamp(floor_int(cv) / kTile, 0, tiles.nv - 1);              \
-      cus[kept] = cu, cvs[kept] = cv, depths[kept] = depth;                            \
-      kept += depth > tiles.threshold[size_t(tv) * tiles.nu + tu] ? 1 : 0;             \
+      cus[i] = cu, cvs[i] = cv, depths[i] = depth;                                     \
+      above[i] = depth > tiles.threshold[size_t(tv) * tiles.nu + tu] ? 1 : 0;          \
     }                                                                                  \
-    for (int i = 0; i < kept; ++i) SPLAT(f, cus[i], cvs[i], depths[i], map, nu);       \
+    int kept = 0;                                                                      \
+    for (int i = 0; i < n; ++i) order[kept] = i, kept += above[i];                     \
+    for (int k = 0; k < kept; ++k) {                                                   \
+      const int i = order[k];                                                          \
+      SPLAT(f, cus[i], cvs[i], depths[i], map, nu);                                    \
+    }                                                                                  \
   }
 
 void splat_range(const TexelTransform& t, const Footprint& f, const ReceiverTiles& tiles,
@@ -326,16 +416,14 @@ __attribute__((target("avx2"))) void splat_range_avx2(const TexelTransform& t, c
 #endif
 #undef PLENILLUM_SPLAT_RANGE
 
-// Splats every boundary voxel with an empty face towards the light (a ray from the light enters
-// a solid region only through such a face, so the others never set a texel: about a third of
-// the boundary is skipped). The voxels come grouped by their empty faces, so the groups that
-// face the light are whole ranges: no per-voxel test. Each thread splats a share of the voxels
-// into its own map (`depth`, then `extra`); a look-up takes the max over them (cheaper than
-// merging the maps: only the receivers' texels are read).
-void splat_boundary(const VisibilityHull& hull, const MapFrame& m, const ReceiverTiles& tiles,
-                    std::vector<float>& depth, std::vector<std::vector<float>>& extra) {
-  const float none = -std::numeric_limits<float>::infinity();
-  depth.assign(size_t(m.nu) * m.nv, none);
+// Splats this thread's share of the boundary voxels with an empty face towards the light into
+// its own map (a ray from the light enters a solid region only through such a face, so the
+// others never set a texel: about a third of the boundary is skipped). The voxels come grouped
+// by their empty faces, so the groups that face the light are whole ranges: no per-voxel test.
+// A look-up takes the max over the threads' maps (cheaper than merging them: only the
+// receivers' texels are read). Orphaned `for nowait`: every thread of the region calls it.
+void splat_share(const VisibilityHull& hull, const MapFrame& m, const ReceiverTiles& tiles,
+                 float* map) {
   const Footprint f = footprint(hull.grid, m);
   const Vec3 d = m.d;
   const uint8_t facing = uint8_t((d.x < 0 ? 1 : d.x > 0 ? 2 : 0) | (d.y < 0 ? 4 : d.y > 0 ? 8 : 0) |
@@ -345,61 +433,106 @@ void splat_boundary(const VisibilityHull& hull, const MapFrame& m, const Receive
 #if defined(__x86_64__)
   static const bool avx2 = __builtin_cpu_supports("avx2");
 #endif
-#pragma omp parallel
-  {
-    std::vector<float>* mine = &depth;
-#pragma omp single
-    extra.resize(size_t(std::max(0, omp_get_num_threads() - 1)));
-    if (omp_get_thread_num() > 0) {
-      mine = &extra[size_t(omp_get_thread_num() - 1)];
-      mine->assign(depth.size(), none);
-    }
-    float* map = mine->data();
-    for (int faces = 1; faces < 64; ++faces) {
-      if (!(faces & facing)) continue;
-      const long first = long(hull.face_groups[size_t(faces)]),
-                 last = long(hull.face_groups[size_t(faces) + 1]);
+  for (int faces = 1; faces < 64; ++faces) {
+    if (!(faces & facing)) continue;
+    const long first = long(hull.face_groups[size_t(faces)]),
+               last = long(hull.face_groups[size_t(faces) + 1]);
 #pragma omp for schedule(dynamic, 8) nowait
-      for (long b = first; b < last; b += 256) {
-        const long end = std::min(last, b + 256);
+    for (long b = first; b < last; b += 256) {
+      const long end = std::min(last, b + 256);
 #if defined(__x86_64__)
-        if (avx2) {
-          splat_range_avx2(to_texels, f, tiles, hull.boundary.data(), b, end, map, nu);
-          continue;
-        }
-#endif
-        splat_range(to_texels, f, tiles, hull.boundary.data(), b, end, map, nu);
+      if (avx2) {
+        splat_range_avx2(to_texels, f, tiles, hull.boundary.data(), b, end, map, nu);
+        continue;
       }
+#endif
+      splat_range(to_texels, f, tiles, hull.boundary.data(), b, end, map, nu);
     }
   }
 }
 
 }  // namespace
 
+void DirectionalShadowMap::prepare(const VisibilityHull& hull, long pixels) {
+  const size_t threads = size_t(std::max(1, omp_get_max_threads()));
+  texel_.resize(size_t(pixels));
+  key_.resize(size_t(pixels));
+  if (maps_.size() < threads) maps_.resize(threads);
+  if (lows_.size() < threads) lows_.resize(threads);
+  // The most tiles any direction's map needs: the box's projection is no wider than its diagonal.
+  const VoxelGrid& g = hull.grid;
+  if (hull.boundary.empty()) return;  // (build looks nothing up)
+  const double diagonal = g.cell * std::sqrt(double(g.nx) * g.nx + double(g.ny) * g.ny + double(g.nz) * g.nz);
+  const long texels = long(std::ceil(diagonal / (0.5 * g.cell))) + 2 + kStencil;
+  const long tiles = (texels + kTile - 1) / kTile;
+  threshold_.resize(size_t(tiles * tiles));
+}
+
+void DirectionalShadowMap::build(const VisibilityHull& hull, std::span<const float> points,
+                                 Vec3 direction, const uint8_t* only) {
+  const long pixels = long(points.size() / 3);
+  const float inf = std::numeric_limits<float>::infinity();
+  if (hull.boundary.empty()) {  // nothing casts a shadow (and the grid may have no size)
+#pragma omp for schedule(static)
+    for (long i = 0; i < pixels; ++i) texel_[size_t(i)] = -1;
+    return;  // (the loop's barrier)
+  }
+  // Every thread makes the same frame (a few dot products) rather than waiting for one to.
+  const MapFrame m = map_frame(hull.grid, normalize(direction));
+  const double offset = shadow_ray_offset(hull);
+  const int tiles_nu = (m.nu + kTile - 1) / kTile, tiles_nv = (m.nv + kTile - 1) / kTile;
+  team_.store(omp_get_num_threads(), std::memory_order_relaxed);  // the same value from all
+  const size_t me = size_t(omp_get_thread_num());
+  std::vector<float>& low = lows_[me];
+  low.assign(size_t(tiles_nu) * tiles_nv, inf);
+  // Each thread clears its own map: the clearing is shared too.
+  maps_[me].assign(size_t(m.nu) * m.nv, -inf);
+  // Each pixel's texel and comparison key, and each tile's lowest receiver.
+  const ReceiverFrame frame(m, offset, tiles_nu, only);
+  const long blocks = (pixels + kReceiverBlock - 1) / kReceiverBlock;
+#pragma omp for schedule(dynamic, 8) nowait
+  for (long b = 0; b < blocks; ++b) {
+    const long first = b * kReceiverBlock, n = std::min(kReceiverBlock, pixels - first);
+#if defined(__x86_64__)
+    if (receivers_avx2_ok()) {
+      find_receivers_avx2(frame, points.data(), first, n, texel_.data(), key_.data(), low.data());
+      continue;
+    }
+#endif
+    find_receivers(frame, points.data(), first, n, texel_.data(), key_.data(), low.data());
+  }
+#pragma omp barrier
+  // Each tile's threshold: the lowest receiver over the threads and its 3×3 neighbourhood, raised
+  // by the offset less a hair for the float rounding of depths the look-up compares in double.
+  const float raise = float(offset * (1 - 1e-3));
+  const int team = omp_get_num_threads();
+#pragma omp for schedule(dynamic, 16)
+  for (int tv = 0; tv < tiles_nv; ++tv)
+    for (int tu = 0; tu < tiles_nu; ++tu) {
+      float lowest = inf;
+      for (int t = 0; t < team; ++t)
+        for (int b = std::max(0, tv - 1); b <= std::min(tiles_nv - 1, tv + 1); ++b)
+          for (int a = std::max(0, tu - 1); a <= std::min(tiles_nu - 1, tu + 1); ++a)
+            lowest = std::min(lowest, lows_[size_t(t)][size_t(b) * tiles_nu + a]);
+      threshold_[size_t(tv) * tiles_nu + tu] = lowest + raise;
+    }
+  splat_share(hull, m, {tiles_nu, tiles_nv, threshold_.data()}, maps_[me].data());
+#pragma omp barrier
+}
+
 void hull_visibility(const VisibilityHull& hull, std::span<const float> points, Vec3 direction,
                      const uint8_t* only, std::vector<float>& visibility) {
   const long pixels = long(points.size() / 3);
-  visibility.assign(size_t(pixels), 1.f);
-  if (hull.boundary.empty()) return;
-  static thread_local ShadowMapBuffers buffers;
-  const MapFrame m = map_frame(hull.grid, normalize(direction));
-  const double offset = shadow_ray_offset(hull);
-  find_receivers(m, offset, points, only, buffers.texel, buffers.tiles);
-  splat_boundary(hull, m, buffers.tiles, buffers.depth, buffers.extra);
-  const float* map = buffers.depth.data();
-  // (A reference: inside the parallel loop the thread_local name would be each worker's own.)
-  const std::vector<std::vector<float>>& extra = buffers.extra;
-  const float* other = extra.empty() ? nullptr : extra[0].data();
-  const int32_t* texel = buffers.texel.data();
-#pragma omp parallel for schedule(static)
-  for (long i = 0; i < pixels; ++i) {
-    if (texel[i] < 0) continue;
-    float top = map[texel[i]];
-    if (other) top = std::max(top, other[texel[i]]);
-    for (size_t e = 1; e < extra.size(); ++e) top = std::max(top, extra[e][size_t(texel[i])]);
-    const float* p = points.data() + 3 * i;
-    visibility[size_t(i)] =
-        top > double(p[0]) * m.d.x + double(p[1]) * m.d.y + double(p[2]) * m.d.z + offset ? 0.f : 1.f;
+  visibility.resize(size_t(pixels));
+  static thread_local DirectionalShadowMap kept;
+  // (A reference: inside the parallel region the thread_local name would be each worker's own.)
+  DirectionalShadowMap& map = kept;
+  map.prepare(hull, pixels);
+#pragma omp parallel
+  {
+    map.build(hull, points, direction, only);
+#pragma omp for schedule(static)
+    for (long i = 0; i < pixels; ++i) visibility[size_t(i)] = map.lit(i) ? 1.f : 0.f;
   }
 }
 

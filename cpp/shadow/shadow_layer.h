@@ -7,6 +7,8 @@
 // the seed's method unchanged.
 #pragma once
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -33,6 +35,46 @@ std::vector<uint8_t> decode_selector(std::span<const uint8_t> bytes, size_t pixe
 // empty. Errors name `where`.
 ShadowLayer shadow_layer_from_sections(std::span<const uint8_t> hull, std::span<const uint8_t> selector,
                                        size_t pixels, const std::string& where);
+
+// An orthographic shadow map of the hull for one distant light (`direction` towards it, core
+// frame), for the surface points ([pixel][xyz]) it is looked up at: one splat per boundary voxel
+// and one look-up per pixel, rather than a ray march per pixel (docs/shadows.md, "Relighting").
+// build() is called by *every* thread of the innermost enclosing OpenMP parallel region (its
+// loops are orphaned work-sharing constructs; outside a region it runs on the calling thread
+// alone) and ends with a barrier, so a relight can build the map and then use it in the same
+// region: one fork and a few barriers per light instead of one parallel region per step, which
+// on a busy 2-core machine each wait for a thread that another process has taken.
+class DirectionalShadowMap {
+ public:
+  // Sizes the buffers shared by the threads for `pixels` surface points and any direction:
+  // called on the thread that then opens the parallel region, before it (so build needs no
+  // barrier of its own to size them).
+  void prepare(const VisibilityHull& hull, long pixels);
+
+  // `only` ([pixel], may be null): the pixels looked up; lit() is true at the others, at
+  // pixels without a surface (NaN) and off the map.
+  void build(const VisibilityHull& hull, std::span<const float> points, Vec3 direction,
+             const uint8_t* only);
+
+  // Whether the light reaches surface point `pixel`: no solid voxel lies beyond the shadow-ray
+  // offset along the ray towards it (as hull_ray_clear decides, within a voxel at edges).
+  bool lit(long pixel) const {
+    const int32_t t = texel_[size_t(pixel)];
+    if (t < 0) return true;
+    float top = maps_[0][size_t(t)];
+    const int team = team_.load(std::memory_order_relaxed);
+    for (int m = 1; m < team; ++m) top = std::max(top, maps_[size_t(m)][size_t(t)]);
+    return !(top > key_[size_t(pixel)]);
+  }
+
+ private:
+  std::vector<int32_t> texel_;  // [pixel]: its texel; −1 where it is not looked up
+  std::vector<double> key_;     // [pixel]: its depth towards the light plus the offset
+  std::vector<std::vector<float>> maps_;  // per thread: the depth nearest the light per texel
+  std::vector<std::vector<float>> lows_;  // per thread: its receivers' lowest depth per tile
+  std::vector<float> threshold_;          // per tile: voxels no deeper shadow nothing looked up
+  std::atomic<int> team_{1};              // threads of the last build: the maps lit() reads
+};
 
 // Visibility of one distant light (`direction` towards it, core frame) at every surface point
 // (points [pixel][xyz]): 0 where a solid voxel of the hull lies beyond the shadow-ray offset
