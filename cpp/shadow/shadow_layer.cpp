@@ -152,10 +152,12 @@ Footprint footprint(const VoxelGrid& g, const MapFrame& m) {
   return f;
 }
 
-// Receivers' lowest depths, per tile of kTile × kTile texels, each lowered to its 3×3
-// neighbourhood's (a footprint reaches under 2 texels from its voxel's centre) and raised by the
-// shadow-ray offset: a voxel whose depth does not exceed its tile's threshold shadows no point
-// looked up under its footprint, and is not splatted (about a third of them on the demo's hull).
+// Receivers' lowest depths, per tile of kTile × kTile texels, each lowered to the lowest of the
+// 2×2 tiles from it (a voxel's 4×4 stencil starting in a tile lies within those) and raised by
+// the shadow-ray offset: a voxel whose depth does not exceed the threshold of the tile its
+// stencil starts in shadows no point looked up under its footprint, and is not splatted (54 %
+// of the voxels facing the light on the demo's hull; the tile of the voxel's centre and its
+// 3×3 neighbourhood, as before, culled 42 %).
 constexpr int kTile = 4;
 struct ReceiverTiles {
   int nu = 0, nv = 0;
@@ -389,8 +391,9 @@ struct TexelTransform {
       const float cu = ((c[0] * t.ux + c[1] * t.uy + c[2] * t.uz) - t.u0) * t.inv;     \
       const float cv = ((c[0] * t.vx + c[1] * t.vy + c[2] * t.vz) - t.v0) * t.inv;     \
       const float depth = c[0] * t.dx + c[1] * t.dy + c[2] * t.dz;                     \
-      const int tu = std::clamp(floor_int(cu) / kTile, 0, tiles.nu - 1);              \
-      const int tv = std::clamp(floor_int(cv) / kTile, 0, tiles.nv - 1);              \
+      const int i0 = -floor_int(-(cu - f.hu - 0.5f)), j0 = -floor_int(-(cv - f.hv - 0.5f)); \
+      const int tu = std::clamp(i0 / kTile, 0, tiles.nu - 1);                          \
+      const int tv = std::clamp(j0 / kTile, 0, tiles.nv - 1);                          \
       cus[i] = cu, cvs[i] = cv, depths[i] = depth;                                     \
       above[i] = depth > tiles.threshold[size_t(tv) * tiles.nu + tu] ? 1 : 0;          \
     }                                                                                  \
@@ -457,6 +460,7 @@ void DirectionalShadowMap::prepare(const VisibilityHull& hull, long pixels) {
   const size_t threads = size_t(std::max(1, omp_get_max_threads()));
   texel_.resize(size_t(pixels));
   key_.resize(size_t(pixels));
+  lit_.resize(size_t(pixels));
   if (maps_.size() < threads) maps_.resize(threads);
   if (lows_.size() < threads) lows_.resize(threads);
   // The most tiles any direction's map needs: the box's projection is no wider than its diagonal.
@@ -474,7 +478,7 @@ void DirectionalShadowMap::build(const VisibilityHull& hull, std::span<const flo
   const float inf = std::numeric_limits<float>::infinity();
   if (hull.boundary.empty()) {  // nothing casts a shadow (and the grid may have no size)
 #pragma omp for schedule(static)
-    for (long i = 0; i < pixels; ++i) texel_[size_t(i)] = -1;
+    for (long i = 0; i < pixels; ++i) lit_[size_t(i)] = 1;
     return;  // (the loop's barrier)
   }
   // Every thread makes the same frame (a few dot products) rather than waiting for one to.
@@ -502,7 +506,7 @@ void DirectionalShadowMap::build(const VisibilityHull& hull, std::span<const flo
     find_receivers(frame, points.data(), first, n, texel_.data(), key_.data(), low.data());
   }
 #pragma omp barrier
-  // Each tile's threshold: the lowest receiver over the threads and its 3×3 neighbourhood, raised
+  // Each tile's threshold: the lowest receiver over the threads and its 2×2 tiles, raised
   // by the offset less a hair for the float rounding of depths the look-up compares in double.
   const float raise = float(offset * (1 - 1e-3));
   const int team = omp_get_num_threads();
@@ -511,13 +515,17 @@ void DirectionalShadowMap::build(const VisibilityHull& hull, std::span<const flo
     for (int tu = 0; tu < tiles_nu; ++tu) {
       float lowest = inf;
       for (int t = 0; t < team; ++t)
-        for (int b = std::max(0, tv - 1); b <= std::min(tiles_nv - 1, tv + 1); ++b)
-          for (int a = std::max(0, tu - 1); a <= std::min(tiles_nu - 1, tu + 1); ++a)
+        for (int b = tv; b <= std::min(tiles_nv - 1, tv + 1); ++b)
+          for (int a = tu; a <= std::min(tiles_nu - 1, tu + 1); ++a)
             lowest = std::min(lowest, lows_[size_t(t)][size_t(b) * tiles_nu + a]);
       threshold_[size_t(tv) * tiles_nu + tu] = lowest + raise;
     }
   splat_share(hull, m, {tiles_nu, tiles_nv, threshold_.data()}, maps_[me].data());
 #pragma omp barrier
+  // Each pixel's answer, while the maps are still in the cache (looked up later, between the
+  // coefficient maps a relight streams, each look-up missed it).
+#pragma omp for schedule(dynamic, 8192)
+  for (long i = 0; i < pixels; ++i) lit_[size_t(i)] = look_up(i);
 }
 
 void hull_visibility(const VisibilityHull& hull, std::span<const float> points, Vec3 direction,

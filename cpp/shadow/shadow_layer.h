@@ -58,7 +58,10 @@ class DirectionalShadowMap {
 
   // Whether the light reaches surface point `pixel`: no solid voxel lies beyond the shadow-ray
   // offset along the ray towards it (as hull_ray_clear decides, within a voxel at edges).
-  bool lit(long pixel) const {
+  bool lit(long pixel) const { return lit_[size_t(pixel)]; }
+
+ private:
+  bool look_up(long pixel) const {
     const int32_t t = texel_[size_t(pixel)];
     if (t < 0) return true;
     float top = maps_[0][size_t(t)];
@@ -67,7 +70,7 @@ class DirectionalShadowMap {
     return !(top > key_[size_t(pixel)]);
   }
 
- private:
+  std::vector<uint8_t> lit_;    // [pixel]: 1 where the light reaches it
   std::vector<int32_t> texel_;  // [pixel]: its texel; −1 where it is not looked up
   std::vector<double> key_;     // [pixel]: its depth towards the light plus the offset
   std::vector<std::vector<float>> maps_;  // per thread: the depth nearest the light per texel
