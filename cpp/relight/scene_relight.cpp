@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include <omp.h>
+
 #include "capture/manifest.h"
 #include "relight/environment.h"
 #include "relight/relight.h"
@@ -336,15 +338,43 @@ void shadowed_distant_maps(const CoefficientMaps& maps, std::span<const Light> l
   }
 }
 
-// A light or two from whole maps at every pixel (relight_scene's common case), in one parallel
-// region: per light, its shadow map built by every thread, then each block of pixels relit by
-// that light's weights (the SH kernel's weighted sum) and shadowed while the block is still in
-// the cache. Against a weighted sum, a shadow map and a pass that multiplies, each its own
-// parallel region with a buffer of visibility between them, this is one fork and three barriers
-// per light: on 2 cores every region's end waits for the slower thread (measured, at 1024×256:
-// bench/README.md, "Shadow layer").
+// Pixels per block of the shadowed directional relight: the SH kernel's weighted sum of a block,
+// then its occluded pixels zeroed while it is still in the cache.
 constexpr long kShadowBlock = 2048;
 
+// One light on one or two threads: the last thread builds the shadow map alone (in a region of
+// its own, whose barriers are its own) while the others sum the SH blocks, then it takes the
+// blocks that are left; then the occluded pixels are zeroed. On two cores the build is compute
+// and scales 1.25× over both threads, the sum is memory-bound: side by side they finish
+// sooner than one after the other on both (1024×256: 3.7 against 4.9 ms, load 0.9–2.3).
+void built_beside_the_sum(const CoefficientMaps& maps, const kernel::RgbTerms<float>& terms,
+                          Vec3 dir, const SurfacePoints& points, const ShadowLayer& layer,
+                          DirectionalShadowMap& map, Image& out) {
+  const long pixels = long(maps.pixels()), blocks = (pixels + kShadowBlock - 1) / kShadowBlock;
+  float* rgb = out.pixels.data();
+#pragma omp parallel
+  {
+    if (omp_get_thread_num() == omp_get_num_threads() - 1) {
+#pragma omp parallel num_threads(1)
+      map.build(layer.hull, points.xyz, dir, layer.traced.data());
+    }
+#pragma omp for schedule(dynamic, 1)
+    for (long b = 0; b < blocks; ++b) {
+      const long p0 = b * kShadowBlock, n = std::min(kShadowBlock, pixels - p0);
+      kernel::weighted_sum_rgb(terms, p0, n, rgb + 3 * p0, false);
+    }
+#pragma omp for schedule(static)
+    for (long p = 0; p < pixels; ++p)
+      if (!map.lit(p)) rgb[3 * p] = rgb[3 * p + 1] = rgb[3 * p + 2] = 0.f;
+  }
+}
+
+// A light or two from whole maps at every pixel (relight_scene's common case), in one parallel
+// region: per light, its shadow map built by every thread, then each block of pixels relit by
+// that light's weights and shadowed. Against a weighted sum, a shadow map and a pass that
+// multiplies, each its own parallel region with a buffer of visibility between them, this is one
+// fork and four barriers per light (bench/README.md, "Shadow layer"). One light on two threads
+// or fewer: built_beside_the_sum.
 void shadowed_directional_maps(const CoefficientMaps& maps, std::span<const DistantSample> samples,
                                const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
   const long pixels = long(maps.pixels());
@@ -368,6 +398,10 @@ void shadowed_directional_maps(const CoefficientMaps& maps, std::span<const Dist
   const long blocks = (pixels + kShadowBlock - 1) / kShadowBlock;
   float* rgb = out.pixels.data();
   map.prepare(layer.hull, pixels);
+  if (samples.size() == 1 && omp_get_max_threads() <= 2) {
+    built_beside_the_sum(maps, terms[0], samples[0].dir, points, layer, map, out);
+    return;
+  }
 #pragma omp parallel
   {
     std::vector<float> scratch;  // a later light's block, before it is added
