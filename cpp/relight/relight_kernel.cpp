@@ -186,39 +186,49 @@ void weighted_sum(float* acc, const uint16_t* const* maps, const float* w, int c
   weighted_sum_f16(acc, maps, w, count, n);
 }
 
+constexpr long kChunk = 1024;
+
+// One chunk of weighted_sum_rgb: its three accumulators, then interleaved into rgb.
+template <class T>
+inline void sum_chunk(const RgbTerms<T>& terms, long first, long p0, long n, float* rgb,
+                      float (&acc)[3][kChunk], std::vector<const T*> (&ptrs)[3]) {
+  for (int c = 0; c < 3; ++c) {
+    for (size_t j = 0; j < ptrs[c].size(); ++j) ptrs[c][j] = terms.maps[c][j] + first + p0;
+    weighted_sum(acc[c], ptrs[c].data(), terms.w[c].data(), int(ptrs[c].size()), n);
+  }
+  interleave_rgb(acc[0], acc[1], acc[2], rgb + p0 * 3, n);
+}
+
 template <class T>
 void weighted_sum_rgb_chunks(const RgbTerms<T>& terms, long first, long pixels, float* rgb,
                              bool parallel) {
   // Three accumulators of a chunk (12 KiB) stay in L1 while the maps stream by. Chunks are
   // handed out dynamically: on a busy machine a thread that loses its core does not hold the
   // image back, the other takes its share.
-  constexpr long kChunk = 1024;
   const long chunks = (pixels + kChunk - 1) / kChunk;
-  auto sum_chunks = [&](bool shared) {
+  auto pointers = [&](std::vector<const T*> (&ptrs)[3]) {
+    for (int c = 0; c < 3; ++c) ptrs[c].resize(terms.maps[c].size());
+  };
+  if (!parallel || chunks <= 1) {
+    // No region at all: even one of a single thread (`parallel if (false)`) costs microseconds
+    // a call, which callers summing a block at a time inside their own parallel loop pay per
+    // block.
     alignas(64) float acc[3][kChunk];
     std::vector<const T*> ptrs[3];
-    for (int c = 0; c < 3; ++c) ptrs[c].resize(terms.maps[c].size());
-    auto chunk_sum = [&](long chunk) {
-      const long p0 = chunk * kChunk, n = std::min(kChunk, pixels - p0);
-      for (int c = 0; c < 3; ++c) {
-        for (size_t j = 0; j < ptrs[c].size(); ++j) ptrs[c][j] = terms.maps[c][j] + first + p0;
-        weighted_sum(acc[c], ptrs[c].data(), terms.w[c].data(), int(ptrs[c].size()), n);
-      }
-      interleave_rgb(acc[0], acc[1], acc[2], rgb + p0 * 3, n);
-    };
-    if (!shared) {
-      for (long chunk = 0; chunk < chunks; ++chunk) chunk_sum(chunk);
-      return;
-    }
-#pragma omp for schedule(dynamic, 8)
-    for (long chunk = 0; chunk < chunks; ++chunk) chunk_sum(chunk);
-  };
-  // Without `parallel` no region at all: even a region of one thread (`parallel if (false)`)
-  // costs microseconds a call, which callers summing a block at a time inside their own
-  // parallel loop pay per block.
-  if (!parallel || chunks <= 1) return sum_chunks(false);
+    pointers(ptrs);
+    for (long chunk = 0; chunk < chunks; ++chunk)
+      sum_chunk(terms, first, chunk * kChunk, std::min(kChunk, pixels - chunk * kChunk), rgb, acc, ptrs);
+    return;
+  }
 #pragma omp parallel
-  sum_chunks(true);
+  {
+    alignas(64) float acc[3][kChunk];
+    std::vector<const T*> ptrs[3];
+    pointers(ptrs);
+#pragma omp for schedule(dynamic, 8)
+    for (long chunk = 0; chunk < chunks; ++chunk)
+      sum_chunk(terms, first, chunk * kChunk, std::min(kChunk, pixels - chunk * kChunk), rgb, acc, ptrs);
+  }
 }
 
 }  // namespace
