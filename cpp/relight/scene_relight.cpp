@@ -373,8 +373,9 @@ void built_beside_the_sum(const CoefficientMaps& maps, const kernel::RgbTerms<fl
 // region: per light, its shadow map built by every thread, then each block of pixels relit by
 // that light's weights and shadowed. Against a weighted sum, a shadow map and a pass that
 // multiplies, each its own parallel region with a buffer of visibility between them, this is one
-// fork and four barriers per light (bench/README.md, "Shadow layer"). One light on two threads
-// or fewer: built_beside_the_sum.
+// fork for all the lights and five barriers per light (four in the map's build, one after the
+// blocks; bench/README.md, "Shadow layer"). One light on two threads or fewer:
+// built_beside_the_sum.
 void shadowed_directional_maps(const CoefficientMaps& maps, std::span<const DistantSample> samples,
                                const SurfacePoints& points, const ShadowLayer& layer, Image& out) {
   const long pixels = long(maps.pixels());
