@@ -428,7 +428,7 @@ VisibilityHull decode_hull(std::span<const uint8_t> bytes, const std::string& wh
   const long rows = long(g.nx) * g.ny;
 #pragma omp parallel for schedule(static)
   for (long r = 0; r < rows; ++r) {
-    uint64_t* row = hull.solid.data() + size_t(r) * hull.row_words;
+    uint64_t* row = hull.solid_bits.data() + size_t(r) * hull.row_words;
     for (int w = 0; w < hull.row_words; ++w) {
       const int n = std::min(64, g.nz - 64 * w);
       const uint64_t word = read_bits(bits, size_t(r) * g.nz + 64 * size_t(w));

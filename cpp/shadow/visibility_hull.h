@@ -48,7 +48,7 @@ struct VisibilityHull {
   // One bit per voxel, 1 solid. Each row along k (fixed i, j) fills whole 64-bit words, its bits
   // past nz zero, so a row's face neighbours are word operations (the boundary, the bricks) and
   // a 230×94×230 hull takes 0.6 MB instead of a byte per voxel's 5 MB.
-  std::vector<uint64_t> solid;
+  std::vector<uint64_t> solid_bits;
   int row_words = 0;
   // Empty-space skipping: bricks of kHullBrick³ voxels, each with its Chebyshev distance in
   // bricks to the nearest brick holding a solid voxel (0: it holds one; ≤ 255).
@@ -67,14 +67,14 @@ struct VisibilityHull {
   void reset(const VoxelGrid& g) {
     grid = g;
     row_words = (g.nz + 63) / 64;
-    solid.assign(size_t(g.nx) * g.ny * row_words, 0);
+    solid_bits.assign(size_t(g.nx) * g.ny * row_words, 0);
   }
-  const uint64_t* row(int i, int j) const { return solid.data() + (size_t(i) * grid.ny + j) * row_words; }
+  const uint64_t* row(int i, int j) const { return solid_bits.data() + (size_t(i) * grid.ny + j) * row_words; }
   bool solid_at(int i, int j, int k) const { return (row(i, j)[k >> 6] >> (k & 63)) & 1; }
   void set_solid(int i, int j, int k) {
-    solid[(size_t(i) * grid.ny + j) * row_words + size_t(k >> 6)] |= uint64_t(1) << (k & 63);
+    solid_bits[(size_t(i) * grid.ny + j) * row_words + size_t(k >> 6)] |= uint64_t(1) << (k & 63);
   }
-  bool empty() const { return solid.empty(); }
+  bool empty() const { return solid_bits.empty(); }
 };
 
 // Accumulates the carving rays, then makes the hull. Not thread-safe per call; each call is

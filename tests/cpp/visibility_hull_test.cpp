@@ -130,7 +130,7 @@ TEST(VisibilityHull, SectionRoundTripsAndRejectsCorruptBytes) {
   const VisibilityHull hull = carve(scene, SphereGrid(GridSpec{4, 8, GridLayout::gauss_legendre}));
   std::vector<uint8_t> bytes = encode_hull(hull);
   VisibilityHull back = decode_hull(bytes, "test.pif");
-  EXPECT_EQ(back.solid, hull.solid);
+  EXPECT_EQ(back.solid_bits, hull.solid_bits);
   EXPECT_EQ(back.brick_clearance, hull.brick_clearance);
   EXPECT_EQ(back.grid.nx, hull.grid.nx);
   std::vector<uint8_t> truncated(bytes.begin(), bytes.begin() + 20);
