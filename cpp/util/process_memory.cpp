@@ -41,6 +41,9 @@ void reserve_heap_in_huge_pages() {
 void keep_freed_memory() {
   ::mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's cap on 64-bit
   ::mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  // One arena for every thread: a worker thread's first malloc would otherwise open an arena
+  // of its own, mapped apart from the reserve below and faulted in 4 KiB at a time.
+  ::mallopt(M_ARENA_MAX, 1);
   static const bool reserved = (reserve_heap_in_huge_pages(), true);
   (void)reserved;
 }
