@@ -10,7 +10,6 @@
 
 #include "capture/capture_stack.h"
 #include "common.h"
-#include "relight/environment.h"
 #include "relight/interpolate.h"
 #include "light/lights.h"
 #include "relight/relight.h"
@@ -163,22 +162,6 @@ std::shared_ptr<const SurfacePoints> maps_points(const MapsWithMeta& maps,
       maps.meta, maps.maps.width, maps.maps.height, maps.depth, maps.source));
 }
 
-// relight_scene's plain-SH path (its branch without a shadow layer: the distant lights' folded
-// weights, then the positional lights' emitters added) into `out`, which keeps its buffer
-// between calls. relight_scene returns a fresh image each time; at 1024x512 its first touch of
-// 6 MB of new pages cost a live preview more than the relight (test_relight_into_buffer checks
-// the two give the same numbers).
-void relight_plain_into(const CoefficientMaps& maps, std::span<const Light> lights,
-                        const SurfacePoints* points, const std::string& source, Image& out,
-                        bool area_estimate) {
-  apply_weights(maps, fold_distant_lights(lights, maps.lmax), out);
-  if (!any_positional(lights)) return;
-  require_points(lights, points, source);
-  std::vector<Image> slides;
-  std::vector<Emitter> emitters = make_emitters(lights, slides, area_estimate);
-  add_emitters(maps, emitters, *points, out);
-}
-
 // `out` as an (H, W, 3) float32 C-contiguous writable array of the maps' size, or an error.
 float* output_buffer(const py::object& out, const MapsWithMeta& maps) {
   const bool is_array = py::isinstance<py::array>(out);
@@ -215,10 +198,9 @@ py::object relight_maps(MapsWithMeta& maps, const py::object& lights, const py::
     if (any_positional(ls) || shadow_layer) points = maps_points(maps, points);
     SurfacePoints none;
     const SurfacePoints* pts = points ? points.get() : &none;
-    if (!shadow_layer && (dst || area_estimate))
-      relight_plain_into(maps.maps, ls, pts, maps.source, image, area_estimate);
-    else
-      image = relight_scene(maps.maps, ls, pts, maps.source, shadow_layer);
+    // The estimate is the plain-SH preview's: with the shadow layer every sample is exact.
+    relight_scene(maps.maps, ls, pts, maps.source, shadow_layer, image,
+                  area_estimate && !shadow_layer);
     if (static_layer) add_static_layer(image, maps.static_layer, maps.maps.width);
     if (dst) std::copy(image.pixels.begin(), image.pixels.end(), dst);
   }

@@ -441,7 +441,7 @@ Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
 
 void relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
                    const SurfacePoints* points, const std::string& source,
-                   const ShadowLayer* shadows, Image& out) {
+                   const ShadowLayer* shadows, Image& out, bool area_estimate) {
   if (out.width != maps.width || out.height != maps.height || out.channels != 3)
     out = Image(maps.width, maps.height, 3);
   const bool shadowed = shadows && !shadows->empty();
@@ -468,7 +468,7 @@ void relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
   if (!any_positional(lights)) return;
   require_points(lights, points, source);
   std::vector<Image> slides;
-  std::vector<Emitter> emitters = make_emitters(lights, slides);
+  std::vector<Emitter> emitters = make_emitters(lights, slides, area_estimate);
   add_emitters(maps, emitters, *points, out, nullptr, shadowed ? shadows : nullptr);
 }
 

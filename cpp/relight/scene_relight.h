@@ -41,10 +41,11 @@ Image relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
                     const ShadowLayer* shadows = nullptr);
 // The same into `out`, resized to the maps' size when it differs: a relight per frame (a
 // preview, the bench) keeps its image rather than page in a fresh one each time (at 1024×256,
-// 3 MB of page faults cost about as much as a shadow map).
+// 3 MB of page faults cost about as much as a shadow map). area_estimate: each area light's
+// samples share one SH basis per pixel (make_emitters), a live preview's quick first image.
 void relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
                    const SurfacePoints* points, const std::string& source,
-                   const ShadowLayer* shadows, Image& out);
+                   const ShadowLayer* shadows, Image& out, bool area_estimate = false);
 
 // The distant lights of `lights` (positional ones are left out) straight from a .pif's compressed
 // tiles, at the pixels where needed[y·width + x] is 1 (null: all), into `out` (the image's size;
