@@ -48,6 +48,8 @@ struct PifHeader {
   int tiles_y() const { return (height + tile_size - 1) / tile_size; }
   int tile_count() const { return tiles_x() * tiles_y(); }
   PifTileRect tile_rect(int tile) const;
+  // Whether tile `tile` holds a pixel where needed[y·width + x] is 1 (null: every pixel).
+  bool tile_is_needed(int tile, const uint8_t* needed) const;
 };
 
 struct PifWriteOptions {

@@ -21,6 +21,16 @@ PifTileRect PifHeader::tile_rect(int tile) const {
   return r;
 }
 
+bool PifHeader::tile_is_needed(int tile, const uint8_t* needed) const {
+  if (!needed) return true;
+  const PifTileRect r = tile_rect(tile);
+  for (int y = r.y0; y < r.y0 + r.height; ++y)
+    if (std::any_of(needed + size_t(y) * width + r.x0, needed + size_t(y) * width + r.x0 + r.width,
+                    [](uint8_t v) { return v != 0; }))
+      return true;
+  return false;
+}
+
 TileHeader parse_tile_header(const uint8_t* data, size_t size, const CodecConfig& codec,
                              const std::string& where) {
   if (size < pif::kTileHeaderBytes) throw Error(where + ": payload shorter than its tile header");

@@ -194,14 +194,8 @@ void CompressedRelightable::relight_pixels(const ChannelWeights& weights, const 
   if (out.width != header_.width || out.height != header_.height || out.channels != 3)
     out = Image(header_.width, header_.height, 3);
   std::vector<int> touched;
-  for (int t = 0; t < header_.tile_count(); ++t) {
-    const PifTileRect r = header_.tile_rect(t);
-    bool any = !needed;
-    for (int y = r.y0; y < r.y0 + r.height && !any; ++y)
-      for (int x = r.x0; x < r.x0 + r.width && !any; ++x)
-        any = needed[size_t(y) * header_.width + x];
-    if (any) touched.push_back(t);
-  }
+  for (int t = 0; t < header_.tile_count(); ++t)
+    if (header_.tile_is_needed(t, needed)) touched.push_back(t);
   relight_tiles(touched, weights, needed, threads,
                 [&](int, const PifTileRect& r, const float* tile) {
                   for (int y = 0; y < r.height; ++y)

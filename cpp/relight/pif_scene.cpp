@@ -27,12 +27,7 @@ void PifScene::decode_tiles(const uint8_t* needed) {
     decoded_.assign(size_t(h.tile_count()), 0);
   }
   for (int t = 0; t < h.tile_count(); ++t) {
-    if (decoded_[size_t(t)]) continue;
-    const PifTileRect r = h.tile_rect(t);
-    bool any = !needed;
-    for (int y = r.y0; y < r.y0 + r.height && !any; ++y)
-      for (int x = r.x0; x < r.x0 + r.width && !any; ++x) any = needed[size_t(y) * h.width + x];
-    if (!any) continue;
+    if (decoded_[size_t(t)] || !h.tile_is_needed(t, needed)) continue;
     pif_.reader().decode_tile(t, *maps_);
     decoded_[size_t(t)] = 1;
   }
@@ -52,7 +47,11 @@ void PifScene::relight(std::span<const Light> lights, const uint8_t* needed, Ima
   if ((!layer_.empty() || positional) && pif_.reader().has_depth())
     points = surface_points_from_meta(h.meta, h.width, h.height, depth(), source_, needed);
   require_points(lights, &points, source_);
-  relight_distant_pixels(pif_, lights, &points, &layer_, needed, source_, out);
+  relight_distant_pixels(pif_, lights, &points, &layer_, needed, source_, out,
+                         [&]() -> const CoefficientMaps& {
+                           decode_tiles(needed);
+                           return *maps_;
+                         });
   tiles_touched_ = pif_.last_stats().tiles_touched;
   if (positional) {
     decode_tiles(needed);

@@ -1,8 +1,9 @@
 // A .pif relit under any mix of lights at the pixels a caller needs (a window, a view's bilinear
 // footprints): the distant lights straight from the compressed tiles that hold a needed pixel
 // (CompressedRelightable), shadows through the file's shadow layer at the needed pixels' surface
-// points, positional lights from the maps of those tiles alone, and the static layer added. What relight_scene does for
-// whole decoded maps; the views and the CLI's relight of a .pif go through here. What it read
+// points, positional lights and shadowed environments from the maps of those tiles alone, and
+// the static layer added. What relight_scene does for whole decoded maps; the views and the
+// CLI's relight of a .pif go through here. What it read
 // (payloads, depth, shadow layer, decoded tiles) is kept for the next call.
 #pragma once
 
@@ -47,7 +48,7 @@ class PifScene {
   ShadowLayer layer_;
   std::optional<std::vector<float>> depth_;
   std::vector<float> static_layer_;      // empty without one, or when left out
-  std::optional<CoefficientMaps> maps_;  // positional lights: the decoded tiles
+  std::optional<CoefficientMaps> maps_;  // positional lights, environments: the decoded tiles
   std::vector<uint8_t> decoded_;         // per tile: already in maps_
   int tiles_touched_ = 0;
 };

@@ -128,6 +128,20 @@ std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lm
   return out;
 }
 
+// One distant sample's SH weights per channel: its colour times its direction's basis (y is
+// scratch of the basis's size).
+ChannelWeights sample_channel_weights(const DistantSample& s, const ShBasis& basis,
+                                      std::vector<double>& y) {
+  ChannelWeights w;
+  w.lmax = basis.lmax();
+  basis.eval(s.dir, y.data());
+  for (int c = 0; c < 3; ++c) {
+    w.w[c].resize(size_t(basis.count()));
+    for (int k = 0; k < basis.count(); ++k) w.w[c][size_t(k)] = float(s.rgb[c] * y[size_t(k)]);
+  }
+  return w;
+}
+
 // Where visibility is traced: the layer's traced pixels that `only` wants (null: all of them);
 // 1 elsewhere. The buffer is the calling thread's, valid until its next call.
 const uint8_t* traced_and_wanted(const ShadowLayer& layer, const uint8_t* only) {
@@ -179,13 +193,7 @@ void shadowed_distant(Relight relight, int lmax, std::span<const Light> lights,
     }
   }
   for (const DistantSample& s : samples) {
-    ChannelWeights w;
-    w.lmax = lmax;
-    basis.eval(s.dir, y.data());
-    for (int c = 0; c < 3; ++c) {
-      w.w[c].resize(basis.count());
-      for (int k = 0; k < basis.count(); ++k) w.w[c][k] = float(s.rgb[c] * y[k]);
-    }
+    const ChannelWeights w = sample_channel_weights(s, basis, y);
     const bool in_place = first_in_place && &s == &samples.front();
     relight(w, in_place ? out : relit);
     hull_visibility(layer.hull, points.xyz, s.dir, traced, visibility);
@@ -237,11 +245,11 @@ SampleWeights sample_weights(std::span<const DistantSample> samples, const Chann
   w.per.assign(ck * samples.size(), 0.f);
   std::vector<double> y(basis.count());
   for (size_t s = 0; s < samples.size(); ++s) {
-    basis.eval(samples[s].dir, y.data());
+    const ChannelWeights one = sample_channel_weights(samples[s], basis, y);
     float* ws = w.per.data() + s * ck;
     for (int c = 0; c < channels; ++c)
       for (int k = 0; k < w.count; ++k) {
-        ws[c * w.count + k] = float(samples[s].rgb[c] * y[k]);
+        ws[c * w.count + k] = one.w[c][size_t(k)];
         w.all[c * w.count + k] += ws[c * w.count + k];
       }
   }
@@ -383,16 +391,7 @@ void shadowed_directional_maps(const CoefficientMaps& maps, std::span<const Dist
   {
     ShBasis basis(maps.lmax);
     std::vector<double> y(basis.count());
-    for (const DistantSample& s : samples) {
-      ChannelWeights w;
-      w.lmax = maps.lmax;
-      basis.eval(s.dir, y.data());
-      for (int c = 0; c < 3; ++c) {
-        w.w[c].resize(basis.count());
-        for (int k = 0; k < basis.count(); ++k) w.w[c][k] = float(s.rgb[c] * y[k]);
-      }
-      terms.push_back(map_terms(maps, w));
-    }
+    for (const DistantSample& s : samples) terms.push_back(map_terms(maps, sample_channel_weights(s, basis, y)));
   }
   static thread_local DirectionalShadowMap kept;
   DirectionalShadowMap& map = kept;  // (inside the region a thread_local name is each worker's)
@@ -474,7 +473,8 @@ void relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
 
 void relight_distant_pixels(CompressedRelightable& pif, std::span<const Light> lights,
                             const SurfacePoints* points, const ShadowLayer* shadows,
-                            const uint8_t* needed, const std::string& source, Image& out) {
+                            const uint8_t* needed, const std::string& source, Image& out,
+                            const std::function<const CoefficientMaps&()>& decoded) {
   const int lmax = pif.header().lmax;
   if (!shadows || shadows->empty()) {
     pif.relight_pixels(fold_distant_lights(lights, lmax), needed, out);
@@ -488,18 +488,9 @@ void relight_distant_pixels(CompressedRelightable& pif, std::span<const Light> l
                      lmax, lights, *points, *shadows, needed, out);
     return;
   }
-  // Many samples (an environment): the needed tiles decoded once and relit in one pass, rather
-  // than every tile relit once per sample (the demo's sky: ~70 tile relights).
-  const PifHeader& h = pif.header();
-  CoefficientMaps maps(h.width, h.height, h.lmax, h.channels);
-  for (int t = 0; t < h.tile_count(); ++t) {
-    const PifTileRect r = h.tile_rect(t);
-    bool any = !needed;
-    for (int y = r.y0; y < r.y0 + r.height && !any; ++y)
-      for (int x = r.x0; x < r.x0 + r.width && !any; ++x) any = needed[size_t(y) * h.width + x];
-    if (any) pif.reader().decode_tile(t, maps);
-  }
-  shadowed_distant_maps(maps, lights, *points, *shadows, needed, out);
+  // Many samples (an environment): the needed tiles decoded (once, by the caller) and relit in
+  // one pass, rather than every tile relit once per sample (the demo's sky: ~70 tile relights).
+  shadowed_distant_maps(decoded(), lights, *points, *shadows, needed, out);
 }
 
 }  // namespace plenillum

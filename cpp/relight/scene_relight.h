@@ -5,6 +5,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <functional>
 #include <span>
 #include <string>
 
@@ -51,8 +52,11 @@ void relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
 // tiles, at the pixels where needed[y·width + x] is 1 (null: all), into `out` (the image's size;
 // other pixels unspecified). With a shadow layer (non-empty; `points` then needed) as
 // relight_scene draws it; `source` names the input in messages.
+// `decoded()` gives the maps with every tile holding a needed pixel decoded (the caller keeps
+// them between relights): an environment's many samples are relit from those in one pass.
 void relight_distant_pixels(CompressedRelightable& pif, std::span<const Light> lights,
                             const SurfacePoints* points, const ShadowLayer* shadows,
-                            const uint8_t* needed, const std::string& source, Image& out);
+                            const uint8_t* needed, const std::string& source, Image& out,
+                            const std::function<const CoefficientMaps&()>& decoded);
 
 }  // namespace plenillum
