@@ -198,9 +198,8 @@ py::object relight_maps(MapsWithMeta& maps, const py::object& lights, const py::
     if (any_positional(ls) || shadow_layer) points = maps_points(maps, points);
     SurfacePoints none;
     const SurfacePoints* pts = points ? points.get() : &none;
-    // The estimate is the plain-SH preview's: with the shadow layer every sample is exact.
-    relight_scene(maps.maps, ls, pts, maps.source, shadow_layer, image,
-                  area_estimate && !shadow_layer);
+    // (With the shadow layer the core relights every area sample exactly: Emitter::group.)
+    relight_scene(maps.maps, ls, pts, maps.source, shadow_layer, image, area_estimate);
     if (static_layer) add_static_layer(image, maps.static_layer, maps.maps.width);
     if (dst) std::copy(image.pixels.begin(), image.pixels.end(), dst);
   }
