@@ -63,8 +63,9 @@ def _outputs_present(capture: Path) -> int:
         return 0
     names = {p.name for p in capture.iterdir() if not p.name.startswith(".")}
     images = [n for n in names if n.startswith(("frame_", "unshadowed_")) and n.endswith(".exr")]
-    skips = [n for n in names if n.endswith(".skip.json") and n != "static.skip.json"]
-    static = plan.STATIC_FILE in names or "static.skip.json" in names
+    static_skip = plan.skip_file(plan.STATIC_FILE)
+    skips = [n for n in names if n.endswith(".skip.json") and n != static_skip]
+    static = plan.STATIC_FILE in names or static_skip in names
     return len(images) + len(skips) + int(plan.DEPTH_FILE in names) + int(static)
 
 
