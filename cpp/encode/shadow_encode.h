@@ -29,7 +29,7 @@ struct ShadowEncodeOptions {
   int min_samples = 8;           // ... over at least this many significant samples
   bool unshadowed_max = true;    // S = max(f, U); false: S = U alone (the bench's ablation)
   bool never_worse = true;       // untraced where plain SH fits the pixel's own samples better
-  double plain_fit_margin = 2.25;  // ... by this factor × N/(N−K) in squared error
+  double plain_fit_margin = 1.5;   // ... by this factor × N/(N−K) in squared error
 };
 
 struct ShadowEncodeReport {
