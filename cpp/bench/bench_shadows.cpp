@@ -1,6 +1,6 @@
 // The shadow layer in the bench (docs/shadows.md): on a 200-direction attic capture with its
 // unshadowed and depth passes, the layer encoded raw and dct q30 (bytes of each part: maps,
-// hull, depth, selector), its ablation (hull off, selector off, max(f, U) off, hull resolution
+// hull, depth, selector), its ablation (hull off, selector off, max(f, U) off, anchors off, hull resolution
 // halved), beside plain SH and the raw samples interpolated, every PSNR and share of pixels
 // within 5 % against POV-Ray at the bench's off-grid directional lights; and the time of a
 // shadowed directional relight at 1024×256 beside the SH kernel's in the same run, and of the
@@ -331,13 +331,15 @@ void bench_shadows(const BenchOptions& options, const Bandwidth& bw, BenchReport
     std::string name;
     ShadowEncodeOptions o;
   };
-  std::vector<Ablation> ablations(3, {"", defaults});
+  std::vector<Ablation> ablations(4, {"", defaults});
   ablations[0].name = "ablation: selector off (every surface pixel traced), raw";
   ablations[0].o.min_agreement = 0, ablations[0].o.min_samples = 1;
   ablations[1].name = "ablation: max(f, U) off (S = U alone), raw";
   ablations[1].o.unshadowed_max = false;
   ablations[2].name = "ablation: hull resolution halved, raw";
   ablations[2].o.hull_resolution = longest / 2;
+  ablations[3].name = "ablation: one pass of shadowed rays (no anchors), raw";
+  ablations[3].o.anchor_reach = 0;
   for (const Ablation& a : ablations) {
     const ShadowEncoding enc = encode(a.name, a.o);
     const LayerFile raw = write_and_read(scratch / "shadow_ablation.pif", enc, f, projector, codec("raw", 0));

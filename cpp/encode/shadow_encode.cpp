@@ -131,8 +131,20 @@ VisibilityHull carve_hull(const CaptureStack& f, const std::vector<uint8_t>& mas
   }
   // After the shadowed rays: it looks only at the voxels they left maybe solid.
   const Manifest& m = f.manifest;
-  carver.carve_in_front_of_depth(eye, CameraRays(m.camera, m.width, m.height), m.world_frame,
-                                 m.width, m.height, points.xyz, rays);
+  const CameraRays camera(m.camera, m.width, m.height);
+  carver.carve_in_front_of_depth(eye, camera, m.world_frame, m.width, m.height, points.xyz, rays);
+  if (o.anchor_reach > 0) {
+    // Again, marking only the shadowed rays that no solid voxel near a seen surface explains
+    // (HullCarver::anchor_near_surfaces): the space behind the pillar that only such rays
+    // marked is left empty.
+    carver.anchor_near_surfaces(o.anchor_reach);
+    for (int i = 0; i < f.grid.size(); ++i) {
+      const uint8_t* mask = masks.data() + size_t(i) * pixels;
+      for (size_t p = 0; p < pixels; ++p) shadowed[p] = mask[p] == 1;
+      carver.mark_shadowed_rays(f.grid.direction(i), points.xyz, shadowed);
+    }
+    carver.carve_in_front_of_depth(eye, camera, m.world_frame, m.width, m.height, points.xyz, rays);
+  }
   return carver.finish();
 }
 

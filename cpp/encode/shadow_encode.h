@@ -23,6 +23,9 @@ namespace plenillum {
 struct ShadowEncodeOptions {
   int hull_resolution = 256;     // voxels along the hull's longest side
   double center_radius = 0.4;    // carve voxels whose centre is this close to a ray (voxels)
+  // A second pass of the shadowed rays marks only those that no solid voxel within this many
+  // voxels of a seen surface explains (0: one pass, every shadowed ray marks)
+  int anchor_reach = 12;
   double lit_ratio = 0.5;        // a sample is lit when lum(f) ≥ lit_ratio · lum(S)
   double significant = 1e-3;     // samples with lum(S) below this fraction of the peak decide nothing
   double min_agreement = 0.85;   // traced where the hull matches this share of the pixel's masks

@@ -3,6 +3,7 @@
 #include "shadow/visibility_hull.h"
 
 #include <algorithm>
+#include <type_traits>
 #include <array>
 #include <atomic>
 #include <bit>
@@ -72,8 +73,13 @@ void for_each_voxel_near_ray(const VoxelGrid& g, Vec3 o, Vec3 d, double t0, doub
   for (double t = t0; t <= t1;) {
     Vec3 c = g.center(cell[0], cell[1], cell[2]) - o;
     double along = dot(c, d);
-    if (dot(c, c) - along * along <= radius2 && along >= t0 - g.cell && along <= t1 + g.cell)
-      visit(g.index(cell[0], cell[1], cell[2]));
+    if (dot(c, c) - along * along <= radius2 && along >= t0 - g.cell && along <= t1 + g.cell) {
+      if constexpr (std::is_same_v<decltype(visit(size_t(0))), bool>) {
+        if (!visit(g.index(cell[0], cell[1], cell[2]))) return;  // the visitor has seen enough
+      } else {
+        visit(g.index(cell[0], cell[1], cell[2]));
+      }
+    }
     int a = t_next[0] < t_next[1] ? (t_next[0] < t_next[2] ? 0 : 2) : (t_next[1] < t_next[2] ? 1 : 2);
     t = t_next[a];
     cell[a] += step[a];
@@ -128,6 +134,7 @@ HullCarver::HullCarver(const VoxelGrid& grid, double center_radius)
       radius2_(center_radius * center_radius * grid.cell * grid.cell),
       seen_by_eye_(grid.count(), 0),
       maybe_solid_(grid.count(), 0),
+      surface_(grid.count(), 0),
       light_votes_(grid.count(), 0) {}
 
 void HullCarver::carve_eye_rays(Vec3 eye, std::span<const float> points,
@@ -143,8 +150,10 @@ void HullCarver::carve_eye_rays(Vec3 eye, std::span<const float> points,
     if (finite_point(p)) {
       const int vi = int((p[0] - grid_.lo.x) / grid_.cell), vj = int((p[1] - grid_.lo.y) / grid_.cell),
                 vk = int((p[2] - grid_.lo.z) / grid_.cell);
-      if (vi >= 0 && vj >= 0 && vk >= 0 && vi < grid_.nx && vj < grid_.ny && vk < grid_.nz)
+      if (vi >= 0 && vj >= 0 && vk >= 0 && vi < grid_.nx && vj < grid_.ny && vk < grid_.nz) {
         std::atomic_ref<uint8_t>(maybe_solid_[grid_.index(vi, vj, vk)]).store(1, std::memory_order_relaxed);
+        std::atomic_ref<uint8_t>(surface_[grid_.index(vi, vj, vk)]).store(1, std::memory_order_relaxed);
+      }
       Vec3 to = Vec3{p[0], p[1], p[2]} - eye;
       t1 = length(to) - 1.5 * grid_.cell;
       if (t1 <= 0) continue;
@@ -167,9 +176,66 @@ void HullCarver::carve_lit_rays(Vec3 direction, std::span<const float> points,
 
 void HullCarver::mark_shadowed_rays(Vec3 direction, std::span<const float> points,
                                     std::span<const uint8_t> shadowed) {
-  for_each_frame_ray(grid_, direction, points, shadowed, radius2_, [&](size_t v) {
-    std::atomic_ref<uint8_t>(maybe_solid_[v]).store(1, std::memory_order_relaxed);
-  });
+  const long pixels = long(shadowed.size());
+  const double offset = 2.0 * grid_.cell, far = grid_.diagonal() + grid_.cell;
+  const double cross2 = 0.75 * grid_.cell * grid_.cell;  // the voxels a ray passes through
+  const double check_from = (anchor_reach_ + 2.5) * grid_.cell;
+#pragma omp parallel for schedule(dynamic, 256)
+  for (long i = 0; i < pixels; ++i) {
+    if (!shadowed[i]) continue;
+    const float* p = points.data() + 3 * i;
+    if (!finite_point(p)) continue;
+    const Vec3 o{p[0], p[1], p[2]};
+    if (!anchored_.empty()) {
+      bool explained = false;
+      for_each_voxel_near_ray(grid_, o, direction, check_from, far, cross2, [&](size_t v) {
+        explained = anchored_[v] != 0;
+        return !explained;
+      });
+      if (explained) continue;
+    }
+    for_each_voxel_near_ray(grid_, o, direction, offset, far, radius2_, [&](size_t v) {
+      std::atomic_ref<uint8_t>(maybe_solid_[v]).store(1, std::memory_order_relaxed);
+    });
+  }
+}
+
+void HullCarver::anchor_near_surfaces(int reach) {
+  const VoxelGrid& g = grid_;
+  // Within `reach` voxels (Chebyshev) of a surface voxel: a separable running max per axis.
+  std::vector<uint8_t> near(surface_), line;
+  const int n[3] = {g.nx, g.ny, g.nz};
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<uint8_t> out(near.size(), 0);
+    const long lines = long(g.count()) / n[axis];
+#pragma omp parallel for schedule(static)
+    for (long l = 0; l < lines; ++l) {
+      int ijk[3];
+      // The line's fixed coordinates: l enumerates the other two axes.
+      const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+      ijk[a] = int(l / n[b]), ijk[b] = int(l % n[b]);
+      int last = -1 << 30;  // the last surface voxel seen along the line
+      std::vector<int> from(size_t(n[axis]));
+      for (int t = 0; t < n[axis]; ++t) {
+        ijk[axis] = t;
+        if (near[g.index(ijk[0], ijk[1], ijk[2])]) last = t;
+        from[size_t(t)] = t - last;
+      }
+      int next = 1 << 30;
+      for (int t = n[axis] - 1; t >= 0; --t) {
+        ijk[axis] = t;
+        if (near[g.index(ijk[0], ijk[1], ijk[2])]) next = t;
+        if (std::min(from[size_t(t)], next - t) <= reach) out[g.index(ijk[0], ijk[1], ijk[2])] = 1;
+      }
+    }
+    near.swap(out);
+  }
+  anchored_.assign(g.count(), 0);
+  for (size_t v = 0; v < g.count(); ++v) {
+    anchored_[v] = near[v] && maybe_solid_[v] && !seen_by_eye_[v] && light_votes_[v] == 0;
+    maybe_solid_[v] = surface_[v];
+  }
+  anchor_reach_ = reach;
 }
 
 VisibilityHull HullCarver::finish(int min_votes) const {
@@ -182,7 +248,8 @@ VisibilityHull HullCarver::finish(int min_votes) const {
     const int i = int(r / grid_.ny), j = int(r % grid_.ny);
     for (int k = 0; k < grid_.nz; ++k) {
       const size_t v = grid_.index(i, j, k);
-      if (maybe_solid_[v] && !seen_by_eye_[v] && light_votes_[v] < votes) hull.set_solid(i, j, k);
+      const bool marked = maybe_solid_[v] || (!anchored_.empty() && anchored_[v]);
+      if (marked && !seen_by_eye_[v] && light_votes_[v] < votes) hull.set_solid(i, j, k);
     }
   }
   derive_hull_acceleration(hull);

@@ -101,6 +101,15 @@ class HullCarver {
   // The same frame's shadowed pixels: the voxels their rays pass near may block the light.
   void mark_shadowed_rays(Vec3 direction, std::span<const float> points,
                           std::span<const uint8_t> shadowed);
+  // After a first pass of mark_shadowed_rays (and the depth carving): the voxels that would be
+  // solid within `reach` voxels of one holding a surface point become anchors, and every other
+  // shadowed-ray mark is forgotten. A second pass of mark_shadowed_rays then marks only the rays
+  // that cross no anchor beyond reach + 2.5 voxels from their surface point (nearer anchors may
+  // be the ray's own surface): a shadowed ray through a seen occluder is explained by it, and
+  // no longer marks the space behind the occluder that no eye ray and no lit ray reached
+  // (phantom blockers there speckled the floor behind the demo's pillar). Rays with a nearer
+  // blocker, or none seen, mark as in the first pass.
+  void anchor_near_surfaces(int reach);
   // Solid: voxels holding a surface point or crossed by a shadowed ray, that no eye ray crossed
   // and fewer than min_votes light rays did.
   VisibilityHull finish(int min_votes = 1) const;
@@ -108,7 +117,9 @@ class HullCarver {
  private:
   VoxelGrid grid_;
   double radius2_;
-  std::vector<uint8_t> seen_by_eye_, maybe_solid_;
+  std::vector<uint8_t> seen_by_eye_, maybe_solid_, surface_;
+  std::vector<uint8_t> anchored_;  // empty until anchor_near_surfaces
+  int anchor_reach_ = 0;
   std::vector<uint32_t> light_votes_;
 };
 

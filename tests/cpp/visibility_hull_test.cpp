@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "relight/positional.h"
@@ -16,18 +17,21 @@
 namespace plenillum {
 namespace {
 
-// The slab [−0.3, 0.3] × [0.8, 1.0] × [−0.3, 0.3] and the floor y = 0, x, z ∈ [−2, 2].
+// The slab [−0.3, 0.3] × [0.8, 1.0] × [−0.3, 0.3] (raised by `lift`) and the floor y = 0,
+// x, z ∈ [−2, 2].
 constexpr double kSlabLo[3] = {-0.3, 0.8, -0.3}, kSlabHi[3] = {0.3, 1.0, 0.3};
 
-bool ray_hits_slab(Vec3 o, Vec3 d) {
+bool ray_hits_slab(Vec3 o, Vec3 d, double lift = 0) {
+  const double lo[3] = {kSlabLo[0], kSlabLo[1] + lift, kSlabLo[2]},
+               hi[3] = {kSlabHi[0], kSlabHi[1] + lift, kSlabHi[2]};
   double t0 = 1e-9, t1 = 1e30;
   const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
   for (int a = 0; a < 3; ++a) {
     if (std::abs(dd[a]) < 1e-12) {
-      if (oo[a] < kSlabLo[a] || oo[a] > kSlabHi[a]) return false;
+      if (oo[a] < lo[a] || oo[a] > hi[a]) return false;
       continue;
     }
-    double ta = (kSlabLo[a] - oo[a]) / dd[a], tb = (kSlabHi[a] - oo[a]) / dd[a];
+    double ta = (lo[a] - oo[a]) / dd[a], tb = (hi[a] - oo[a]) / dd[a];
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta), t1 = std::min(t1, tb);
   }
@@ -35,13 +39,16 @@ bool ray_hits_slab(Vec3 o, Vec3 d) {
 }
 
 struct SlabScene {
+  double lift = 0;
   Vec3 eye{0.9, 3.0, -0.7};
   std::vector<float> points, rays;  // floor samples the eye sees, and the slab's top
   std::vector<Vec3> floor;
 };
 
-SlabScene make_scene() {
+SlabScene make_scene(double lift = 0) {
   SlabScene s;
+  s.lift = lift;
+  s.eye.y += lift;
   auto add = [&](Vec3 p) {
     Vec3 r = normalize(p - s.eye);
     s.points.insert(s.points.end(), {float(p.x), float(p.y), float(p.z)});
@@ -50,39 +57,55 @@ SlabScene make_scene() {
   for (int i = 0; i < 160; ++i)
     for (int j = 0; j < 160; ++j) {
       Vec3 p{-2 + 4 * (i + 0.5) / 160, 0, -2 + 4 * (j + 0.5) / 160};
-      if (ray_hits_slab(s.eye, normalize(p - s.eye))) continue;  // hidden from the eye
+      if (ray_hits_slab(s.eye, normalize(p - s.eye), lift)) continue;  // hidden from the eye
       add(p);
       s.floor.push_back(p);
     }
   for (int i = 0; i < 24; ++i)
     for (int j = 0; j < 24; ++j)
-      add(Vec3{-0.3 + 0.6 * (i + 0.5) / 24, 1.0, -0.3 + 0.6 * (j + 0.5) / 24});
+      add(Vec3{-0.3 + 0.6 * (i + 0.5) / 24, 1.0 + lift, -0.3 + 0.6 * (j + 0.5) / 24});
   return s;
 }
 
-VisibilityHull carve(const SlabScene& s, const SphereGrid& grid) {
+// The analytic masks of grid direction d: lit and shadowed floor and slab points.
+void slab_masks(const SlabScene& s, Vec3 d, std::vector<uint8_t>& lit, std::vector<uint8_t>& shadowed) {
+  const size_t n = s.points.size() / 3;
+  lit.resize(n), shadowed.resize(n);
+  for (size_t p = 0; p < n; ++p) {
+    const Vec3 x{s.points[3 * p], s.points[3 * p + 1], s.points[3 * p + 2]};
+    const bool blocked = ray_hits_slab(x + d * 1e-6, d, s.lift);
+    lit[p] = d.y > 0.05 && !blocked;
+    shadowed[p] = d.y > 0.05 && blocked;
+  }
+}
+
+// anchor_reach > 0: a second pass of the shadowed rays after anchor_near_surfaces, as the
+// encoder does (encode/shadow_encode.cpp). Without lit rays (`lit_rays` false) nothing but the
+// eye carves.
+VisibilityHull carve(const SlabScene& s, const SphereGrid& grid, int anchor_reach = 0,
+                     bool lit_rays = true) {
   HullCarver carver(hull_grid_around(s.points, 96));
   carver.carve_eye_rays(s.eye, s.points, s.rays);
-  const size_t n = s.points.size() / 3;
-  std::vector<uint8_t> lit(n), shadowed(n);
+  std::vector<uint8_t> lit, shadowed;
   for (int i = 0; i < grid.size(); ++i) {
-    const Vec3 d = grid.direction(i);
-    for (size_t p = 0; p < n; ++p) {
-      const Vec3 x{s.points[3 * p], s.points[3 * p + 1], s.points[3 * p + 2]};
-      const bool blocked = ray_hits_slab(x + d * 1e-6, d);
-      lit[p] = d.y > 0.05 && !blocked;
-      shadowed[p] = d.y > 0.05 && blocked;
+    slab_masks(s, grid.direction(i), lit, shadowed);
+    if (lit_rays) carver.carve_lit_rays(grid.direction(i), s.points, lit);
+    carver.mark_shadowed_rays(grid.direction(i), s.points, shadowed);
+  }
+  if (anchor_reach > 0) {
+    carver.anchor_near_surfaces(anchor_reach);
+    for (int i = 0; i < grid.size(); ++i) {
+      slab_masks(s, grid.direction(i), lit, shadowed);
+      carver.mark_shadowed_rays(grid.direction(i), s.points, shadowed);
     }
-    carver.carve_lit_rays(d, s.points, lit);
-    carver.mark_shadowed_rays(d, s.points, shadowed);
   }
   return carver.finish();
 }
 
-TEST(VisibilityHull, PredictsTheShadowBetweenGridDirections) {
+void expect_shadow_between_grid_directions(int anchor_reach) {
   const SlabScene scene = make_scene();
   const SphereGrid grid(GridSpec{6, 12, GridLayout::gauss_legendre});  // ~30° steps
-  const VisibilityHull hull = carve(scene, grid);
+  const VisibilityHull hull = carve(scene, grid, anchor_reach);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0, 1);
   int tested = 0, agreed = 0, shadowed = 0, shadow_found = 0;
@@ -110,6 +133,11 @@ TEST(VisibilityHull, PredictsTheShadowBetweenGridDirections) {
   EXPECT_GT(double(shadow_found) / shadowed, 0.93) << shadow_found << " of " << shadowed;
 }
 
+TEST(VisibilityHull, PredictsTheShadowBetweenGridDirections) { expect_shadow_between_grid_directions(0); }
+TEST(VisibilityHull, PredictsTheShadowBetweenGridDirectionsWithAnchors) {
+  expect_shadow_between_grid_directions(12);
+}
+
 TEST(VisibilityHull, OccludersAreSolidAndOpenSpaceIsEmpty) {
   const SlabScene scene = make_scene();
   const VisibilityHull hull = carve(scene, SphereGrid(GridSpec{6, 12, GridLayout::gauss_legendre}));
@@ -123,6 +151,42 @@ TEST(VisibilityHull, OccludersAreSolidAndOpenSpaceIsEmpty) {
   EXPECT_FALSE(solid_at({1.2, 1.5, 1.2}));   // open air the eye and the light crossed
   EXPECT_FALSE(solid_at({0.0, 0.4, -1.0}));  // air beside the slab
   EXPECT_FALSE(solid_at({-1.9, 0.9, -1.9}));  // a corner of the box no shadowed ray crossed
+}
+
+// Under a slab raised 0.8 above the floor lies space the eye never sees, more than the anchors'
+// reach (12 voxels of 0.043) from any surface. With no lit rays to carve it (what leaves the
+// demo's phantoms behind its pillar: space the sparse lit rays missed), the shadowed rays
+// from the floor mark it on their way through the slab. A second pass, in which the slab (seen
+// from above) explains those rays, leaves it empty and keeps the slab.
+TEST(VisibilityHull, AnchorsEmptyTheUnseenSpaceBehindAnOccluder) {
+  const SlabScene scene = make_scene(0.8);
+  const SphereGrid grid(GridSpec{6, 12, GridLayout::gauss_legendre});
+  const VisibilityHull one = carve(scene, grid, 0, false), two = carve(scene, grid, 12, false);
+  const VoxelGrid& g = one.grid;
+  auto count_solid = [&](const VisibilityHull& h, Vec3 lo, Vec3 hi) {
+    int solid = 0, all = 0;
+    for (int i = 0; i < g.nx; ++i)
+      for (int j = 0; j < g.ny; ++j)
+        for (int k = 0; k < g.nz; ++k) {
+          const Vec3 c = g.center(i, j, k);
+          if (c.x < lo.x || c.y < lo.y || c.z < lo.z || c.x > hi.x || c.y > hi.y || c.z > hi.z) continue;
+          ++all;
+          solid += h.solid_at(i, j, k);
+        }
+    return std::pair{solid, all};
+  };
+  // Well inside the slab, and the unseen air between it and the floor.
+  const Vec3 slab_lo{-0.25, 1.65, -0.25}, slab_hi{0.25, 1.75, 0.25};
+  const Vec3 under_lo{-0.25, 0.7, -0.25}, under_hi{0.25, 1.0, 0.25};
+  const auto [slab_one, slab_all] = count_solid(one, slab_lo, slab_hi);
+  const auto [slab_two, slab_all2] = count_solid(two, slab_lo, slab_hi);
+  const auto [under_one, under_all] = count_solid(one, under_lo, under_hi);
+  const auto [under_two, under_all2] = count_solid(two, under_lo, under_hi);
+  EXPECT_EQ(slab_one, slab_all);
+  EXPECT_EQ(slab_two, slab_all2);
+  EXPECT_GT(under_one, under_all / 3) << under_one << " of " << under_all;  // measured 501 of 1008
+  EXPECT_LT(under_two, under_all / 50) << under_two << " of " << under_all2;
+  std::printf("under the slab: %d of %d voxels solid in one pass, %d in two\n", under_one, under_all, under_two);
 }
 
 TEST(VisibilityHull, SectionRoundTripsAndRejectsCorruptBytes) {
