@@ -123,15 +123,17 @@ MapFrame map_frame(const VoxelGrid& g, Vec3 d) {
 // A voxel's footprint on the map is the hexagon spanned by its three edges projected (a
 // zonotope): a texel centre q (relative to the voxel's, in texels) is inside exactly when
 // |a_k q.u + b_k q.v| ≤ bound_k for the normal (a_k, b_k) of each projected edge — so a texel is
-// covered exactly when the ray along d through it crosses the voxel, as a traced ray would.
+// covered exactly when the ray along d through it crosses the voxel, as a traced ray would —
+// grown by the map's footprint growth on every side (kFootprintGrowth, shadow_layer.h).
 struct Footprint {
   float a[3] = {0, 0, 0}, b[3] = {0, 0, 0}, bound[3] = {1, 1, 1};
   float hu = 0, hv = 0;  // half extents, in texels
   alignas(16) float offs[3][kStencil * kStencil];  // a_k·column + b_k·row of each stencil texel
 };
 
-Footprint footprint(const VoxelGrid& g, const MapFrame& m) {
+Footprint footprint(const VoxelGrid& g, const MapFrame& m, double growth) {
   Footprint f;
+  const double grow = growth * g.cell / m.texel;  // in texels
   double e[3][2];
   const Vec3 axes[3] = {{g.cell, 0, 0}, {0, g.cell, 0}, {0, 0, g.cell}};
   for (int k = 0; k < 3; ++k)
@@ -142,13 +144,15 @@ Footprint footprint(const VoxelGrid& g, const MapFrame& m) {
     const double na = -e[k][1] / len, nb = e[k][0] / len;
     double bound = 0;
     for (int j = 0; j < 3; ++j) bound += 0.5 * std::abs(e[j][0] * na + e[j][1] * nb);
-    f.a[k] = float(na), f.b[k] = float(nb), f.bound[k] = float(bound);
+    f.a[k] = float(na), f.b[k] = float(nb), f.bound[k] = float(bound + grow);
   }
   for (int k = 0; k < 3; ++k)
     for (int r = 0; r < kStencil; ++r)
       for (int c = 0; c < kStencil; ++c) f.offs[k][r * kStencil + c] = f.a[k] * c + f.b[k] * r;
-  f.hu = float(0.5 * (std::abs(e[0][0]) + std::abs(e[1][0]) + std::abs(e[2][0])));
-  f.hv = float(0.5 * (std::abs(e[0][1]) + std::abs(e[1][1]) + std::abs(e[2][1])));
+  // The stencil starts at the first texel centre of the grown extent; the widest hexagons
+  // (4.06 texels grown) may lose their last column's rim.
+  f.hu = float(0.5 * (std::abs(e[0][0]) + std::abs(e[1][0]) + std::abs(e[2][0])) + grow);
+  f.hv = float(0.5 * (std::abs(e[0][1]) + std::abs(e[1][1]) + std::abs(e[2][1])) + grow);
   return f;
 }
 
@@ -426,8 +430,8 @@ __attribute__((target("avx2"))) void splat_range_avx2(const TexelTransform& t, c
 // A look-up takes the max over the threads' maps (cheaper than merging them: only the
 // receivers' texels are read). Orphaned `for nowait`: every thread of the region calls it.
 void splat_share(const VisibilityHull& hull, const MapFrame& m, const ReceiverTiles& tiles,
-                 float* map) {
-  const Footprint f = footprint(hull.grid, m);
+                 double growth, float* map) {
+  const Footprint f = footprint(hull.grid, m, growth);
   const Vec3 d = m.d;
   const uint8_t facing = uint8_t((d.x < 0 ? 1 : d.x > 0 ? 2 : 0) | (d.y < 0 ? 4 : d.y > 0 ? 8 : 0) |
                                  (d.z < 0 ? 16 : d.z > 0 ? 32 : 0));
@@ -520,7 +524,7 @@ void DirectionalShadowMap::build(const VisibilityHull& hull, std::span<const flo
             lowest = std::min(lowest, lows_[size_t(t)][size_t(b) * tiles_nu + a]);
       threshold_[size_t(tv) * tiles_nu + tu] = lowest + raise;
     }
-  splat_share(hull, m, {tiles_nu, tiles_nv, threshold_.data()}, maps_[me].data());
+  splat_share(hull, m, {tiles_nu, tiles_nv, threshold_.data()}, growth_, maps_[me].data());
 #pragma omp barrier
   // Each pixel's answer, while the maps are still in the cache (looked up later, between the
   // coefficient maps a relight streams, each look-up missed it).
@@ -529,13 +533,14 @@ void DirectionalShadowMap::build(const VisibilityHull& hull, std::span<const flo
 }
 
 void hull_visibility(const VisibilityHull& hull, std::span<const float> points, Vec3 direction,
-                     const uint8_t* only, std::vector<float>& visibility) {
+                     const uint8_t* only, std::vector<float>& visibility, double footprint_growth) {
   const long pixels = long(points.size() / 3);
   visibility.resize(size_t(pixels));
   static thread_local DirectionalShadowMap kept;
   // (A reference: inside the parallel region the thread_local name would be each worker's own.)
   DirectionalShadowMap& map = kept;
   map.prepare(hull, pixels);
+  map.set_footprint_growth(footprint_growth);
 #pragma omp parallel
   {
     map.build(hull, points, direction, only);
@@ -545,10 +550,11 @@ void hull_visibility(const VisibilityHull& hull, std::span<const float> points, 
 }
 
 void directional_visibility(const ShadowLayer& layer, std::span<const float> points,
-                            Vec3 direction, std::vector<float>& visibility) {
+                            Vec3 direction, std::vector<float>& visibility,
+                            double footprint_growth) {
   if (points.size() != layer.traced.size() * 3)
     throw Error("shadow layer: the surface points do not match the selector's pixels");
-  hull_visibility(layer.hull, points, direction, layer.traced.data(), visibility);
+  hull_visibility(layer.hull, points, direction, layer.traced.data(), visibility, footprint_growth);
 }
 
 }  // namespace plenillum

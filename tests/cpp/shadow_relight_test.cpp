@@ -123,7 +123,7 @@ TEST(ShadowRelight, VisibilityAgreesWithTheRayMarch) {
   const Scene s = make_scene();
   const Vec3 d = normalize(Vec3{0.35, 0.75, -0.3});
   std::vector<float> visibility;
-  directional_visibility(s.layer, s.points.xyz, d, visibility);
+  directional_visibility(s.layer, s.points.xyz, d, visibility, 0.0);  // exact: no growth
   size_t tested = 0, agreed = 0, shadowed = 0;
   for (size_t p = 0; p < visibility.size(); ++p) {
     const float* x = s.points.xyz.data() + 3 * p;

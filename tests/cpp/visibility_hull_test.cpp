@@ -238,6 +238,39 @@ TEST(ShadowLayer, ShadowMapMatchesTheRayMarch) {
   }
 }
 
+// The footprint growth (kFootprintGrowth) only widens shadows, by a fraction of a voxel: the
+// map with it shadows every floor point the exact map does, and the points it adds lie where
+// the slab's shadow, moved by at most half a voxel across the light, reaches them.
+TEST(ShadowLayer, FootprintGrowthWidensShadowsByAFractionOfAVoxel) {
+  const SlabScene scene = make_scene();
+  const VisibilityHull hull = carve(scene, SphereGrid(GridSpec{6, 12, GridLayout::gauss_legendre}));
+  std::vector<float> floor;
+  for (const Vec3& p : scene.floor) floor.insert(floor.end(), {float(p.x), float(p.y), float(p.z)});
+  std::vector<float> exact, grown;
+  size_t added_all = 0;
+  for (const Vec3 d : {Vec3{0.5, 0.6, 0.6}, Vec3{-0.6, 0.5, 0.4}, Vec3{-0.4, 0.7, -0.6}}) {
+    const Vec3 u = normalize(d);
+    hull_visibility(hull, floor, u, nullptr, exact, 0.0);
+    hull_visibility(hull, floor, u, nullptr, grown);
+    const Vec3 a = normalize(cross(u, Vec3{0, 0, 1})), b = cross(u, a);
+    for (size_t i = 0; i < scene.floor.size(); ++i) {
+      if (exact[i] < 0.5f) EXPECT_LT(grown[i], 0.5f) << "point " << i;
+      if (!(exact[i] > 0.5f && grown[i] < 0.5f)) continue;
+      ++added_all;
+      // Moved half a voxel across the light (on the plane perpendicular to it), the exact map's
+      // shadow reaches the point: the floor point moved along the light's plane keeps its depth.
+      bool reached = false;
+      for (int k = 0; k < 8 && !reached; ++k) {
+        const double t = k * M_PI / 4;
+        const Vec3 side = (a * std::cos(t) + b * std::sin(t)) * (0.5 * hull.grid.cell);
+        reached = !hull_ray_clear(hull, scene.floor[i] + side, u, shadow_ray_offset(hull), 1e9);
+      }
+      EXPECT_TRUE(reached) << "point " << i;
+    }
+  }
+  EXPECT_GT(added_all, 0u);
+}
+
 // A tilted plane seen from an eye above it: every normal is the plane's, turned towards the eye.
 TEST(ShadowLayer, SurfaceNormalsOfAPlaneFaceTheEye) {
   const int w = 16, h = 12;
@@ -310,8 +343,8 @@ TEST(ShadowLayer, ShadowMapMatchesTheRayMarchOnRandomHulls) {
     for (int r = 0; r < 6; ++r) directions.push_back(normalize(Vec3{sym(rng), sym(rng), sym(rng)}));
     std::vector<float> all, some;
     for (const Vec3 d : directions) {
-      hull_visibility(hull, points, d, nullptr, all);
-      hull_visibility(hull, points, d, only.data(), some);
+      hull_visibility(hull, points, d, nullptr, all, 0.0);  // exact: no footprint growth
+      hull_visibility(hull, points, d, only.data(), some, 0.0);
       const Vec3 a = std::abs(d.x) < 0.6 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
       const Vec3 u = normalize(cross(d, a)), v = cross(d, u);
       for (size_t p = 0; p < only.size(); ++p) {
