@@ -168,15 +168,15 @@ def test_split_bake_by_two_processes_encodes_like_one(out, baked):
 # Each Blender light type and the World on the asymmetric light scene (tests/blender/
 # light_scene.py: 64x48 from its perspective camera, 8x16 grid, 16 samples, l_max 6, depth and
 # so the unshadowed pass and the shadow layer) against Cycles at 256 samples, no gain or shift
-# fitted. Measured (dB, shadow layer; plain SH before it in brackets): sun 32.5 (32.6), point
-# 32.8 (33.1), spot 31.1 (31.1), area square 34.0 (34.1), rectangle 30.3 (29.8), disk 35.4
-# (34.9), ellipse 32.4 (31.8), world colour 31.2 (32.3), world texture 32.3 (32.9). The shadow
+# fitted. Measured (dB, shadow layer; plain SH in brackets): sun 32.7 (32.6), point 32.85
+# (33.05), spot 31.0 (31.1), area square 34.0 (34.1), rectangle 30.3 (29.8), disk 35.3 (34.9),
+# ellipse 32.4 (31.8), world colour 31.4 (32.3), world texture 32.5 (32.9). The shadow
 # layer relights a traced pixel as visibility x unshadowed shading, which loses the bounce light
 # Cycles puts into shadows; the encoder untraces the pixels whose shadowed samples hold light and
 # whose own samples plain SH explains better by a margin of 1.5 (docs/shadows.md, "Never
 # worse"). Without that rule the Sun measured 31.2, the Spot 30.1 and the square 33.3, under the
 # floors below; with a margin of 2.25 the Sun 32.3 and the World 30.9 / 32.1. The World still
-# loses 0.6-1.1 dB to plain SH (docs/shadows.md, "Where the World's loss comes from"). The
+# loses 0.4-0.9 dB to plain SH (docs/shadows.md, "Where the World's loss comes from"). The
 # rectangle close to the cube gains (its near-field shadow is traced, not band-limited). Floors
 # sit 0.3-0.4 dB under the figures. Cycles with a fixed seed renders the same pixels run after
 # run.
@@ -229,8 +229,9 @@ def test_world_texture_mapping_rotation_is_followed(lights):
 
 # The cube on a plane under a Sun of angle 0 in the middle of a 6x12 grid cell (16.6 degrees from
 # the nearest grid direction), 80x60, 16 samples, l_max 4, against Cycles at 256 samples
-# (tests/blender/check_hard_shadows.py). Measured: shadow layer 30.2 dB, 94.5 % of pixels within
-# 5 % of the peak (29.2 dB / 93.2 % with the never-worse margin of 2.25); the same capture as
+# (tests/blender/check_hard_shadows.py). Measured: shadow layer 29.8 dB, 94.5 % of pixels within
+# 5 % of the peak (30.2 dB before the shadow maps' footprint growth; 29.2 dB / 93.2 % with the
+# never-worse margin of 2.25); the same capture as
 # plain SH 26.1 dB / 87.6 %; bilinear interpolation of the raw frames 26.4 dB / 93.1 %. The
 # shadow layer's remaining error is mostly the shadow itself:
 # it is V·S, so the bounce light Cycles puts into the shadow is lost (black where Cycles has 0.1
