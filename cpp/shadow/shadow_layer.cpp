@@ -124,7 +124,7 @@ MapFrame map_frame(const VoxelGrid& g, Vec3 d) {
 // zonotope): a texel centre q (relative to the voxel's, in texels) is inside exactly when
 // |a_k q.u + b_k q.v| ≤ bound_k for the normal (a_k, b_k) of each projected edge — so a texel is
 // covered exactly when the ray along d through it crosses the voxel, as a traced ray would —
-// grown by the map's footprint growth on every side (kFootprintGrowth, shadow_layer.h).
+// grown by the map's footprint growth on every side (kShadowGrowth, visibility_hull.h).
 struct Footprint {
   float a[3] = {0, 0, 0}, b[3] = {0, 0, 0}, bound[3] = {1, 1, 1};
   float hu = 0, hv = 0;  // half extents, in texels

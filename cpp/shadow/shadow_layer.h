@@ -44,14 +44,6 @@ ShadowLayer shadow_layer_from_sections(std::span<const uint8_t> hull, std::span<
 // alone) and ends with a barrier, so a relight can build the map and then use it in the same
 // region: one fork and a few barriers per light instead of one parallel region per step, which
 // on a busy 2-core machine each wait for a thread that another process has taken.
-// How far, in voxels, a shadow map grows each voxel's footprint on every side. The carving
-// erodes a solid's boundary (a lit ray passing within 0.4 voxels of a boundary voxel's centre
-// carves it, though the solid may fill part of it), so the traced shadows came out a little
-// smaller than the captured ones: on the Blender light scene at 256×192 the sky light leaking
-// at their outlines was 1.1 % of the image's. 0.15 voxels moved the demo's off-grid light
-// 30.62 → 31.46 dB and its environment 34.16 → 34.50 dB (0.1: 31.31 / 34.46; 0.2: 31.54 /
-// 34.45, the Blender Sun 0.13 dB lower); docs/shadows.md, "Relighting".
-constexpr double kFootprintGrowth = 0.15;
 
 class DirectionalShadowMap {
  public:
@@ -69,7 +61,8 @@ class DirectionalShadowMap {
   // offset along the ray towards it (as hull_ray_clear decides, within a voxel at edges).
   bool lit(long pixel) const { return lit_[size_t(pixel)]; }
 
-  // The footprint growth of the next builds (kFootprintGrowth unless set; 0: each texel is
+  // How far the next builds grow each voxel's footprint, in voxels (kShadowGrowth unless set;
+  // 0: each texel is
   // covered exactly when the ray along the light through its centre crosses the voxel, as a
   // traced ray decides). Set before the region, like prepare.
   void set_footprint_growth(double voxels) { growth_ = voxels; }
@@ -91,7 +84,7 @@ class DirectionalShadowMap {
   std::vector<std::vector<float>> lows_;  // per thread: its receivers' lowest depth per tile
   std::vector<float> threshold_;          // per tile: voxels no deeper shadow nothing looked up
   std::atomic<int> team_{1};              // threads of the last build: the maps lit() reads
-  double growth_ = kFootprintGrowth;      // voxels
+  double growth_ = kShadowGrowth;      // voxels
 };
 
 // Visibility of one distant light (`direction` towards it, core frame) at every surface point
@@ -101,12 +94,12 @@ class DirectionalShadowMap {
 // and one look-up per pixel, rather than a march per pixel.
 void hull_visibility(const VisibilityHull& hull, std::span<const float> points, Vec3 direction,
                      const uint8_t* only, std::vector<float>& visibility,
-                     double footprint_growth = kFootprintGrowth);
+                     double footprint_growth = kShadowGrowth);
 
 // hull_visibility at the layer's traced pixels (1 elsewhere).
 void directional_visibility(const ShadowLayer& layer, std::span<const float> points,
                             Vec3 direction, std::vector<float>& visibility,
-                            double footprint_growth = kFootprintGrowth);
+                            double footprint_growth = kShadowGrowth);
 
 // Each pixel's unit surface normal from its neighbours' points ([pixel][xyz], width × height
 // pixels; the one-sided difference with the smaller step on each axis), turned towards `eye`
@@ -150,7 +143,7 @@ inline bool point_light_clear(const VisibilityHull& hull, const float* x, const 
   Vec3 d = Vec3{light[0], light[1], light[2]} - o;
   double len = length(d);
   if (len <= 0) return true;
-  return hull_ray_clear(hull, o, d * (1.0 / len), start, len);
+  return hull_ray_clear(hull, o, d * (1.0 / len), start, len, kShadowGrowth);
 }
 
 }  // namespace plenillum

@@ -391,7 +391,24 @@ void derive_hull_acceleration(VisibilityHull& hull) {
   collect_boundary(hull);
 }
 
-bool hull_ray_clear(const VisibilityHull& hull, Vec3 o, Vec3 d, double t_start, double t_end) {
+namespace {
+// Whether sample p (in voxel i, j, k) lies within `thick` voxels of a solid face neighbour.
+bool near_solid_face(const VisibilityHull& hull, Vec3 p, int i, int j, int k, double thick) {
+  const VoxelGrid& g = hull.grid;
+  const double inv = 1.0 / g.cell;
+  const double fx = (p.x - g.lo.x) * inv - i, fy = (p.y - g.lo.y) * inv - j,
+               fz = (p.z - g.lo.z) * inv - k;
+  return (fx < thick && i > 0 && hull.solid_at(i - 1, j, k)) ||
+         (fx > 1 - thick && i + 1 < g.nx && hull.solid_at(i + 1, j, k)) ||
+         (fy < thick && j > 0 && hull.solid_at(i, j - 1, k)) ||
+         (fy > 1 - thick && j + 1 < g.ny && hull.solid_at(i, j + 1, k)) ||
+         (fz < thick && k > 0 && hull.solid_at(i, j, k - 1)) ||
+         (fz > 1 - thick && k + 1 < g.nz && hull.solid_at(i, j, k + 1));
+}
+}  // namespace
+
+bool hull_ray_clear(const VisibilityHull& hull, Vec3 o, Vec3 d, double t_start, double t_end,
+                    double thickness) {
   const VoxelGrid& g = hull.grid;
   auto [b0, b1] = box_interval(g, o, d);
   double t = std::max(t_start, b0), t1 = std::min(t_end, b1);
@@ -407,6 +424,7 @@ bool hull_ray_clear(const VisibilityHull& hull, Vec3 o, Vec3 d, double t_start, 
                                  k / kHullBrick];
     if (c == 0) {
       if (hull.solid_at(i, j, k)) return false;
+      if (thickness > 0 && near_solid_face(hull, p, i, j, k, thickness)) return false;
       t += fine;
     } else {
       t += std::max(fine, (c - 1) * brick + fine);

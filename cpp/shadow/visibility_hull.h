@@ -128,10 +128,25 @@ constexpr int kHullBrick = 4;
 // the 26-neighbourhood) and the boundary voxels.
 void derive_hull_acceleration(VisibilityHull& hull);
 
+// How much thicker than its voxels the hull casts shadows, in voxels: a shadow map grows each
+// voxel's footprint by this much on every side, and a positional light's shadow ray is blocked
+// where it passes this close to a solid voxel's face. The carving erodes a solid's boundary (a
+// lit ray passing within 0.4 voxels of a boundary voxel's centre carves it, though the solid may
+// fill part of it), so the exact hull cast shadows a little smaller than the captured ones: on
+// the Blender light scene at 256×192 the sky light leaking at their outlines was 1.1 % of the
+// image's. Measured on the demo (docs/shadows.md, "Relighting"): shadow maps at 0 / 0.1 / 0.15 /
+// 0.2 voxels, off-grid light 30.62 / 31.31 / 31.46 / 31.54 dB, environment 34.16 / 34.46 / 34.50
+// / 34.45 dB, the Blender Sun 32.49 / 32.55 / 32.69 / 32.56 dB; shadow rays at 0.15 / 0.25
+// voxels, spot 37.76 → 38.03 / 38.33 dB, Fig. 8 42.53 → 42.79 / 42.84 dB, the point light
+// 45.77 → 45.79 / 45.69 and the area light 50.42 → 50.42 / 50.26 dB.
+constexpr double kShadowGrowth = 0.15;
+
 // Whether the ray origin + t·dir, t in [t_start, t_end], misses every solid voxel; a ray that
-// leaves the grid is unblocked from there on. dir must be unit.
+// leaves the grid is unblocked from there on. dir must be unit. With a `thickness` (voxels,
+// below 0.5), the ray is also blocked where a sample along it lies that close to the face of a
+// solid face neighbour of its voxel.
 bool hull_ray_clear(const VisibilityHull& hull, Vec3 origin, Vec3 dir, double t_start,
-                    double t_end);
+                    double t_end, double thickness = 0);
 
 // The distance a shadow ray starts from its surface point, so that it does not hit the voxels
 // of the surface itself: 2.5 voxels.

@@ -238,7 +238,7 @@ TEST(ShadowLayer, ShadowMapMatchesTheRayMarch) {
   }
 }
 
-// The footprint growth (kFootprintGrowth) only widens shadows, by a fraction of a voxel: the
+// The footprint growth (kShadowGrowth) only widens shadows, by a fraction of a voxel: the
 // map with it shadows every floor point the exact map does, and the points it adds lie where
 // the slab's shadow, moved by at most half a voxel across the light, reaches them.
 TEST(ShadowLayer, FootprintGrowthWidensShadowsByAFractionOfAVoxel) {
