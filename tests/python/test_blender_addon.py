@@ -197,16 +197,13 @@ def test_light_type_relights_like_cycles(lights, name):
     assert r["psnr"] >= LIGHT_FLOORS[name], (name, r)
 
 
-# The rectangle close to the cube comes out 6.5 % too bright on average with the shadow layer
-# (plain SH was within 5 %): the cube's front face, which the near-field light reaches at a
-# grazing angle, is lit where Cycles has it dim. A known defect of the shadow layer's
-# area-light path, kept visible here: this fails (strict xfail) once it is fixed.
-RECTANGLE_TOO_BRIGHT = pytest.mark.xfail(strict=True, reason="shadow layer: the rectangle area "
-                                         "light's mean radiance is 6.5 % above Cycles'")
-
-
-@pytest.mark.parametrize("name", [pytest.param(n, marks=RECTANGLE_TOO_BRIGHT)
-                                  if n == "area_rectangle" else n for n in sorted(LIGHT_FLOORS)])
+# The rectangle close to the cube comes out 4.96 % too bright on average with the shadow layer
+# (plain SH 4.0 %): the cube's faces near the light are lit brighter than Cycles has them, by
+# both methods (the near-field relight, not the shadows). It was 6.5 % (a strict xfail here)
+# until shadow rays began to be blocked within 0.15 voxels of a solid face (kShadowGrowth,
+# docs/shadows.md, "Relighting"), which darkened its too-thin shadows; it now passes with little
+# to spare.
+@pytest.mark.parametrize("name", sorted(LIGHT_FLOORS))
 def test_light_type_mean_radiance_is_cycles(lights, name):
     # Cycles' units, not a fitted gain: the mean radiance agrees within a few per cent.
     r = lights[name]
