@@ -44,7 +44,6 @@ ShadowLayer shadow_layer_from_sections(std::span<const uint8_t> hull, std::span<
 // alone) and ends with a barrier, so a relight can build the map and then use it in the same
 // region: one fork and a few barriers per light instead of one parallel region per step, which
 // on a busy 2-core machine each wait for a thread that another process has taken.
-
 class DirectionalShadowMap {
  public:
   // Sizes the buffers shared by the threads for `pixels` surface points and any direction:
@@ -62,9 +61,8 @@ class DirectionalShadowMap {
   bool lit(long pixel) const { return lit_[size_t(pixel)]; }
 
   // How far the next builds grow each voxel's footprint, in voxels (kShadowGrowth unless set;
-  // 0: each texel is
-  // covered exactly when the ray along the light through its centre crosses the voxel, as a
-  // traced ray decides). Set before the region, like prepare.
+  // 0: each texel is covered exactly when the ray along the light through its centre crosses
+  // the voxel, as a traced ray decides). Set before the region, like prepare.
   void set_footprint_growth(double voxels) { growth_ = voxels; }
 
  private:
@@ -84,7 +82,7 @@ class DirectionalShadowMap {
   std::vector<std::vector<float>> lows_;  // per thread: its receivers' lowest depth per tile
   std::vector<float> threshold_;          // per tile: voxels no deeper shadow nothing looked up
   std::atomic<int> team_{1};              // threads of the last build: the maps lit() reads
-  double growth_ = kShadowGrowth;      // voxels
+  double growth_ = kShadowGrowth;         // voxels
 };
 
 // Visibility of one distant light (`direction` towards it, core frame) at every surface point

@@ -3,12 +3,12 @@
 #include "shadow/visibility_hull.h"
 
 #include <algorithm>
-#include <type_traits>
 #include <array>
 #include <atomic>
 #include <bit>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include <omp.h>
 
@@ -89,10 +89,11 @@ void for_each_voxel_near_ray(const VoxelGrid& g, Vec3 o, Vec3 d, double t0, doub
 }
 
 // For each pixel whose mask is set, the voxels near the grid light's ray from its surface
-// point towards `direction` (from two voxels off the surface out of the grid), in parallel.
-template <class Visit>
+// point towards `direction` (from two voxels off the surface out of the grid), in parallel;
+// rays whose surface point `skip(origin)` is true for are left out.
+template <class Visit, class Skip>
 void for_each_frame_ray(const VoxelGrid& g, Vec3 direction, std::span<const float> points,
-                        std::span<const uint8_t> mask, double radius2, Visit&& visit) {
+                        std::span<const uint8_t> mask, double radius2, Visit&& visit, Skip&& skip) {
   const long pixels = long(mask.size());
   const double offset = 2.0 * g.cell, far = g.diagonal() + g.cell;
 #pragma omp parallel for schedule(dynamic, 256)
@@ -100,7 +101,9 @@ void for_each_frame_ray(const VoxelGrid& g, Vec3 direction, std::span<const floa
     if (!mask[i]) continue;
     const float* p = points.data() + 3 * i;
     if (!finite_point(p)) continue;
-    for_each_voxel_near_ray(g, Vec3{p[0], p[1], p[2]}, direction, offset, far, radius2, visit);
+    const Vec3 o{p[0], p[1], p[2]};
+    if (skip(o)) continue;
+    for_each_voxel_near_ray(g, o, direction, offset, far, radius2, visit);
   }
 }
 
@@ -169,41 +172,37 @@ void HullCarver::carve_eye_rays(Vec3 eye, std::span<const float> points,
 
 void HullCarver::carve_lit_rays(Vec3 direction, std::span<const float> points,
                                 std::span<const uint8_t> lit) {
-  for_each_frame_ray(grid_, direction, points, lit, radius2_, [&](size_t v) {
-    std::atomic_ref<uint32_t>(light_votes_[v]).fetch_add(1, std::memory_order_relaxed);
-  });
+  for_each_frame_ray(
+      grid_, direction, points, lit, radius2_,
+      [&](size_t v) { std::atomic_ref<uint32_t>(light_votes_[v]).fetch_add(1, std::memory_order_relaxed); },
+      [](Vec3) { return false; });
 }
 
 void HullCarver::mark_shadowed_rays(Vec3 direction, std::span<const float> points,
                                     std::span<const uint8_t> shadowed) {
-  const long pixels = long(shadowed.size());
-  const double offset = 2.0 * grid_.cell, far = grid_.diagonal() + grid_.cell;
+  const double far = grid_.diagonal() + grid_.cell;
   const double cross2 = 0.75 * grid_.cell * grid_.cell;  // the voxels a ray passes through
   const double check_from = (anchor_reach_ + 2.5) * grid_.cell;
-#pragma omp parallel for schedule(dynamic, 256)
-  for (long i = 0; i < pixels; ++i) {
-    if (!shadowed[i]) continue;
-    const float* p = points.data() + 3 * i;
-    if (!finite_point(p)) continue;
-    const Vec3 o{p[0], p[1], p[2]};
-    if (!anchored_.empty()) {
-      bool explained = false;
-      for_each_voxel_near_ray(grid_, o, direction, check_from, far, cross2, [&](size_t v) {
-        explained = anchored_[v] != 0;
-        return !explained;
-      });
-      if (explained) continue;
-    }
-    for_each_voxel_near_ray(grid_, o, direction, offset, far, radius2_, [&](size_t v) {
-      std::atomic_ref<uint8_t>(maybe_solid_[v]).store(1, std::memory_order_relaxed);
+  // After anchor_near_surfaces: whether an anchor on the ray explains its shadow.
+  auto explained = [&](Vec3 o) {
+    if (anchored_.empty()) return false;
+    bool found = false;
+    for_each_voxel_near_ray(grid_, o, direction, check_from, far, cross2, [&](size_t v) {
+      found = anchored_[v] != 0;
+      return !found;
     });
-  }
+    return found;
+  };
+  for_each_frame_ray(
+      grid_, direction, points, shadowed, radius2_,
+      [&](size_t v) { std::atomic_ref<uint8_t>(maybe_solid_[v]).store(1, std::memory_order_relaxed); },
+      explained);
 }
 
 void HullCarver::anchor_near_surfaces(int reach) {
   const VoxelGrid& g = grid_;
   // Within `reach` voxels (Chebyshev) of a surface voxel: a separable running max per axis.
-  std::vector<uint8_t> near(surface_), line;
+  std::vector<uint8_t> near(surface_);
   const int n[3] = {g.nx, g.ny, g.nz};
   for (int axis = 0; axis < 3; ++axis) {
     std::vector<uint8_t> out(near.size(), 0);
@@ -214,18 +213,18 @@ void HullCarver::anchor_near_surfaces(int reach) {
       // The line's fixed coordinates: l enumerates the other two axes.
       const int a = (axis + 1) % 3, b = (axis + 2) % 3;
       ijk[a] = int(l / n[b]), ijk[b] = int(l % n[b]);
-      int last = -1 << 30;  // the last surface voxel seen along the line
-      std::vector<int> from(size_t(n[axis]));
-      for (int t = 0; t < n[axis]; ++t) {
+      auto at = [&](int t) {
         ijk[axis] = t;
-        if (near[g.index(ijk[0], ijk[1], ijk[2])]) last = t;
-        from[size_t(t)] = t - last;
+        return g.index(ijk[0], ijk[1], ijk[2]);
+      };
+      // Forwards from the last near voxel behind, then backwards from the next one ahead.
+      for (int t = 0, last = -(1 << 30); t < n[axis]; ++t) {
+        if (near[at(t)]) last = t;
+        if (t - last <= reach) out[at(t)] = 1;
       }
-      int next = 1 << 30;
-      for (int t = n[axis] - 1; t >= 0; --t) {
-        ijk[axis] = t;
-        if (near[g.index(ijk[0], ijk[1], ijk[2])]) next = t;
-        if (std::min(from[size_t(t)], next - t) <= reach) out[g.index(ijk[0], ijk[1], ijk[2])] = 1;
+      for (int t = n[axis] - 1, next = 1 << 30; t >= 0; --t) {
+        if (near[at(t)]) next = t;
+        if (next - t <= reach) out[at(t)] = 1;
       }
     }
     near.swap(out);
@@ -393,11 +392,10 @@ void derive_hull_acceleration(VisibilityHull& hull) {
 
 namespace {
 // Whether sample p (in voxel i, j, k) lies within `thick` voxels of a solid face neighbour.
-bool near_solid_face(const VisibilityHull& hull, Vec3 p, int i, int j, int k, double thick) {
+// fx, fy, fz: its position inside the voxel, 0 to 1 per axis.
+bool near_solid_face(const VisibilityHull& hull, double fx, double fy, double fz, int i, int j,
+                     int k, double thick) {
   const VoxelGrid& g = hull.grid;
-  const double inv = 1.0 / g.cell;
-  const double fx = (p.x - g.lo.x) * inv - i, fy = (p.y - g.lo.y) * inv - j,
-               fz = (p.z - g.lo.z) * inv - k;
   return (fx < thick && i > 0 && hull.solid_at(i - 1, j, k)) ||
          (fx > 1 - thick && i + 1 < g.nx && hull.solid_at(i + 1, j, k)) ||
          (fy < thick && j > 0 && hull.solid_at(i, j - 1, k)) ||
@@ -414,8 +412,9 @@ bool hull_ray_clear(const VisibilityHull& hull, Vec3 o, Vec3 d, double t_start, 
   double t = std::max(t_start, b0), t1 = std::min(t_end, b1);
   const double fine = 0.5 * g.cell, brick = kHullBrick * g.cell, inv = 1.0 / g.cell;
   while (t < t1) {
-    Vec3 p = o + d * t;
-    int i = int((p.x - g.lo.x) * inv), j = int((p.y - g.lo.y) * inv), k = int((p.z - g.lo.z) * inv);
+    const Vec3 p = o + d * t;
+    const double u = (p.x - g.lo.x) * inv, v = (p.y - g.lo.y) * inv, w = (p.z - g.lo.z) * inv;
+    const int i = int(u), j = int(v), k = int(w);
     if (i < 0 || j < 0 || k < 0 || i >= g.nx || j >= g.ny || k >= g.nz) {
       t += fine;  // rounding at the box's faces
       continue;
@@ -424,7 +423,8 @@ bool hull_ray_clear(const VisibilityHull& hull, Vec3 o, Vec3 d, double t_start, 
                                  k / kHullBrick];
     if (c == 0) {
       if (hull.solid_at(i, j, k)) return false;
-      if (thickness > 0 && near_solid_face(hull, p, i, j, k, thickness)) return false;
+      if (thickness > 0 && near_solid_face(hull, u - i, v - j, w - k, i, j, k, thickness))
+        return false;
       t += fine;
     } else {
       t += std::max(fine, (c - 1) * brick + fine);

@@ -110,8 +110,8 @@ class HullCarver {
   // (phantom blockers there speckled the floor behind the demo's pillar). Rays with a nearer
   // blocker, or none seen, mark as in the first pass.
   void anchor_near_surfaces(int reach);
-  // Solid: voxels holding a surface point or crossed by a shadowed ray, that no eye ray crossed
-  // and fewer than min_votes light rays did.
+  // Solid: voxels holding a surface point, crossed by a shadowed ray or anchored, that no eye
+  // ray crossed and fewer than min_votes light rays did.
   VisibilityHull finish(int min_votes = 1) const;
 
  private:
