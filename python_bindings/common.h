@@ -61,6 +61,9 @@ py::array_t<float> image_to_numpy(Image&& image);
 // An (H, W) or (H, W, C) array as an Image (one copy: an Image owns its pixels).
 Image image_from_numpy(const py::array_t<float, py::array::c_style | py::array::forcecast>& a,
                        const std::string& what);
+// Whether `a` is an (H, W, C) float32 array, writable and C-contiguous: a buffer the core may
+// write an image into in place.
+bool is_writable_image(const py::array& a, py::ssize_t height, py::ssize_t width, py::ssize_t channels);
 
 // plenillum.CoefficientMaps: the core's maps and the .pif meta that travels with them (the
 // manifest subset: renderer, world frame, camera, grid, fit), and the depth when there is one.

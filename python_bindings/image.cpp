@@ -29,16 +29,19 @@ Image image_from_numpy(const FloatArray& a, const std::string& what) {
   return image;
 }
 
+bool is_writable_image(const py::array& a, py::ssize_t height, py::ssize_t width, py::ssize_t channels) {
+  return a.ndim() == 3 && a.shape(0) == height && a.shape(1) == width && a.shape(2) == channels &&
+         a.dtype().is(py::dtype::of<float>()) && a.writeable() && (a.flags() & py::array::c_style);
+}
+
 // rgb (H, W, 3) float32 into rgba (H, W, 4) float32, alpha 1, rows bottom-up when `flip_rows`
 // (Blender's image pixels start at the bottom row). Both C-contiguous; one pass where numpy's
 // strided copy took 2.4 ms at 1024x512. Serial on purpose: a copy gains little from a second
 // thread, and on a busy machine two threads waited for each other (7.7 ms instead of 1.6).
 void pack_rgba(const py::array_t<float, py::array::c_style>& rgb, py::array& rgba,
                bool flip_rows) {
-  const bool ok = rgba.ndim() == 3 && rgb.ndim() == 3 && rgb.shape(2) == 3 &&
-                  rgba.shape(0) == rgb.shape(0) && rgba.shape(1) == rgb.shape(1) &&
-                  rgba.shape(2) == 4 && rgba.dtype().is(py::dtype::of<float>()) &&
-                  rgba.writeable() && (rgba.flags() & py::array::c_style);
+  const bool ok = rgb.ndim() == 3 && rgb.shape(2) == 3 &&
+                  is_writable_image(rgba, rgb.shape(0), rgb.shape(1), 4);
   if (!ok)
     throw Error("pack_rgba: expected rgb (H, W, 3) and a writable C-contiguous float32 rgba "
                 "(H, W, 4) of the same H and W");

@@ -166,10 +166,7 @@ std::shared_ptr<const SurfacePoints> maps_points(const MapsWithMeta& maps,
 float* output_buffer(const py::object& out, const MapsWithMeta& maps) {
   const bool is_array = py::isinstance<py::array>(out);
   py::array a = is_array ? py::reinterpret_borrow<py::array>(out) : py::array();
-  const bool ok = is_array && a.ndim() == 3 && a.shape(0) == maps.maps.height &&
-                  a.shape(1) == maps.maps.width && a.shape(2) == 3 &&
-                  a.dtype().is(py::dtype::of<float>()) && a.writeable() &&
-                  (a.flags() & py::array::c_style);
+  const bool ok = is_array && is_writable_image(a, maps.maps.height, maps.maps.width, 3);
   if (!ok)
     throw Error("relight: out must be a writable C-contiguous float32 array of shape (" +
                 std::to_string(maps.maps.height) + ", " + std::to_string(maps.maps.width) +
