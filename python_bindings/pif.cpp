@@ -72,6 +72,7 @@ them).)doc");
           out->static_layer = std::move(contents.static_layer);
           out->shadows = shadow_layer_from_sections(contents.visibility_hull,
                                                     contents.shadow_selector,
+                                                    contents.ambient_visibility,
                                                     out->maps.pixels(), path);
           out->source = path;
         }

@@ -79,7 +79,8 @@ struct LayerFile {
   PifContents pif;
   SurfacePoints points;
   ShadowLayer layer;
-  double maps_bytes = 0, hull_bytes = 0, depth_bytes = 0, selector_bytes = 0, total = 0;
+  double maps_bytes = 0, hull_bytes = 0, depth_bytes = 0, selector_bytes = 0, ambient_bytes = 0;
+  double total = 0;
 };
 
 LayerFile write_and_read(const fs::path& path, const ShadowEncoding& enc, const CaptureStack& f,
@@ -88,26 +89,30 @@ LayerFile write_and_read(const fs::path& path, const ShadowEncoding& enc, const 
   w.depth = f.depth;
   w.visibility_hull = encode_hull(enc.layer.hull);
   w.shadow_selector = encode_selector(enc.layer.traced);
+  w.ambient_visibility = encode_ambient(enc.layer.ambient);
   const PifWriteReport rep = write_pif(path, enc.maps, pif_meta(f.manifest, projector), w);
   LayerFile out;
   out.pif = read_pif(path);
   out.points = surface_points_from_meta(out.pif.header.meta, f.width, f.height, out.pif.depth,
                                         path.string());
   out.layer = shadow_layer_from_sections(out.pif.visibility_hull, out.pif.shadow_selector,
-                                         f.pixels(), path.string());
+                                         out.pif.ambient_visibility, f.pixels(), path.string());
   out.total = double(rep.bytes);
   out.hull_bytes = double(w.visibility_hull.size());
   out.selector_bytes = double(w.shadow_selector.size());
+  out.ambient_bytes = double(w.ambient_visibility.size());
   out.depth_bytes = double(encode_depth_log16(f.depth, f.width).size());
-  out.maps_bytes = out.total - out.hull_bytes - out.selector_bytes - out.depth_bytes;
+  out.maps_bytes =
+      out.total - out.hull_bytes - out.selector_bytes - out.ambient_bytes - out.depth_bytes;
   return out;
 }
 
 std::string parts_note(const LayerFile& l, double pixels) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "B/px: maps %.2f, hull %.2f, depth %.2f, selector %.3f",
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "B/px: maps %.2f, hull %.2f, depth %.2f, selector %.3f, ambient %.2f",
                 l.maps_bytes / pixels, l.hull_bytes / pixels, l.depth_bytes / pixels,
-                l.selector_bytes / pixels);
+                l.selector_bytes / pixels, l.ambient_bytes / pixels);
   return buf;
 }
 
@@ -166,12 +171,14 @@ void speed_rows(const LayerFile& l, const std::vector<ReferenceRender>& refs, co
   ShadowLayer layer;
   layer.hull = l.layer.hull;
   layer.traced.resize(size_t(W) * H);
+  if (l.layer.has_ambient()) layer.ambient.resize(size_t(W) * H);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const size_t from = size_t(std::min(h0 - 1, y * h0 / H)) * w0 + size_t(x) * w0 / W;
       const size_t to = size_t(y) * W + x;
       std::copy_n(l.points.xyz.data() + 3 * from, 3, points.xyz.data() + 3 * to);
       layer.traced[to] = l.layer.traced[from];
+      if (l.layer.has_ambient()) layer.ambient[to] = l.layer.ambient[from];
     }
   const std::vector<Light>& lights = refs[0].lights;
   Image out;

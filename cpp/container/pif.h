@@ -17,9 +17,11 @@ namespace plenillum {
 
 // Version 2 added the constant-pixel mask (a tile-header flag, docs/format.md §2.4); version 3
 // the shadow layer's sections (docs/format.md, "Shadow layer"); version 4 the static layer's
-// section (docs/format.md, "Static layer"). This build reads 1 to 4 and writes the lowest version
-// that holds the file: 4 with a static layer, 3 otherwise.
-constexpr uint32_t kPifVersion = 4;
+// section (docs/format.md, "Static layer"); version 5 the shadow layer's ambient visibility
+// (docs/format.md, "Shadow layer"). This build reads 1 to 5 and writes the lowest version that
+// holds the file: 5 with ambient visibility, else 4 with a static layer, else 3.
+constexpr uint32_t kPifVersion = 5;
+constexpr uint32_t kPifVersionWithStatic = 4;
 constexpr uint32_t kPifVersionWithoutStatic = 3;
 constexpr uint32_t kPifOldestVersion = 1;
 // The default constant-pixel threshold: the k ≥ 1 energy fraction below which a pixel is stored
@@ -66,9 +68,9 @@ struct PifWriteOptions {
   // Optional: the capture's depth ([y][x] distances along each ray, width·height values), stored
   // as the "depth" section (docs/format.md) so positional lights can relight the file.
   std::vector<float> depth;
-  // Optional: the shadow layer (shadow/shadow_layer.h), as its two sections' bytes
-  // ("visibility_hull", "shadow_selector"); both or neither.
-  std::vector<uint8_t> visibility_hull, shadow_selector;
+  // Optional: the shadow layer (shadow/shadow_layer.h), as its sections' bytes
+  // ("visibility_hull", "shadow_selector": both or neither; "ambient_visibility" only with them).
+  std::vector<uint8_t> visibility_hull, shadow_selector, ambient_visibility;
   // Optional: the static layer ([y][x][rgb], width·height·3 values): what the scene shows
   // without the grid light, added back by every relight (the "static_layer" section).
   std::vector<float> static_layer;
@@ -110,6 +112,7 @@ class PifReader {
   bool has_shadow_layer() const { return hull_entry_ >= 0; }
   std::vector<uint8_t> read_hull_section();
   std::vector<uint8_t> read_selector_section();
+  std::vector<uint8_t> read_ambient_section();  // empty in files written before it
   // The "static_layer" section ([y][x][rgb]); empty when the file has none.
   bool has_static_layer() const { return static_entry_ >= 0; }
   std::vector<float> read_static_layer();
@@ -125,7 +128,7 @@ class PifReader {
   CodecConfig codec_;
   int depth_entry_ = -1;  // index entry of the depth section, −1 without one
   bool depth_log16_ = false;  // the depth section's encoding (version 3) or raw float32
-  int hull_entry_ = -1, selector_entry_ = -1;  // the shadow layer's sections, −1 without
+  int hull_entry_ = -1, selector_entry_ = -1, ambient_entry_ = -1;  // −1 without
   int static_entry_ = -1;                      // the static layer's section, −1 without
   void read_sections();
 };
@@ -147,7 +150,7 @@ struct PifContents {
   CoefficientMaps maps;
   std::vector<float> depth;  // empty when the file has no depth section
   // The shadow layer's sections as stored (shadow/shadow_layer.h decodes them); empty without.
-  std::vector<uint8_t> visibility_hull, shadow_selector;
+  std::vector<uint8_t> visibility_hull, shadow_selector, ambient_visibility;
   std::vector<float> static_layer;  // [y][x][rgb]; empty when the file has none
 };
 PifContents read_pif(const std::filesystem::path& path);

@@ -69,7 +69,7 @@ std::vector<std::string> section_names(const PifHeader& h, bool vq, const std::s
     for (const json& n : list) {
       if (!n.is_string() ||
           (n != "vq_codebooks" && n != "depth" && n != "depth_log16" && n != "visibility_hull" &&
-           n != "shadow_selector" && n != "static_layer") ||
+           n != "shadow_selector" && n != "ambient_visibility" && n != "static_layer") ||
           std::count(names.begin(), names.end(), n.get<std::string>()))
         throw Error(file + ": codec_params.sections lists an unknown or repeated section " +
                     n.dump());
@@ -143,6 +143,12 @@ PifReader::PifReader(const fs::path& path) : path_(path) {
     }
     if (names[i] == "visibility_hull") hull_entry_ = header_.tile_count() + i;
     if (names[i] == "shadow_selector") selector_entry_ = header_.tile_count() + i;
+    if (names[i] == "ambient_visibility") {
+      if (version_ < 5)
+        throw Error(file + ": codec_params.sections lists ambient_visibility, which needs version "
+                    "5 (the file is version " + std::to_string(version_) + ")");
+      ambient_entry_ = header_.tile_count() + i;
+    }
     if (names[i] == "static_layer") {
       if (version_ < 4)
         throw Error(file + ": codec_params.sections lists static_layer, which needs version 4 (the "
@@ -153,6 +159,9 @@ PifReader::PifReader(const fs::path& path) : path_(path) {
   if ((hull_entry_ >= 0) != (selector_entry_ >= 0))
     throw Error(file + ": codec_params.sections has one of visibility_hull and shadow_selector "
                 "without the other");
+  if (ambient_entry_ >= 0 && hull_entry_ < 0)
+    throw Error(file + ": codec_params.sections lists ambient_visibility without a shadow layer "
+                "(visibility_hull, shadow_selector)");
   at += uint64_t(header_len) + 4;
 
   std::vector<uint8_t> count_bytes = read_exact(at, 8, "tile count");
@@ -271,6 +280,10 @@ std::vector<uint8_t> PifReader::read_selector_section() {
   return selector_entry_ < 0 ? std::vector<uint8_t>{} : read_payload(selector_entry_);
 }
 
+std::vector<uint8_t> PifReader::read_ambient_section() {
+  return ambient_entry_ < 0 ? std::vector<uint8_t>{} : read_payload(ambient_entry_);
+}
+
 std::vector<float> PifReader::read_static_layer() {
   if (static_entry_ < 0) return {};
   return decode_static_layer(read_payload(static_entry_), size_t(header_.width) * header_.height,
@@ -295,7 +308,7 @@ PifContents read_pif(const fs::path& path) {
   PifReader reader(path);
   PifContents contents{reader.header(), reader.read_all(), reader.read_depth(),
                        reader.read_hull_section(), reader.read_selector_section(),
-                       reader.read_static_layer()};
+                       reader.read_ambient_section(), reader.read_static_layer()};
   return contents;
 }
 

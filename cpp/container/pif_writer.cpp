@@ -236,10 +236,15 @@ PifWriteReport write_pif_streamed(const fs::path& path, const PifStreamSpec& spe
   if (has_shadows != !options.shadow_selector.empty())
     throw Error(path.string() + ": cannot write .pif: a shadow layer needs both its hull and "
                 "its selector");
+  const bool has_ambient = !options.ambient_visibility.empty();
+  if (has_ambient && !has_shadows)
+    throw Error(path.string() + ": cannot write .pif: ambient visibility belongs to a shadow "
+                "layer, and there is none");
   if (has_shadows) {
     sections.push_back("visibility_hull");
     sections.push_back("shadow_selector");
   }
+  if (has_ambient) sections.push_back("ambient_visibility");
   const bool has_static = !options.static_layer.empty();
   if (has_static) sections.push_back("static_layer");
   if (!sections.empty()) h.codec_params["sections"] = sections;
@@ -252,7 +257,9 @@ PifWriteReport write_pif_streamed(const fs::path& path, const PifStreamSpec& spe
   const int entries = tiles + int(sections.size());
 
   std::vector<uint8_t> head(pif::kMagic, pif::kMagic + 8);
-  pif::put_u32(head, has_static ? kPifVersion : kPifVersionWithoutStatic);
+  pif::put_u32(head, has_ambient  ? kPifVersion
+                     : has_static ? kPifVersionWithStatic
+                                  : kPifVersionWithoutStatic);
   pif::put_u32(head, uint32_t(text.size()));
   head.insert(head.end(), text.begin(), text.end());
   pif::put_u32(head, pif::crc32_of(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
@@ -279,6 +286,7 @@ PifWriteReport write_pif_streamed(const fs::path& path, const PifStreamSpec& spe
       sink.append(options.visibility_hull);
       sink.append(options.shadow_selector);
     }
+    if (has_ambient) sink.append(options.ambient_visibility);
     if (has_static) sink.append(encode_static_layer(options.static_layer));
     std::vector<uint8_t> index(head.begin() + count_at, head.end());  // the count, then entries
     index.insert(index.end(), sink.index_.begin(), sink.index_.end());

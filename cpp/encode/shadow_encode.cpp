@@ -260,6 +260,30 @@ uint64_t untrace_where_plain_fits_better(const CaptureStack& f, const Coefficien
   return untraced;
 }
 
+// Each pixel's ambient visibility (ShadowLayer::ambient): band 0 of the shadowed frames' plain
+// SH over band 0 of the unshadowed response, as luminance, in [0, 1] and kAmbientOne where
+// untraced. A uniform sky is what band 0 holds; traced through the hull's visibility at a grid
+// of sky directions, it came out up to 10 % too bright at contacts and along the outlines of long
+// shadows, where the hull lets light through that the frames do not (docs/shadows.md, "Ambient
+// visibility"); this ratio is what the frames themselves say.
+std::vector<uint8_t> ambient_visibility(const CoefficientMaps& plain, const CoefficientMaps& s,
+                                        const std::vector<uint8_t>& traced) {
+  const size_t pixels = plain.pixels();
+  std::vector<uint8_t> ambient(pixels, uint8_t(kAmbientOne));
+  const int channels = std::min(plain.channels, 3);
+  for (size_t p = 0; p < pixels; ++p) {
+    if (!traced[p]) continue;
+    double f0 = 0, s0 = 0;
+    for (int c = 0; c < channels; ++c) {
+      f0 += kLuma[c] * plain.map(c, 0)[p];
+      s0 += kLuma[c] * s.map(c, 0)[p];
+    }
+    const double a = s0 > 0 ? std::clamp(f0 / s0, 0.0, 1.0) : 1.0;
+    ambient[p] = uint8_t(std::lround(a * kAmbientOne));
+  }
+  return ambient;
+}
+
 }  // namespace
 
 ShadowEncoding encode_shadow_layer(const CaptureStack& shadowed, CaptureStack unshadowed,
@@ -312,6 +336,7 @@ ShadowEncoding encode_shadow_layer(const CaptureStack& shadowed, CaptureStack un
       for (size_t p = 0; p < pixels; ++p)
         if (!out.layer.traced[p]) s[p] = f[p];
     }
+  out.layer.ambient = ambient_visibility(plain, out.maps, out.layer.traced);
   return out;
 }
 

@@ -12,6 +12,7 @@ PifScene::PifScene(const std::filesystem::path& path, bool static_layer)
   if (static_layer) static_layer_ = reader.read_static_layer();
   if (reader.has_shadow_layer())
     layer_ = shadow_layer_from_sections(reader.read_hull_section(), reader.read_selector_section(),
+                                        reader.read_ambient_section(),
                                         size_t(header().width) * header().height, source_);
 }
 

@@ -90,10 +90,12 @@ struct DistantSample {
 // sum to the folded sky), and its higher bands, unshadowed, into `unshadowed`. A smooth sky's
 // light is nearly all in its low bands; fewer nodes make fewer shadow maps. On the demo's sky,
 // band 4 (66 nodes at l_max 6) measured the same as band 6 (98 nodes): 32.98 dB; band 2 32.0.
+// With `ambient` (a layer with ambient visibility), the sky's band 0 is not in the nodes but
+// added to ambient[c], for each pixel's ambient visibility to weigh (ShadowLayer::ambient).
 constexpr int kSkyShadowBand = 4;
 
 std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lmax,
-                                           ChannelWeights& unshadowed) {
+                                           ChannelWeights& unshadowed, float* ambient = nullptr) {
   std::vector<DistantSample> out;
   const int sky_band = std::min(lmax, kSkyShadowBand);
   const int n_theta = (lmax + sky_band + 2) / 2, n_phi = lmax + sky_band + 1;
@@ -114,12 +116,15 @@ std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lm
       out.push_back({sun.direction, {sun.color[0], sun.color[1], sun.color[2]}});
     for (int c = 0; c < 3; ++c)
       for (int k = sky_count; k < basis.count(); ++k) unshadowed.w[c][k] += env.sky.w[c][k];
+    const int first = ambient ? 1 : 0;
+    if (ambient)
+      for (int c = 0; c < 3; ++c) ambient[c] += env.sky.w[c][0];
     for (int i = 0; i < grid.size(); ++i) {
       const Vec3 d = grid.direction(i);
       basis.eval(d, y.data());
       DistantSample s{d, {0, 0, 0}};
       for (int c = 0; c < 3; ++c) {
-        for (int k = 0; k < sky_count; ++k) s.rgb[c] += env.sky.w[c][k] * y[k];
+        for (int k = first; k < sky_count; ++k) s.rgb[c] += env.sky.w[c][k] * y[k];
         s.rgb[c] *= grid.weight(i);
       }
       out.push_back(s);
@@ -233,6 +238,7 @@ struct SampleWeights {
   int channels = 0, count = 0, samples = 0;
   std::vector<float> all;  // [c][k]: every sample's and the unshadowed remainder's
   std::vector<float> per;  // [s][c][k]
+  float ambient[3] = {0, 0, 0};  // [c]: the skies' band 0 that ambient visibility weighs
 };
 
 SampleWeights sample_weights(std::span<const DistantSample> samples, const ChannelWeights& unshadowed,
@@ -258,9 +264,11 @@ SampleWeights sample_weights(std::span<const DistantSample> samples, const Chann
   return w;
 }
 
-// out's pixels p0 … p0+n−1 (n ≤ kBlockPixels); lit is [sample][pixel], 1 where visible.
+// out's pixels p0 … p0+n−1 (n ≤ kBlockPixels); lit is [sample][pixel], 1 where visible;
+// ambient ([pixel], null without) weighs w.ambient.
 void relight_visible_block(const CoefficientMaps& maps, const SampleWeights& w,
-                           const std::vector<uint8_t>& lit, long p0, int n, float* out) {
+                           const std::vector<uint8_t>& lit, const uint8_t* ambient, long p0,
+                           int n, float* out) {
   const int K = w.count, C = w.channels;
   const size_t ck = size_t(C) * K, pixels = maps.pixels();
   // The block's weights [c][k] and per-pixel corrections [c][k][i], on the stack up to l_max 6.
@@ -306,6 +314,11 @@ void relight_visible_block(const CoefficientMaps& maps, const SampleWeights& w,
         for (int i = 0; i < n; ++i) acc[i] += b * m[i];
       }
     }
+    if (ambient && c < C) {
+      const float* m = maps.map(c, 0) + p0;
+      const float a = w.ambient[c] / float(kAmbientOne);
+      for (int i = 0; i < n; ++i) acc[i] += a * float(ambient[p0 + i]) * m[i];
+    }
     for (int i = 0; i < n; ++i) out[(p0 + i) * 3 + c] = acc[i];
   }
 }
@@ -315,8 +328,12 @@ void shadowed_distant_maps(const CoefficientMaps& maps, std::span<const Light> l
                            const SurfacePoints& points, const ShadowLayer& layer,
                            const uint8_t* only, Image& out) {
   ChannelWeights unshadowed;
-  const std::vector<DistantSample> samples = distant_samples(lights, maps.lmax, unshadowed);
-  const SampleWeights w = sample_weights(samples, unshadowed, maps.lmax, std::min(maps.channels, 3));
+  float ambient[3] = {0, 0, 0};
+  const std::vector<DistantSample> samples = distant_samples(
+      lights, maps.lmax, unshadowed, layer.has_ambient() ? ambient : nullptr);
+  SampleWeights w = sample_weights(samples, unshadowed, maps.lmax, std::min(maps.channels, 3));
+  std::copy_n(ambient, 3, w.ambient);
+  const uint8_t* ambient_of = layer.has_ambient() ? layer.ambient.data() : nullptr;
   const long pixels = long(maps.pixels());
   // Each sample's visibility at every pixel, kept between relights on this thread (fresh
   // megabytes each time cost page faults).
@@ -341,8 +358,8 @@ void shadowed_distant_maps(const CoefficientMaps& maps, std::span<const Light> l
     if (only && std::none_of(only + p0, only + std::min(pixels, p0 + kBlockPixels),
                              [](uint8_t v) { return v != 0; }))
       continue;
-    relight_visible_block(maps, w, lit, p0, int(std::min<long>(kBlockPixels, pixels - p0)),
-                          out.pixels.data());
+    relight_visible_block(maps, w, lit, ambient_of, p0,
+                          int(std::min<long>(kBlockPixels, pixels - p0)), out.pixels.data());
   }
 }
 

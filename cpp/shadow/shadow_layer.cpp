@@ -32,12 +32,23 @@ std::vector<uint8_t> decode_selector(std::span<const uint8_t> bytes, size_t pixe
   return traced;
 }
 
+std::vector<uint8_t> encode_ambient(std::span<const uint8_t> ambient) {
+  return zstd_compress(ambient.data(), ambient.size(), 19);
+}
+
+std::vector<uint8_t> decode_ambient(std::span<const uint8_t> bytes, size_t pixels,
+                                    const std::string& where) {
+  return zstd_decompress(bytes.data(), bytes.size(), pixels, where + ": ambient_visibility");
+}
+
 ShadowLayer shadow_layer_from_sections(std::span<const uint8_t> hull, std::span<const uint8_t> selector,
-                                       size_t pixels, const std::string& where) {
+                                       std::span<const uint8_t> ambient, size_t pixels,
+                                       const std::string& where) {
   ShadowLayer layer;
   if (hull.empty() && selector.empty()) return layer;
   layer.hull = decode_hull(hull, where);
   layer.traced = decode_selector(selector, pixels, where);
+  if (!ambient.empty()) layer.ambient = decode_ambient(ambient, pixels, where);
   return layer;
 }
 

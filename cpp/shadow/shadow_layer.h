@@ -4,7 +4,8 @@
 // keeps well) and its visibility towards any light is a shadow ray through the hull; elsewhere
 // (the hull disagreed with the capture's own shadows there: mirrors, noise, occluders the
 // capture could not see) the maps hold the plain SH of the shadowed radiance and visibility is 1,
-// the seed's method unchanged.
+// the seed's method unchanged. A uniform sky's light is not traced but given by each pixel's
+// ambient visibility, measured from the capture (docs/shadows.md, "Ambient visibility").
 #pragma once
 
 #include <algorithm>
@@ -22,19 +23,32 @@ namespace plenillum {
 struct ShadowLayer {
   VisibilityHull hull;
   std::vector<uint8_t> traced;  // [y][x]: 1 where visibility is traced through the hull
+  // [y][x]: each pixel's ambient visibility × kAmbientOne, the share of its unshadowed response
+  // to a uniform sky (band 0 of S) that its captured frames hold (band 0 of f's plain SH, as
+  // luminance): kAmbientOne where untraced. A sky's band 0 lights a pixel by this, not by the
+  // hull. Empty in files written before it (a sky's band 0 is then traced as its other bands).
+  std::vector<uint8_t> ambient;
 
   bool empty() const { return hull.empty(); }
+  bool has_ambient() const { return !ambient.empty(); }
 };
+
+constexpr int kAmbientOne = 255;  // ambient visibility 1 (8 bits: 0.4 % steps)
 
 // The "shadow_selector" section: the traced bits, zstd-compressed.
 std::vector<uint8_t> encode_selector(std::span<const uint8_t> traced);
 std::vector<uint8_t> decode_selector(std::span<const uint8_t> bytes, size_t pixels,
                                      const std::string& where);
+// The "ambient_visibility" section: the ambient bytes, zstd-compressed.
+std::vector<uint8_t> encode_ambient(std::span<const uint8_t> ambient);
+std::vector<uint8_t> decode_ambient(std::span<const uint8_t> bytes, size_t pixels,
+                                    const std::string& where);
 
-// The layer from a .pif's two sections (PifContents / PifReader); an empty layer when both are
-// empty. Errors name `where`.
+// The layer from a .pif's sections (PifContents / PifReader); an empty layer when hull and
+// selector are empty; `ambient` may be empty (a file written before it). Errors name `where`.
 ShadowLayer shadow_layer_from_sections(std::span<const uint8_t> hull, std::span<const uint8_t> selector,
-                                       size_t pixels, const std::string& where);
+                                       std::span<const uint8_t> ambient, size_t pixels,
+                                       const std::string& where);
 
 // An orthographic shadow map of the hull for one distant light (`direction` towards it, core
 // frame), for the surface points ([pixel][xyz]) it is looked up at: one splat per boundary voxel

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "pif_bytes.h"
+#include "shadow/shadow_layer.h"
 #include "util/error.h"
 
 namespace plenillum {
@@ -289,10 +290,10 @@ TEST(Pif, UnknownVersionAndForeignFiles) {
   fs::path p = s.dir / "a.pif";
   write_pif(p, random_maps(4, 4, 0, 3, 6), kMeta, {4});
   std::vector<uint8_t> b = file_bytes(p);
-  set_u32(b, 8, 5);
+  set_u32(b, 8, 6);
   put_bytes(p, b);
   EXPECT_CONTAINS(read_error(p),
-                  p.string() + ": unsupported .pif version 5 (this build reads 1..4)");
+                  p.string() + ": unsupported .pif version 6 (this build reads 1..5)");
   // Version 2 (before the shadow layer and the compact depth) has the same layout: still read.
   set_u32(b, 8, 2);
   put_bytes(p, b);
@@ -310,6 +311,58 @@ TEST(Pif, UnknownVersionAndForeignFiles) {
   std::ofstream(p, std::ios::trunc) << "\x89PNG\r\n\x1a\n and so on";
   EXPECT_CONTAINS(read_error(p), "not a .pif file (wrong magic number)");
   EXPECT_CONTAINS(read_error(s.dir / "none.pif"), "none.pif: no such .pif file");
+}
+
+// A shadow layer with ambient visibility (docs/format.md, "Shadow layer"): version 5, its three
+// sections in order and back as written; without ambient visibility version 3, as before it.
+TEST(Pif, ShadowLayerSectionsRoundTripAndAmbientVisibilityIsVersion5) {
+  PifScratch s("ambient");
+  const CoefficientMaps maps = random_maps(8, 4, 1, 3, 9);
+  VisibilityHull hull;
+  hull.reset(VoxelGrid{{0, 0, 0}, 0.5, 4, 3, 2});
+  hull.set_solid(1, 2, 1);
+  std::vector<uint8_t> traced(maps.pixels(), 1), ambient(maps.pixels());
+  for (size_t p = 0; p < ambient.size(); ++p) ambient[p] = uint8_t(p * 8);
+  PifWriteOptions o;
+  o.tile_size = 4;
+  o.visibility_hull = encode_hull(hull);
+  o.shadow_selector = encode_selector(traced);
+  o.ambient_visibility = encode_ambient(ambient);
+  const fs::path p = s.dir / "a.pif";
+  write_pif(p, maps, kMeta, o);
+  EXPECT_EQ(PifReader(p).version(), 5u);
+  const PifContents c = read_pif(p);
+  EXPECT_EQ(c.header.codec_params["sections"],
+            json({"visibility_hull", "shadow_selector", "ambient_visibility"}));
+  const ShadowLayer layer = shadow_layer_from_sections(
+      c.visibility_hull, c.shadow_selector, c.ambient_visibility, maps.pixels(), p.string());
+  EXPECT_EQ(layer.traced, traced);
+  EXPECT_EQ(layer.ambient, ambient);
+  EXPECT_TRUE(layer.hull.solid_at(1, 2, 1));
+
+  // A version-4 reader's file cannot hold it.
+  std::vector<uint8_t> b = file_bytes(p);
+  set_u32(b, 8, 4);
+  put_bytes(p, b);
+  EXPECT_CONTAINS(read_error(p), "lists ambient_visibility, which needs version 5 (the file is "
+                                 "version 4)");
+  // Without it: version 3, and no ambient visibility read back.
+  o.ambient_visibility.clear();
+  write_pif(p, maps, kMeta, o);
+  EXPECT_EQ(PifReader(p).version(), 3u);
+  EXPECT_FALSE(shadow_layer_from_sections(read_pif(p).visibility_hull, read_pif(p).shadow_selector,
+                                          {}, maps.pixels(), p.string()).has_ambient());
+  // Ambient visibility belongs to a shadow layer.
+  o.ambient_visibility = encode_ambient(ambient);
+  o.visibility_hull.clear();
+  o.shadow_selector.clear();
+  try {
+    write_pif(s.dir / "b.pif", maps, kMeta, o);
+    ADD_FAILURE() << "ambient visibility without a layer was written";
+  } catch (const Error& e) {
+    EXPECT_CONTAINS(e.what(), "ambient visibility belongs to a shadow layer");
+  }
+  EXPECT_FALSE(fs::exists(s.dir / "b.pif"));
 }
 
 TEST(Pif, BadMapsAreRefusedAndLeaveNoFile) {

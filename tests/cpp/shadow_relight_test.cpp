@@ -10,10 +10,12 @@
 #include <cmath>
 #include <random>
 
+#include "image/image_io.h"
 #include "relight/relight.h"
 #include "relight/scene_relight.h"
 #include "shadow/shadow_layer.h"
 #include "shadow/visibility_hull.h"
+#include "temp_folder.h"
 
 namespace plenillum {
 namespace {
@@ -163,6 +165,44 @@ TEST(ShadowRelight, ShadowMapInsideAParallelLoopEqualsOutside) {
   for (int i = 0; i < int(directions.size()); ++i)
     hull_visibility(s.layer.hull, s.points.xyz, directions[size_t(i)], nullptr, inside[size_t(i)]);
   for (size_t i = 0; i < directions.size(); ++i) EXPECT_EQ(inside[i], outside[i]) << "direction " << i;
+}
+
+// A uniform sky has only band 0, which a layer with ambient visibility does not trace: each pixel
+// gets its unshadowed band-0 response times its ambient visibility, whatever the hull holds
+// (the closed form: a sky of radiance L has Y_00 weight L·2√π). A layer written before ambient
+// visibility traces the same sky through the hull, and the slats darken the floor.
+TEST(ShadowRelight, AUniformSkyIsLitByAmbientVisibilityNotTheHull) {
+  TempFolder dir("uniform-sky");
+  const float radiance[3] = {0.5f, 0.4f, 0.3f};
+  Image sky(512, 256, 3);  // fine enough that its bands above 0 fold to ~1e-5 of band 0
+  for (size_t i = 0; i < sky.pixels.size(); ++i) sky.pixels[i] = radiance[i % 3];
+  write_image(dir.path / "sky.exr", sky);
+  Light env;
+  env.type = LightType::environment;
+  env.image = (dir.path / "sky.exr").string();
+  const std::vector<Light> lights{env};
+
+  Scene s = make_scene();
+  const Image traced_sky = relight_scene(s.maps, lights, &s.points, "test", &s.layer);
+  s.layer.ambient.resize(s.layer.traced.size());
+  for (size_t p = 0; p < s.layer.ambient.size(); ++p)
+    s.layer.ambient[p] = s.layer.traced[p] ? uint8_t((p * 37) % (kAmbientOne + 1)) : kAmbientOne;
+  const Image out = relight_scene(s.maps, lights, &s.points, "test", &s.layer);
+  const double y00 = 2 * std::sqrt(std::acos(-1.0));
+  double darkened = 0, open_floor = 0;
+  for (size_t p = 0; p < s.layer.ambient.size(); ++p)
+    for (int c = 0; c < 3; ++c) {
+      const double unshadowed = radiance[c] * y00 * s.maps.map(c, 0)[p];
+      const double want = unshadowed * s.layer.ambient[p] / kAmbientOne;
+      ASSERT_NEAR(out.pixels[3 * p + c], want, 1e-4 * (1 + std::abs(unshadowed))) << "pixel " << p;
+      if (!s.layer.traced[p]) {  // untraced: plain SH, with or without ambient visibility
+        ASSERT_NEAR(traced_sky.pixels[3 * p + c], unshadowed, 1e-4 * (1 + std::abs(unshadowed)));
+        continue;
+      }
+      darkened += unshadowed - traced_sky.pixels[3 * p + c];
+      open_floor += unshadowed;
+    }
+  EXPECT_GT(darkened, 0.05 * open_floor) << "the slats must shade the traced sky to test";
 }
 
 }  // namespace

@@ -78,7 +78,8 @@ Panorama write_panorama(const fs::path& dir, CodecKind kind, bool shadows) {
 
 Image whole_relight(const Panorama& p, const std::vector<Light>& lights) {
   const ShadowLayer layer = shadow_layer_from_sections(
-      p.whole.visibility_hull, p.whole.shadow_selector, p.whole.maps.pixels(), "whole");
+      p.whole.visibility_hull, p.whole.shadow_selector, p.whole.ambient_visibility,
+      p.whole.maps.pixels(), "whole");
   SurfacePoints points = surface_points_from_meta(p.whole.header.meta, p.whole.maps.width,
                                                   p.whole.maps.height, p.whole.depth, "whole");
   return relight_scene(p.whole.maps, lights, &points, "whole", &layer);

@@ -146,3 +146,17 @@ def test_environment_with_a_sun_is_never_worse_than_plain_sh(posts):
     # 21.4 dB / 74 %, under plain SH.
     assert r["shadows"][0] >= r["plain"][0] + 1.5, r
     assert r["shadows"][1] >= r["plain"][1], r
+
+
+def test_a_uniform_sky_is_never_worse_than_plain_sh(posts):
+    # A uniform sky is band 0 alone, which the layer lights by each pixel's ambient visibility
+    # (docs/shadows.md, "Ambient visibility"), the share of it the capture's own frames hold:
+    # traced through the hull at a grid of sky directions instead, it came out brighter than the
+    # frames at contacts and along long shadows' outlines.
+    h, w = 16, 32
+    out = oiio.ImageBuf(oiio.ImageSpec(w, h, 3, oiio.FLOAT))
+    out.set_pixels(oiio.ROI(), np.full((h, w, 3), [0.6, 0.5, 0.4], np.float32))
+    assert out.write(str(posts / "grey_sky.exr")), out.geterror()
+    r = relight_all(posts, "uniform_sky", [{"type": "environment", "image": "grey_sky.exr"}])
+    print("uniform sky", r)
+    assert r["shadows"][0] >= r["plain"][0] - 0.2 and r["shadows"][1] >= r["plain"][1] - 0.01, r
