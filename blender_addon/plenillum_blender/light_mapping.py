@@ -9,8 +9,10 @@ docs/blender.md gives the derivations; nothing here is fitted.
   tan(angle/2) around the direction, so does the preview, with SUN_SAMPLES directional lights
   (free: directional lights fold into one set of SH weights).
 - Point, power P (W): Cycles' radiant intensity is P/(4π) (eval_fac 1/(4π) in its point light),
-  so a `point` light of intensity P/(4π) with inverse-square falloff.
-- Spot: the same P/(4π), times Cycles' spot attenuation: cos of the angle off the axis (the
+  so a `point` light of intensity P/(4π) with inverse-square falloff. Its Radius r: Cycles
+  samples a disc of radius r facing each shading point (soft shadows); the core's `radius`
+  spreads the light over SPHERE_SAMPLES points whose projection is that disc.
+- Spot: the same P/(4π) and Radius, times Cycles' spot attenuation: cos of the angle off the axis (the
   core's `tightness` 1) and a smoothstep in cos between cos(spot_size/2) and
   cos(spot_size/2) + (1 − cos(spot_size/2))·spot_blend (the core's cubic edge, which is that
   smoothstep, with the blend that puts its inner end at the same cos).
@@ -34,6 +36,7 @@ SUN_SAMPLES = 16    # directional lights spreading a soft Sun over its disc
 # look the same, yet with a shadow layer each costs a shadowed relight of its own.
 SHARP_SUN_ANGLE = math.radians(1.0)
 AREA_SAMPLES = 16   # stratified point samples of an area light (each costs one basis per pixel)
+SPHERE_SAMPLES = 16  # a point or spot light's samples within its Radius (one shadow ray each)
 
 
 def _normalized(v: Sequence[float]) -> List[float]:
@@ -119,12 +122,27 @@ def spot_core_blend(spot_size: float, spot_blend: float) -> float:
     return min(1.0, max(0.0, 1 - math.acos(c_in) / half))
 
 
-def spot_light(matrix_world, rgb, power_w: float, spot_size: float, spot_blend: float) -> dict:
+def with_radius(light: dict, radius: float) -> dict:
+    """A point or spot light dict with Cycles' Radius (soft shadows); as it was at radius 0."""
+    if radius > 0:
+        light.update(radius=float(radius), samples=SPHERE_SAMPLES)
+    return light
+
+
+def point_light(matrix_world, rgb, power_w: float, radius: float = 0.0) -> dict:
+    return with_radius({"type": "point", "position": _translation(matrix_world), "color": rgb,
+                        "intensity": point_intensity(power_w)}, radius)
+
+
+def spot_light(matrix_world, rgb, power_w: float, spot_size: float, spot_blend: float,
+               radius: float = 0.0) -> dict:
     half_deg = min(90.0, math.degrees(spot_size / 2))
-    return {"type": "spot", "position": _translation(matrix_world),
-            "axis": [-c for c in _normalized(_column(matrix_world, 2))],
-            "cone_angle": half_deg, "blend": spot_core_blend(min(spot_size, math.pi), spot_blend),
-            "tightness": 1.0, "color": rgb, "intensity": point_intensity(power_w)}
+    return with_radius({"type": "spot", "position": _translation(matrix_world),
+                        "axis": [-c for c in _normalized(_column(matrix_world, 2))],
+                        "cone_angle": half_deg,
+                        "blend": spot_core_blend(min(spot_size, math.pi), spot_blend),
+                        "tightness": 1.0, "color": rgb, "intensity": point_intensity(power_w)},
+                       radius)
 
 
 def area_light(matrix_world, rgb, power_w: float, shape: str, size: float, size_y: float,
@@ -148,12 +166,12 @@ def light_dicts(record: dict) -> List[dict]:
     rgb = [float(c) for c in record["color"][:3]]
     if kind == 'SUN':
         return sun_lights(m, rgb, energy, float(record.get("angle", 0.0)))
+    radius = float(record.get("shadow_soft_size", 0.0))
     if kind == 'POINT':
-        return [{"type": "point", "position": _translation(m), "color": rgb,
-                 "intensity": point_intensity(energy)}]
+        return [point_light(m, rgb, energy, radius)]
     if kind == 'SPOT':
         return [spot_light(m, rgb, energy, float(record["spot_size"]),
-                           float(record["spot_blend"]))]
+                           float(record["spot_blend"]), radius)]
     if kind == 'AREA':
         return [area_light(m, rgb, energy, record.get("shape", 'SQUARE'),
                            float(record.get("size", 1.0)), float(record.get("size_y", 1.0)))]
@@ -162,7 +180,7 @@ def light_dicts(record: dict) -> List[dict]:
 
 def lights_for_relight(records: Iterable[dict]) -> tuple:
     """(lights, ignored) from records {name, type, matrix_world, color, energy, visible, and the
-    light's own fields: angle, spot_size, spot_blend, shape, size, size_y}."""
+    light's own fields: angle, shadow_soft_size, spot_size, spot_blend, shape, size, size_y}."""
     lights, ignored = [], []
     for r in records:
         d = light_dicts(r)

@@ -188,6 +188,10 @@ Light parse_light(const JsonFields& f, const WorldFrame& frame,
     if (light.type == LightType::spot || light.type == LightType::projector)
       light.axis = normalize(frame.to_core(aim_field(f, position)));
   }
+  if (light.type == LightType::point || light.type == LightType::spot) {
+    light.sphere_radius = f.number_or("radius", 0, 0, 1e6);
+    light.samples = int(f.number_or("samples", 16, 1, 65536));
+  }
   if (light.type == LightType::spot) {
     light.cone_angle_deg = f.number_or("cone_angle", 30, 1e-6, 90);
     light.blend = f.number_or("blend", 0.15, 0, 1);

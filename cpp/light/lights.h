@@ -58,7 +58,11 @@ struct Light {
   AreaShape shape = AreaShape::rectangle;
   Vec3 edge_u{1, 0, 0}, edge_v{0, 0, 1};
   double radius = 0.5;
-  int samples = 16;
+  int samples = 16;  // area; and point, spot with a sphere_radius
+  // point, spot: the radius of a sphere the light shines from (soft shadows: Cycles' point and
+  // spot Radius, POV-Ray's circular, orient area_light); 0, a point. `samples` point lights
+  // share the intensity (sphere_light_samples, relight/positional.h).
+  double sphere_radius = 0;
   // area: false, each sample lights all round like POV-Ray's area lights; true, it emits only
   // from the side `axis` faces, with intensity ∝ cos of the angle to `axis` (a Lambertian
   // emitter, as Cycles' area lights are).

@@ -26,7 +26,7 @@ inline void slide_rgb(const Image& img, float px, float py, float* rgb) {
 
 inline float falloff_factor(const Emitter& e, float d2, float d) {
   switch (e.falloff) {
-    case Falloff::inverse_square: return 1.f / d2;
+    case Falloff::inverse_square: return 1.f / (d2 + e.soften);
     case Falloff::none: return 1.f;
     case Falloff::povray_fade:
       if (e.fade_power <= 0) return 1.f;

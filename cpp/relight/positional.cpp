@@ -61,6 +61,36 @@ Emitter point_emitter(const Light& l, Vec3 position, double share) {
   return e;
 }
 
+// A spot's emitter at `position` with `share` of its intensity.
+Emitter spot_emitter(const Light& l, Vec3 position, double share) {
+  Emitter e = point_emitter(l, position, share);
+  const double k = std::numbers::pi / 180;
+  e.cone = true;
+  set3(e.axis, l.axis);
+  e.cos_outer = float(std::cos(l.cone_angle_deg * k));
+  e.cos_inner = float(std::cos(l.cone_angle_deg * (1 - l.blend) * k));
+  e.tightness = float(l.tightness);
+  return e;
+}
+
+// The radical inverse of i in `base` (Halton's sequence): well spread points of [0, 1).
+double radical_inverse(uint32_t i, uint32_t base) {
+  double inverse = 1.0 / base, f = inverse, r = 0;
+  for (; i > 0; i /= base, f *= inverse) r += f * double(i % base);
+  return r;
+}
+
+// θ in [0, π/2] with (2θ − sin 2θ)/π = u: the share of a sphere light's samples within
+// r·sin θ of its centre (sphere_light_samples).
+double sphere_radius_quantile(double u) {
+  double lo = 0, hi = std::numbers::pi / 2;
+  for (int k = 0; k < 48; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    ((2 * mid - std::sin(2 * mid)) / std::numbers::pi < u ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 // One of an area light's `count` samples at p: a point light with its share of the intensity.
 Emitter area_sample_emitter(const Light& l, Vec3 p, size_t count) {
   Emitter e = point_emitter(l, p, 1.0 / double(count));
@@ -130,6 +160,21 @@ std::vector<Vec3> area_light_samples(const Light& l) {
   return out;
 }
 
+std::vector<Vec3> sphere_light_samples(const Light& l) {
+  const int n = std::max(1, l.samples);
+  std::vector<Vec3> out;
+  out.reserve(size_t(n));
+  for (int i = 0; i < n; ++i) {
+    const uint32_t id = uint32_t(i);
+    const double s = l.sphere_radius * std::sin(sphere_radius_quantile((i + jitter(id, 3)) / n));
+    const double z = 1 - 2 * std::fmod(radical_inverse(id, 2) + jitter(0, 4), 1.0);
+    const double phi = 2 * std::numbers::pi * std::fmod(radical_inverse(id, 3) + jitter(0, 5), 1.0);
+    const double ring = std::sqrt(std::max(0.0, 1 - z * z));
+    out.push_back(l.position + Vec3{ring * std::cos(phi), z, ring * std::sin(phi)} * s);
+  }
+  return out;
+}
+
 std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Image>& slides,
                                    bool area_estimate) {
   std::vector<Emitter> out;
@@ -139,16 +184,21 @@ std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Im
   slides.reserve(projectors);  // emitters point into it: no reallocation below
   for (const Light& l : lights) {
     switch (l.type) {
-      case LightType::point: out.push_back(point_emitter(l, l.position, 1)); break;
+      case LightType::point:
       case LightType::spot: {
-        Emitter e = point_emitter(l, l.position, 1);
-        const double k = std::numbers::pi / 180;
-        e.cone = true;
-        set3(e.axis, l.axis);
-        e.cos_outer = float(std::cos(l.cone_angle_deg * k));
-        e.cos_inner = float(std::cos(l.cone_angle_deg * (1 - l.blend) * k));
-        e.tightness = float(l.tightness);
-        out.push_back(e);
+        auto emitter = l.type == LightType::spot ? spot_emitter : point_emitter;
+        if (l.sphere_radius <= 0) {
+          out.push_back(emitter(l, l.position, 1));
+          break;
+        }
+        const std::vector<Vec3> samples = sphere_light_samples(l);
+        const size_t first = out.size();
+        for (Vec3 p : samples) {
+          out.push_back(emitter(l, p, 1.0 / double(samples.size())));
+          out.back().soften = float(l.sphere_radius * l.sphere_radius);
+        }
+        out[first].group = int(samples.size());
+        out[first].group_keeps_shadows = true;
         break;
       }
       case LightType::projector: {

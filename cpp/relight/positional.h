@@ -48,6 +48,10 @@ struct Emitter {
   float rgb[3];
   Falloff falloff = Falloff::inverse_square;
   float fade_distance = 1, fade_power = 2;
+  // Added to the distance² of the inverse square: a sphere light's sample (r²), so the samples
+  // sum to what a disc of radius r facing the point gives, (1 − ¾r²/d²)/d² to second order,
+  // where the ball's points alone give (1 + ¼r²/d²)/d² (sphere_light_samples).
+  float soften = 0;
   bool cone = false;  // spot: POV-Ray's cos^tightness and cubic edge
   float axis[3] = {0, -1, 0};
   float cos_outer = 0, cos_inner = 1, tightness = 0;
@@ -57,8 +61,12 @@ struct Emitter {
   // The first emitter of a group of `group` consecutive ones (an area light's samples) that
   // share one SH basis per pixel, evaluated at their light-weighted mean direction with their
   // summed factor: an estimate (their total light, without its spread over the sphere) for
-  // about one emitter's cost. 1: an emitter of its own. Ignored with a shadow layer.
+  // about one emitter's cost. 1: an emitter of its own. Ignored with a shadow layer, unless
+  // group_keeps_shadows: then each member's shadow ray cuts its factor before the sum (a sphere
+  // light, whose members' directions lie within its small angular radius: one basis per pixel
+  // for a soft shadow, against one per member).
   int group = 1;
+  bool group_keeps_shadows = false;
 };
 
 // The positional lights of `lights` as emitters; projector slides are loaded into `slides`
@@ -69,6 +77,12 @@ std::vector<Emitter> make_emitters(std::span<const Light> lights, std::vector<Im
 
 // The stratified sample positions of an area light (core frame), for it and for its tests.
 std::vector<Vec3> area_light_samples(const Light& light);
+// A point or spot light's `samples` positions within its sphere_radius: points of the ball with
+// density ∝ (r² − |x − c|²)^(−1/2), which projects along every direction onto the uniform disc of
+// radius r — the disc facing each shading point that Cycles samples for a point or spot light of
+// that Radius, and POV-Ray's `circular orient` area light. Stratified in radius, Halton in
+// direction, fixed jitter (relights repeat).
+std::vector<Vec3> sphere_light_samples(const Light& light);
 
 // out(x, y, c) += Σ over emitters of their contribution; out must be the maps' size, RGB.
 // With a mask ([y][x], the maps' size), only pixels whose mask is non-zero are relit.

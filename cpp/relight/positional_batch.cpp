@@ -201,7 +201,7 @@ PLENILLUM_ALWAYS_INLINE bool emitter_lanes(const Emitter& e, float scale, bool g
   float* __restrict f = s.f;
   directions(e.pos[0], e.pos[1], e.pos[2], scale, s.x, s.y, s.z, s.valid, dx, dy, dz, d2v, f);
   if (e.falloff == Falloff::inverse_square)
-    for (int i = 0; i < B; ++i) f[i] /= d2v[i];
+    for (int i = 0; i < B; ++i) f[i] /= d2v[i] + e.soften;
   if (e.falloff == Falloff::povray_fade)
     for (int i = 0; i < B; ++i)
       if (f[i] != 0.f) f[i] *= detail::falloff_factor(e, d2v[i], std::sqrt(d2v[i]));
@@ -243,12 +243,29 @@ PLENILLUM_ALWAYS_INLINE bool emitter_lanes(const Emitter& e, float scale, bool g
   return lit > 0;
 }
 
+// Zeroes the factor of lanes in emitter e's shadow (job.visible). False when no lane is lit any
+// more.
+bool shadow_lanes(const Job& job, long q0, size_t e, Scratch& s) {
+  const uint8_t* visible = job.visible + e * size_t(job.pixels) + q0;
+  int lit = 0;
+  for (int i = 0; i < B; ++i) {
+    if (s.f[i] == 0.f) continue;
+    if (!visible[i]) {
+      s.f[i] = 0.f;
+      continue;
+    }
+    ++lit;
+  }
+  return lit > 0;
+}
+
 // A group of n emitters from `first` (Emitter::group) as one: each member's directions and
 // factors (emitter_lanes), summed into f = Σ f_j and d = normalize(Σ f_j·d_j), which the basis
 // then takes as one emitter's. The members' colours are one light's, so col is any member's.
+// With a shadow layer (a group that keeps shadows), each member's shadow cuts its factors first.
 // False when no lane is lit.
-PLENILLUM_ALWAYS_INLINE bool group_lanes(const Job& job, size_t first, size_t n, bool grey,
-                                         Scratch& s) {
+PLENILLUM_ALWAYS_INLINE bool group_lanes(const Job& job, long q0, size_t first, size_t n,
+                                         bool grey, Scratch& s) {
   float* __restrict gx = s.gx;
   float* __restrict gy = s.gy;
   float* __restrict gz = s.gz;
@@ -258,6 +275,7 @@ PLENILLUM_ALWAYS_INLINE bool group_lanes(const Job& job, size_t first, size_t n,
   for (size_t e = first; e < first + n; ++e) {
     const float scale = grey ? job.plan->scale[e] : 1.f;
     if ((scale == 0.f && grey) || !emitter_lanes(job.emitters[e], scale, grey, s)) continue;
+    if (job.shadows && !shadow_lanes(job, q0, e, s)) continue;
     any = true;
     for (int i = 0; i < B; ++i) {
       gx[i] += s.f[i] * s.dx[i];
@@ -277,22 +295,6 @@ PLENILLUM_ALWAYS_INLINE bool group_lanes(const Job& job, size_t first, size_t n,
     s.f[i] = ok * gf[i];
   }
   return true;
-}
-
-// Zeroes the factor of lanes in emitter e's shadow (job.visible). False when no lane is lit any
-// more.
-bool shadow_lanes(const Job& job, long q0, size_t e, Scratch& s) {
-  const uint8_t* visible = job.visible + e * size_t(job.pixels) + q0;
-  int lit = 0;
-  for (int i = 0; i < B; ++i) {
-    if (s.f[i] == 0.f) continue;
-    if (!visible[i]) {
-      s.f[i] = 0.f;
-      continue;
-    }
-    ++lit;
-  }
-  return lit > 0;
 }
 
 // basis[k][i] = f[i]·Y_k(d[i]): the recurrence of ShBasis::eval across the batch, f in its seed.
@@ -420,9 +422,12 @@ PLENILLUM_ALWAYS_INLINE void relight_block(const Job& job, long p0, Scratch& s) 
     const long q0 = p0 + sub * B;
     if (!load_points(job, q0, std::min<long>(B, n - sub * B), s)) continue;
     for (size_t e = 0; e < job.emitters.size();) {
-      const size_t group = job.shadows ? 1 : size_t(std::max(1, job.emitters[e].group));
-      if (group > 1) {  // shares one basis: an area light's estimate
-        const bool lit = group_lanes(job, e, std::min(group, job.emitters.size() - e), grey, s);
+      const Emitter& head = job.emitters[e];
+      const size_t group =
+          job.shadows && !head.group_keeps_shadows ? 1 : size_t(std::max(1, head.group));
+      if (group > 1) {  // shares one basis: an area light's estimate, a sphere light
+        const bool lit =
+            group_lanes(job, q0, e, std::min(group, job.emitters.size() - e), grey, s);
         e += group;
         if (!lit) continue;
       } else {

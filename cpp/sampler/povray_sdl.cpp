@@ -164,6 +164,13 @@ std::string povray_positional_light(const Light& l, const SlideFile& slide) {
     }
     default: break;
   }
+  if ((l.type == LightType::point || l.type == LightType::spot) && l.sphere_radius > 0) {
+    // A disc of the light's radius turned to face each point it lights: Cycles' model of a
+    // point or spot light with a Radius, and what sphere_light_samples projects to.
+    const std::string d = number(2 * l.sphere_radius);
+    s += "  area_light <" + d + ", 0, 0>, <0, 0, " + d + ">, 17, 17 adaptive 4 circular orient\n"
+         "  area_illumination on\n";
+  }
   return s + "}\n" + post;
 }
 

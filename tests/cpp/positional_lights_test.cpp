@@ -198,6 +198,44 @@ TEST(PositionalLights, AreaLightIsTheMeanOfItsStratifiedSamples) {
   }
 }
 
+// A point light with a radius r lights like the disc of radius r facing each shading point
+// (Cycles' point Radius, POV-Ray's circular orient area light): its samples project onto that
+// disc uniformly along any direction, and relit, they give the disc's closed form
+// 2(1 − d/√(d² + r²))/r² in place of 1/d² (checked where that differs from 1/d² by 0.3-1.4 %).
+TEST(PositionalLights, PointLightWithARadiusIsTheDiscFacingEachPoint) {
+  auto many = lights_of(R"([{"type": "point", "position": [0.2, 0.4, -0.1], "radius": 0.4,
+                             "samples": 4096}])");
+  const Vec3 c{0.2, 0.4, -0.1};
+  const std::vector<Vec3> q = sphere_light_samples(many[0]);
+  ASSERT_EQ(q.size(), 4096u);
+  for (Vec3 x : q) EXPECT_LE(length(x - c), 0.4 + 1e-9);
+  for (Vec3 u : {Vec3{0, 1, 0}, normalize(Vec3{1, -2, 0.5}), normalize(Vec3{-0.3, 0.1, 1})})
+    for (double t : {0.1, 0.25, 0.5, 0.75, 0.9}) {
+      int inside = 0;
+      for (Vec3 x : q) {
+        const Vec3 v = x - c, across = v - u * dot(v, u);
+        inside += dot(across, across) <= t * 0.16;
+      }
+      EXPECT_NEAR(inside / 4096.0, t, 0.02) << "share within √t of the radius, t = " << t;
+    }
+
+  Sphere s;
+  auto lights = lights_of(R"([{"type": "point", "position": [0.5, 1.1, -0.4], "radius": 0.3,
+                               "samples": 4096, "intensity": 2}])");
+  const Vec3 light{0.5, 1.1, -0.4};
+  Image out = relight_scene(s.maps, lights, &s.points, "test");
+  double smallest_gap = 1;
+  for (int p = 0; p < W * H; ++p) {
+    const Vec3 to = light - s.surface(p);
+    const double d2 = dot(to, to), r2 = 0.09;
+    const double disc = 2 * (1 - std::sqrt(d2) / std::sqrt(d2 + r2)) / r2;
+    const double expected = 2 * s.response(p, to) * disc;
+    EXPECT_NEAR(out.pixels[p * 3], expected, 2e-3 * expected) << "pixel " << p;
+    smallest_gap = std::min(smallest_gap, 1 - disc * d2);
+  }
+  EXPECT_GT(smallest_gap, 3e-3);  // the disc is told from a point light
+}
+
 TEST(PositionalLights, OneSidedAreaLightIsLambertianAndDarkBehind) {
   Sphere s;
   // A 1 × 0.5 rectangle at the centre facing +y (axis1 × axis2 = x × −z = +y), then flipped.

@@ -131,6 +131,19 @@ def test_point_light_is_cycles_radiant_intensity():
     assert d.get("falloff", "inverse_square") == "inverse_square"
 
 
+def test_point_and_spot_radius_is_kept_for_their_soft_shadows():
+    # Cycles' Radius (shadow_soft_size) samples a disc facing each shading point; the core's
+    # `radius` spreads the light the same way (docs/lights.md). 0 stays a point.
+    m = np.eye(4)
+    rec = {"matrix_world": m, "color": (1, 1, 1), "energy": 100, "shadow_soft_size": 0.25}
+    [point] = lm.light_dicts(dict(rec, type="POINT"))
+    [spot] = lm.light_dicts(dict(rec, type="SPOT", spot_size=math.radians(45), spot_blend=0.1))
+    for d in (point, spot):
+        assert d["radius"] == 0.25 and d["samples"] == lm.SPHERE_SAMPLES, d
+    [sharp] = lm.light_dicts(dict(rec, type="POINT", shadow_soft_size=0.0))
+    assert "radius" not in sharp and "samples" not in sharp
+
+
 @pytest.mark.parametrize("size_deg,blend", [(45, 0.15), (90, 0.5), (120, 1.0), (30, 0.0)])
 def test_spot_edge_matches_cycles_smoothstep_in_cos(size_deg, blend):
     """The core's edge (cubic in cos between cos(cone) and cos(cone (1 - b))) equals Cycles'

@@ -153,7 +153,9 @@ def environment_image(path):
 
 # Positions never on the grid (the grid holds only distant light directions). Floors: 1-2 dB and
 # 2-3 points below the PSNR and share measured (docs/lights.md, "Accuracy"): point none 32.9 dB /
-# 92.4 %, inverse square 43.9 / 92.2, POV-Ray fade 35.5 / 83.0, spot 42.3 / 97.7, area 32.3 /
+# 92.4 %, inverse square 43.9 / 92.2, POV-Ray fade 35.5 / 83.0, spot 42.3 / 97.7, point with a
+# radius 41.9 / 88.8 and spot with one 41.9 / 92.1 (POV-Ray: a circular orient area light; the
+# capture's own shadows are the grid's hard ones, which is what costs the share), area 32.3 /
 # 94.1, projector 41.2 / 98.5, environment 50.0 / 99.9. Both renders are deterministic (no
 # jitter in POV-Ray, a fixed one in plenillum's area samples); the margin absorbs compiler and
 # POV-Ray build differences. The residual is the SH truncation of the captured transport.
@@ -167,6 +169,10 @@ CASES = {
                           34.0, 0.80),
     "spot": ([{"type": "spot", "position": [0.6, 2.0, -1.3], "point_at": [0.2, -0.5, -0.2],
                "cone_angle": 35, "blend": 0.4, "intensity": 5}], 40.0, 0.95),
+    "point_radius": ([{"type": "point", "position": [0.9, 1.1, -1.0], "intensity": 2,
+                       "radius": 0.4}], 40.0, 0.86),
+    "spot_radius": ([{"type": "spot", "position": [0.6, 2.0, -1.3], "point_at": [0.2, -0.5, -0.2],
+                      "cone_angle": 35, "blend": 0.4, "intensity": 5, "radius": 0.3}], 40.0, 0.90),
     "area": ([{"type": "area", "position": [0.8, 1.6, -0.7], "axis1": [0.8, 0, 0],
                "axis2": [0, 0, 0.8], "samples": 64, "intensity": 3}], 31.0, 0.92),
     "projector": ([{"type": "projector", "position": [1.5, 1.5, -1.7], "point_at": [0, -0.2, 0],

@@ -104,6 +104,22 @@ def test_point_light_shadows_come_from_the_hull(posts):
     assert r["plain"][0] < 36.0 and r["plain"][1] < 0.93, r
 
 
+def test_a_point_light_with_a_radius_casts_the_soft_shadow_povray_draws(posts):
+    # A radius spreads the light over points whose projection is a disc facing each shading point
+    # (docs/lights.md, "point"): POV-Ray's `circular orient` area light, Cycles' point Radius.
+    # Each point traces its own shadow ray through the hull.
+    soft = [dict(POINT[0], radius=0.35, samples=16)]
+    r = relight_all(posts, "point_radius", soft)
+    hard = posts / "point_radius_hard.json"
+    hard.write_text(json.dumps(POINT))
+    plenillum("relight", posts / "shadows.pif", "--lights", hard, "-o", posts / "point_hard.exr")
+    r["hard"] = compare(read_exr(posts / "point_radius_povray.exr"),
+                        read_exr(posts / "point_hard.exr"))
+    print("point with a radius", r)
+    assert r["shadows"][0] >= r["plain"][0] + 1.0 and r["shadows"][0] >= r["hard"][0] + 1.0, r
+    assert r["shadows"][1] >= r["hard"][1] and r["shadows"][1] >= r["plain"][1], r
+
+
 def test_a_soft_sun_relights_as_the_sum_of_its_hard_suns(posts):
     # Directional lights whose shadows mostly agree are relit folded into one weighted sum
     # except in their penumbrae: the result must be what each light relit alone gives, summed
