@@ -168,21 +168,24 @@ def test_split_bake_by_two_processes_encodes_like_one(out, baked):
 # Each Blender light type and the World on the asymmetric light scene (tests/blender/
 # light_scene.py: 64x48 from its perspective camera, 8x16 grid, 16 samples, l_max 6, depth and
 # so the unshadowed pass and the shadow layer) against Cycles at 256 samples, no gain or shift
-# fitted. Measured (dB, shadow layer; plain SH in brackets): sun 32.7 (32.6), point 32.85
-# (33.05), spot 31.0 (31.1), area square 34.0 (34.1), rectangle 30.3 (29.8), disk 35.3 (34.9),
-# ellipse 32.4 (31.8), world colour 31.4 (32.3), world texture 32.5 (32.9). The shadow
-# layer relights a traced pixel as visibility x unshadowed shading, which loses the bounce light
-# Cycles puts into shadows; the encoder untraces the pixels whose shadowed samples hold light and
-# whose own samples plain SH explains better by a margin of 1.5 (docs/shadows.md, "Never
-# worse"). Without that rule the Sun measured 31.2, the Spot 30.1 and the square 33.3, under the
-# floors below; with a margin of 2.25 the Sun 32.3 and the World 30.9 / 32.1. The World still
-# loses 0.4-0.9 dB to plain SH (docs/shadows.md, "Where the World's loss comes from"). The
-# rectangle close to the cube gains (its near-field shadow is traced, not band-limited). Floors
-# sit 0.3-0.4 dB under the figures. Cycles with a fixed seed renders the same pixels run after
-# run.
-LIGHT_FLOORS = {"sun": 32.1, "point": 32.4, "spot": 30.7, "area_square": 33.6,
-                "area_rectangle": 29.9, "area_disk": 35.0, "area_ellipse": 32.0,
-                "world_colour": 30.8, "world_hdri": 31.9}
+# fitted. Measured (dB, shadow layer; plain SH of the same capture in brackets): sun 32.7
+# (32.6), point 34.0 (33.8), spot 35.1 (34.7), area square 34.0 (34.1), rectangle 30.6 (29.8),
+# disk 35.3 (34.9), ellipse 32.4 (31.8), world colour 32.29 (32.30), world texture 32.84 (32.89).
+# The shadow layer relights a traced pixel as visibility x unshadowed shading, which loses the
+# bounce light Cycles puts into shadows; the encoder untraces the pixels whose shadowed samples
+# hold light and whose own samples plain SH explains better by a margin of 1.5 (docs/shadows.md,
+# "Never worse"). Without that rule the Sun measured 31.2, the Spot 30.1 and the square 33.3;
+# with a margin of 2.25 the Sun 32.3. The World's band 0 is lit by each pixel's ambient
+# visibility ("Ambient visibility"): traced through the hull it measured 31.4 / 32.5. The point
+# and spot keep their Radius (docs/blender.md, "Point"): as points they measured 32.85 / 31.0.
+# The rectangle close to the cube gains (its near-field shadow is traced, not band-limited).
+# Floors sit 0.3-0.4 dB under the figures. Cycles with a fixed seed renders the same pixels run
+# after run.
+LIGHT_FLOORS = {"sun": 32.3, "point": 33.6, "spot": 34.7, "area_square": 33.6,
+                "area_rectangle": 30.2, "area_disk": 35.0, "area_ellipse": 32.0,
+                "world_colour": 31.9, "world_hdri": 32.4}
+# Issue 11's "never worse": the shadow layer within 0.2 dB of plain SH on every light.
+NEVER_WORSE_DB = 0.2
 
 
 @pytest.fixture(scope="module")
@@ -195,6 +198,14 @@ def test_light_type_relights_like_cycles(lights, name):
     r = lights[name]
     print(name, json.dumps(r))
     assert r["psnr"] >= LIGHT_FLOORS[name], (name, r)
+
+
+@pytest.mark.parametrize("name", sorted(LIGHT_FLOORS))
+def test_light_type_is_never_worse_than_plain_sh(lights, name):
+    r = lights[name]
+    # The comparison is of the preview's own lights: replayed through the core they score the same.
+    assert abs(r["psnr_replayed"] - r["psnr"]) < 0.01, (name, r)
+    assert r["psnr"] >= r["psnr_plain_sh"] - NEVER_WORSE_DB, (name, r)
 
 
 # The rectangle close to the cube comes out 4.96 % too bright on average with the shadow layer
