@@ -37,6 +37,13 @@ void declare_pif(py::module_& m) {
             pif_write_options(args, maps.maps.count(), peak.is_none() ? 1.0 : peak.cast<double>());
         options.depth = maps.depth;  // a depth section when the maps carry one
         options.static_layer = maps.static_layer;  // and a static layer
+        if (!maps.shadows.empty()) {  // and the shadow layer: without it the traced pixels,
+          // which hold the unshadowed response, would relight with no shadows at all
+          options.visibility_hull = encode_hull(maps.shadows.hull);
+          options.shadow_selector = encode_selector(maps.shadows.traced);
+          if (maps.shadows.has_ambient())
+            options.ambient_visibility = encode_ambient(maps.shadows.ambient);
+        }
         PifWriteReport report;
         {
           py::gil_scoped_release nogil;
@@ -49,8 +56,9 @@ void declare_pif(py::module_& m) {
       py::arg("color") = "auto", py::arg("matrix") = "flat", py::arg("adaptive_order") = 0.0,
       py::arg("constant_pixels") = true, py::arg("constant_threshold") = kDefaultConstantFraction,
       R"doc(
-Writes maps to a .pif file atomically, with `meta` (default: maps.meta) in its header and
-maps.depth (when set) as its depth section, and returns what was written ({"bytes", "tiles",
+Writes maps to a .pif file atomically, with `meta` (default: maps.meta) in its header,
+maps.depth (when set) as its depth section, its static layer and its shadow layer (maps loaded
+from a .pif that has them), and returns what was written ({"bytes", "tiles",
 "reduced_order_tiles", "empty_tiles", ...}).
 
 codec "raw" (exact float32), "dct" (8x8 DCT; quality = target noise PSNR in dB against peak,

@@ -230,7 +230,8 @@ void speed_rows(const LayerFile& l, const std::vector<ReferenceRender>& refs, co
   report.summary["shadow_directional_x_sh_kernel"] = shadow_ms / sh_ms;
   report.summary["shadow_directional_x_sh_kernel_cpu_1_thread"] = shadow_cpu / sh_cpu;
   // The demo's point, area (36 samples) and environment (a 32x16 sky with a one-pixel sun)
-  // lights, scripts/demo.sh's, relit with the layer at the same size.
+  // lights, scripts/demo.sh's, relit with the layer at the same size; and the point with a
+  // radius (16 shadow rays per pixel, one SH basis).
   const fs::path sky = scratch / "bench_sky.exr";
   {
     Image im(32, 16, 3);
@@ -246,6 +247,8 @@ void speed_rows(const LayerFile& l, const std::vector<ReferenceRender>& refs, co
   const nlohmann::json others = nlohmann::json::parse(R"([
     {"name": "point", "lights": [{"type": "point", "position": [1.2, 3.9, -1.6],
       "color": [1, 0.9, 0.75], "intensity": 8}]},
+    {"name": "point_radius", "lights": [{"type": "point",
+      "position": [1.2, 3.9, -1.6], "color": [1, 0.9, 0.75], "intensity": 8, "radius": 0.2}]},
     {"name": "area", "lights": [{"type": "area", "position": [-1.2, 3.9, -1.6],
       "axis1": [1.2, 0, 0], "axis2": [0, 0, 0.8], "samples": 36, "color": [0.8, 0.9, 1],
       "intensity": 8}]},

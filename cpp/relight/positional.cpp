@@ -162,6 +162,7 @@ std::vector<Vec3> area_light_samples(const Light& l) {
 
 std::vector<Vec3> sphere_light_samples(const Light& l) {
   const int n = std::max(1, l.samples);
+  if (n == 1) return {l.position};  // one sample: the centre, not a random point of the ball
   std::vector<Vec3> out;
   out.reserve(size_t(n));
   for (int i = 0; i < n; ++i) {

@@ -81,7 +81,7 @@ std::vector<Vec3> area_light_samples(const Light& light);
 // density ∝ (r² − |x − c|²)^(−1/2), which projects along every direction onto the uniform disc of
 // radius r — the disc facing each shading point that Cycles samples for a point or spot light of
 // that Radius, and POV-Ray's `circular orient` area light. Stratified in radius, Halton in
-// direction, fixed jitter (relights repeat).
+// direction, fixed jitter (relights repeat); one sample is the centre.
 std::vector<Vec3> sphere_light_samples(const Light& light);
 
 // out(x, y, c) += Σ over emitters of their contribution; out must be the maps' size, RGB.

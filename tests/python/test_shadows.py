@@ -176,3 +176,18 @@ def test_a_uniform_sky_is_never_worse_than_plain_sh(posts):
     r = relight_all(posts, "uniform_sky", [{"type": "environment", "image": "grey_sky.exr"}])
     print("uniform sky", r)
     assert r["shadows"][0] >= r["plain"][0] - 0.2 and r["shadows"][1] >= r["plain"][1] - 0.01, r
+
+
+def test_save_pif_keeps_the_shadow_layer(posts, tmp_path):
+    # Maps loaded from a layer's .pif hold the unshadowed response at traced pixels: saved
+    # without the layer they would relight with no shadows at all.
+    import plenillum as pl
+    maps = pl.load_pif(str(posts / "shadows.pif"))
+    pl.save_pif(str(tmp_path / "again.pif"), maps)
+    again = pl.load_pif(str(tmp_path / "again.pif"))
+    assert again.has_shadow_layer
+    write_sky(tmp_path / "sky.exr")
+    for lights in ([{"type": "directional", "direction": DIRECTIONS["west"]}],
+                   [{"type": "environment", "image": str(tmp_path / "sky.exr")}]):
+        np.testing.assert_array_equal(np.asarray(pl.relight(again, lights)),
+                                      np.asarray(pl.relight(maps, lights)))
