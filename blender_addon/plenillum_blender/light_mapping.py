@@ -19,6 +19,8 @@ docs/blender.md gives the derivations; nothing here is fitted.
 - Area, power P: radiance P/(4A) over its area A (eval_fac 1/4 · 1/A), from its front (−Z)
   only, Lambertian: a one-sided `area` light of intensity P/4.
 - World: an `environment` light (a colour, or an Environment Texture with its Mapping).
+- Cast Shadow off (`light.cycles.cast_shadow`): `"cast_shadows": false`, so a shadow layer
+  traces no shadows for the light (where the capture's plain SH holds its own shadows, they stay).
 
 Directions and positions stay in Blender's own coordinates: plenillum converts from the capture's
 renderer frame ("blender").
@@ -162,6 +164,15 @@ def light_dicts(record: dict) -> List[dict]:
     hidden, dark or of a kind the preview cannot relight."""
     if not record.get("visible", True) or record["energy"] == 0:
         return []
+    lights = _light_dicts(record)
+    if not record.get("cast_shadow", True):
+        for light in lights:
+            light["cast_shadows"] = False
+    return lights
+
+
+def _light_dicts(record: dict) -> List[dict]:
+    """The record's light dicts by its type, as casting shadows."""
     m, kind, energy = record["matrix_world"], record["type"], float(record["energy"])
     rgb = [float(c) for c in record["color"][:3]]
     if kind == 'SUN':
@@ -179,8 +190,9 @@ def light_dicts(record: dict) -> List[dict]:
 
 
 def lights_for_relight(records: Iterable[dict]) -> tuple:
-    """(lights, ignored) from records {name, type, matrix_world, color, energy, visible, and the
-    light's own fields: angle, shadow_soft_size, spot_size, spot_blend, shape, size, size_y}."""
+    """(lights, ignored) from records {name, type, matrix_world, color, energy, visible,
+    cast_shadow, and the light's own fields: angle, shadow_soft_size, spot_size, spot_blend,
+    shape, size, size_y}."""
     lights, ignored = [], []
     for r in records:
         d = light_dicts(r)

@@ -39,6 +39,7 @@ std::vector<Light> environment_as_directional(const Light& light) {
     for (int col = 0; col < image.width; ++col) {
       Vec3 e = environment_direction(image.width, image.height, col + 0.5, row + 0.5);
       Light l;
+      l.cast_shadows = light.cast_shadows;
       l.direction = normalize(m * e);
       for (int c = 0; c < 3; ++c) l.color[c] = float(image.at(col, row, c) * solid * rad[c]);
       if (l.color[0] > 0 || l.color[1] > 0 || l.color[2] > 0) out.push_back(l);

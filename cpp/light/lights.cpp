@@ -176,6 +176,7 @@ Light parse_light(const JsonFields& f, const WorldFrame& frame,
     light.intensity = f.number("intensity", "must be a finite number ≥ 0");
     if (light.intensity < 0) f.fail("intensity", "must be a finite number ≥ 0");
   }
+  if (f.has("cast_shadows")) light.cast_shadows = f.boolean("cast_shadows");
   if (light.type == LightType::directional) {
     Vec3 d = f.vec3<Vec3>("direction");
     if (length(d) < 1e-12) f.fail("direction", "must not be zero");

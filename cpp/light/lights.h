@@ -35,6 +35,9 @@ struct Light {
   Vec3 position{0, 0, 0};   // core frame (positional lights; the centre of an area light)
   std::array<float, 3> color{1, 1, 1};
   double intensity = 1;
+  // false: the light casts no shadows where a .pif's shadow layer traces them (Cycles' Cast
+  // Shadow off); elsewhere the capture's own shadows stay, which no SH relight can take out.
+  bool cast_shadows = true;
 
   // point, spot, projector, area
   Falloff falloff = Falloff::inverse_square;

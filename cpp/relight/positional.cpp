@@ -58,6 +58,7 @@ Emitter point_emitter(const Light& l, Vec3 position, double share) {
   e.falloff = l.falloff;
   e.fade_distance = float(l.fade_distance);
   e.fade_power = float(l.fade_power);
+  e.casts_shadows = l.cast_shadows;
   return e;
 }
 

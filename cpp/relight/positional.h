@@ -52,6 +52,7 @@ struct Emitter {
   // sum to what a disc of radius r facing the point gives, (1 − ¾r²/d²)/d² to second order,
   // where the ball's points alone give (1 + ¼r²/d²)/d² (sphere_light_samples).
   float soften = 0;
+  bool casts_shadows = true;  // false: no shadow ray through a shadow layer (visibility 1)
   bool cone = false;  // spot: POV-Ray's cos^tightness and cubic edge
   float axis[3] = {0, -1, 0};
   float cos_outer = 0, cos_inner = 1, tightness = 0;

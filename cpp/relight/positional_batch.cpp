@@ -498,6 +498,7 @@ std::vector<uint8_t> emitter_visibility(const ShadowLayer& layer, const SurfaceP
   for (size_t e = 0; e < emitters.size(); ++e) {
     uint8_t* v = visible.data() + e * pixels;
     const Emitter& em = emitters[e];
+    if (!em.casts_shadows) continue;  // visible everywhere
     // 0 blocked, 1 clear, kUnlit: the emitter lights nothing there (no evidence for others).
     constexpr uint8_t kUnlit = 2;
     auto march = [&](size_t p) {

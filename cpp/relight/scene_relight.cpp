@@ -92,6 +92,7 @@ struct DistantSample {
 // band 4 (66 nodes at l_max 6) measured the same as band 6 (98 nodes): 32.98 dB; band 2 32.0.
 // With `ambient` (a layer with ambient visibility), the sky's band 0 is not in the nodes but
 // added to ambient[c], for each pixel's ambient visibility to weigh (ShadowLayer::ambient).
+// A light that casts no shadows (Light::cast_shadows) goes into `unshadowed` whole.
 constexpr int kSkyShadowBand = 4;
 
 std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lmax,
@@ -105,13 +106,27 @@ std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lm
   unshadowed.lmax = lmax;
   for (auto& w : unshadowed.w) w.assign(size_t(basis.count()), 0.f);
   const int sky_count = (sky_band + 1) * (sky_band + 1);
+  auto add_unshadowed = [&](Vec3 dir, const float* rgb) {
+    basis.eval(normalize(dir), y.data());
+    for (int c = 0; c < 3; ++c)
+      for (int k = 0; k < basis.count(); ++k) unshadowed.w[c][k] += float(rgb[c] * y[k]);
+  };
   for (const Light& l : lights) {
     if (l.type == LightType::directional) {
       auto rad = l.radiance();
-      out.push_back({normalize(l.direction), {rad[0], rad[1], rad[2]}});
+      if (!l.cast_shadows)
+        add_unshadowed(l.direction, rad.data());
+      else
+        out.push_back({normalize(l.direction), {rad[0], rad[1], rad[2]}});
     }
     if (l.type != LightType::environment) continue;
     const EnvironmentSplit env = split_environment(l, lmax);
+    if (!l.cast_shadows) {
+      for (const Light& sun : env.suns) add_unshadowed(sun.direction, sun.color.data());
+      for (int c = 0; c < 3; ++c)
+        for (int k = 0; k < basis.count(); ++k) unshadowed.w[c][k] += env.sky.w[c][k];
+      continue;
+    }
     for (const Light& sun : env.suns)
       out.push_back({sun.direction, {sun.color[0], sun.color[1], sun.color[2]}});
     for (int c = 0; c < 3; ++c)
@@ -131,6 +146,13 @@ std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lm
     }
   }
   return out;
+}
+
+bool has_weight(const ChannelWeights& w) {
+  for (const auto& channel : w.w)
+    for (float v : channel)
+      if (v != 0) return true;
+  return false;
 }
 
 // One distant sample's SH weights per channel: its colour times its direction's basis (y is
@@ -182,9 +204,7 @@ void shadowed_distant(Relight relight, int lmax, std::span<const Light> lights,
     relit = Image(points.width, points.height, 3);
   ChannelWeights unshadowed;
   const std::vector<DistantSample> samples = distant_samples(lights, lmax, unshadowed);
-  bool any_unshadowed = false;
-  for (const auto& w : unshadowed.w)
-    for (float v : w) any_unshadowed = any_unshadowed || v != 0;
+  const bool any_unshadowed = has_weight(unshadowed);
   // Every pixel wanted and nothing unshadowed: the first sample is relit straight into `out` and
   // shadowed there, which saves two passes over the image (a lone light's relight is ~10 ms).
   const bool first_in_place = !only && !any_unshadowed && !samples.empty();
@@ -470,12 +490,17 @@ void relight_scene(const CoefficientMaps& maps, std::span<const Light> lights,
     // A light or two: their weighted sums of the maps (the tuned kernel) cost less than the
     // per-pixel weights' dot; an environment's ~70 samples cost 2.6x less as per-pixel weights.
     if (distant_sample_count(lights) <= 2) {
-      ChannelWeights unshadowed;  // (none: only an environment leaves a remainder)
+      ChannelWeights unshadowed;  // lights that cast no shadows
       const std::vector<DistantSample> samples = distant_samples(lights, maps.lmax, unshadowed);
       if (samples.empty())
         std::fill(out.pixels.begin(), out.pixels.end(), 0.f);
       else
         shadowed_directional_maps(maps, samples, *points, *shadows, out);
+      if (has_weight(unshadowed)) {
+        Image extra;
+        apply_weights(maps, unshadowed, extra);
+        for (size_t i = 0; i < out.pixels.size(); ++i) out.pixels[i] += extra.pixels[i];
+      }
     } else
       shadowed_distant_maps(maps, lights, *points, *shadows, nullptr, out);
   }

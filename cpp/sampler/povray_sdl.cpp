@@ -189,6 +189,9 @@ std::string povray_lights_include(const CameraModel& camera, int width, int heig
     if (l.type == LightType::environment)
       throw Error("light " + std::to_string(i) +
                   ": expand environment lights into directional lights first");
+    if (!l.cast_shadows)
+      throw Error("light " + std::to_string(i) + ": \"cast_shadows\": false has no POV-Ray "
+                  "reference (POV-Ray's shadowless light also drops its specular highlights)");
     if (is_positional(l.type)) {
       positional += povray_positional_light(l, i < slides.size() ? slides[i] : SlideFile{});
       continue;

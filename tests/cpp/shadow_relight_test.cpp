@@ -205,5 +205,45 @@ TEST(ShadowRelight, AUniformSkyIsLitByAmbientVisibilityNotTheHull) {
   EXPECT_GT(darkened, 0.05 * open_floor) << "the slats must shade the traced sky to test";
 }
 
+// A light with cast_shadows false (Cycles' Cast Shadow off) is relit as if there were no layer:
+// alone, beside a light that keeps its shadows, and for directional, point and environment
+// lights (whose many sky samples take the per-pixel path).
+TEST(ShadowRelight, ALightThatCastsNoShadowsIsRelitAsWithoutTheLayer) {
+  TempFolder dir("no-shadows");
+  Image sky(64, 32, 3);
+  for (size_t i = 0; i < sky.pixels.size(); ++i) sky.pixels[i] = 0.2f + 0.1f * float(i % 7);
+  write_image(dir.path / "sky.exr", sky);
+  const Scene s = make_scene();
+  Light sun = directional({0.3, 0.8, -0.4}, {1, 0.9, 0.8}), point, env;
+  point.type = LightType::point;
+  point.position = {0.1, 1.2, 0.2};
+  env.type = LightType::environment;
+  env.image = (dir.path / "sky.exr").string();
+  const Light shadowed = directional({-0.5, 0.6, 0.2}, {0.4, 0.5, 0.9});
+  auto expect_near = [](const Image& got, const Image& want, const char* what) {
+    ASSERT_EQ(got.pixels.size(), want.pixels.size());
+    for (size_t i = 0; i < got.pixels.size(); ++i)
+      ASSERT_NEAR(got.pixels[i], want.pixels[i], 1e-5f * (1 + std::abs(want.pixels[i])))
+          << what << ", value " << i;
+  };
+  for (Light* l : {&sun, &point, &env}) {
+    l->cast_shadows = false;
+    const std::vector<Light> alone{*l}, both{*l, shadowed}, other{shadowed};
+    const Image plain = relight_scene(s.maps, alone, &s.points, "test");
+    expect_near(relight_scene(s.maps, alone, &s.points, "test", &s.layer), plain,
+                to_string(l->type).c_str());
+    Image want = relight_scene(s.maps, other, &s.points, "test", &s.layer);
+    for (size_t i = 0; i < want.pixels.size(); ++i) want.pixels[i] += plain.pixels[i];
+    expect_near(relight_scene(s.maps, both, &s.points, "test", &s.layer), want,
+                (to_string(l->type) + " beside a shadowed light").c_str());
+    l->cast_shadows = true;  // and with its shadows it differs
+    const Image traced = relight_scene(s.maps, std::vector<Light>{*l}, &s.points, "test", &s.layer);
+    double gap = 0;
+    for (size_t i = 0; i < traced.pixels.size(); ++i)
+      gap = std::max(gap, double(std::abs(traced.pixels[i] - plain.pixels[i])));
+    EXPECT_GT(gap, 0.05) << to_string(l->type) << ": the slats must shadow it to test";
+  }
+}
+
 }  // namespace
 }  // namespace plenillum

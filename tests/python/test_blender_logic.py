@@ -131,6 +131,17 @@ def test_point_light_is_cycles_radiant_intensity():
     assert d.get("falloff", "inverse_square") == "inverse_square"
 
 
+def test_cast_shadow_off_is_kept_on_every_dict_of_the_light():
+    m = np.eye(4)
+    rec = {"matrix_world": m, "color": (1, 1, 1), "energy": 3, "cast_shadow": False}
+    soft_sun = lm.light_dicts(dict(rec, type="SUN", angle=math.radians(10)))
+    assert len(soft_sun) == lm.SUN_SAMPLES and all(d["cast_shadows"] is False for d in soft_sun)
+    [point] = lm.light_dicts(dict(rec, type="POINT", shadow_soft_size=0.2))
+    assert point["cast_shadows"] is False
+    [shadowing] = lm.light_dicts(dict(rec, type="POINT", cast_shadow=True))
+    assert "cast_shadows" not in shadowing
+
+
 def test_point_and_spot_radius_is_kept_for_their_soft_shadows():
     # Cycles' Radius (shadow_soft_size) samples a disc facing each shading point; the core's
     # `radius` spreads the light the same way (docs/lights.md). 0 stays a point.

@@ -191,3 +191,15 @@ def test_save_pif_keeps_the_shadow_layer(posts, tmp_path):
                    [{"type": "environment", "image": str(tmp_path / "sky.exr")}]):
         np.testing.assert_array_equal(np.asarray(pl.relight(again, lights)),
                                       np.asarray(pl.relight(maps, lights)))
+
+
+def test_a_light_that_casts_no_shadows_relights_as_plain_sh_of_its_maps(posts):
+    # "cast_shadows": false (Cycles' Cast Shadow off): no shadow traced through the layer, so the
+    # traced pixels show their unshadowed response.
+    import plenillum as pl
+    maps = pl.load_pif(str(posts / "shadows.pif"))
+    for light in ({"type": "directional", "direction": DIRECTIONS["west"]}, POINT[0]):
+        lit = np.asarray(pl.relight(maps, [dict(light, cast_shadows=False)]))
+        np.testing.assert_allclose(lit, np.asarray(pl.relight(maps, [light], shadows=False)),
+                                   rtol=0, atol=1e-5 * float(lit.max()))
+        assert np.abs(lit - np.asarray(pl.relight(maps, [light]))).max() > 0.1 * lit.max()

@@ -80,7 +80,8 @@ def _light_record(obj) -> dict:
     light = obj.data
     rec = {"name": obj.name, "type": light.type, "matrix_world": obj.matrix_world,
            "color": tuple(light.color), "energy": light.energy,
-           "visible": not obj.hide_render and obj.visible_get()}
+           "visible": not obj.hide_render and obj.visible_get(),
+           "cast_shadow": bool(light.cycles.cast_shadow)}
     if light.type == 'SUN':
         rec["angle"] = light.angle
     if light.type in ('POINT', 'SPOT'):
