@@ -95,57 +95,82 @@ struct DistantSample {
 // A light that casts no shadows (Light::cast_shadows) goes into `unshadowed` whole.
 constexpr int kSkyShadowBand = 4;
 
-std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lmax,
-                                           ChannelWeights& unshadowed, float* ambient = nullptr) {
-  std::vector<DistantSample> out;
-  const int sky_band = std::min(lmax, kSkyShadowBand);
-  const int n_theta = (lmax + sky_band + 2) / 2, n_phi = lmax + sky_band + 1;
-  const SphereGrid grid(GridSpec{n_theta, n_phi, GridLayout::gauss_legendre});
-  ShBasis basis(lmax);
-  std::vector<double> y(basis.count());
-  unshadowed.lmax = lmax;
-  for (auto& w : unshadowed.w) w.assign(size_t(basis.count()), 0.f);
-  const int sky_count = (sky_band + 1) * (sky_band + 1);
-  auto add_unshadowed = [&](Vec3 dir, const float* rgb) {
-    basis.eval(normalize(dir), y.data());
-    for (int c = 0; c < 3; ++c)
-      for (int k = 0; k < basis.count(); ++k) unshadowed.w[c][k] += float(rgb[c] * y[k]);
-  };
-  for (const Light& l : lights) {
-    if (l.type == LightType::directional) {
-      auto rad = l.radiance();
-      if (!l.cast_shadows)
-        add_unshadowed(l.direction, rad.data());
-      else
-        out.push_back({normalize(l.direction), {rad[0], rad[1], rad[2]}});
+// The lights' SH weights and sky nodes being gathered by distant_samples.
+class DistantGather {
+ public:
+  DistantGather(int lmax, ChannelWeights& unshadowed, float* ambient)
+      : sky_band_(std::min(lmax, kSkyShadowBand)),
+        sky_count_((sky_band_ + 1) * (sky_band_ + 1)),
+        grid_(GridSpec{(lmax + sky_band_ + 2) / 2, lmax + sky_band_ + 1,
+                       GridLayout::gauss_legendre}),
+        basis_(lmax),
+        y_(size_t(basis_.count())),
+        unshadowed_(unshadowed),
+        ambient_(ambient) {
+    unshadowed_.lmax = lmax;
+    for (auto& w : unshadowed_.w) w.assign(size_t(basis_.count()), 0.f);
+  }
+
+  // A light from `dir` of radiance rgb: a sample of its own, or unshadowed.
+  void add_direction(Vec3 dir, const float* rgb, bool shadowed) {
+    if (shadowed) {
+      out.push_back({normalize(dir), {rgb[0], rgb[1], rgb[2]}});
+      return;
     }
-    if (l.type != LightType::environment) continue;
+    basis_.eval(normalize(dir), y_.data());
+    for (int c = 0; c < 3; ++c)
+      for (int k = 0; k < basis_.count(); ++k) unshadowed_.w[c][k] += float(rgb[c] * y_[k]);
+  }
+
+  void add_environment(const Light& l, int lmax) {
     const EnvironmentSplit env = split_environment(l, lmax);
-    if (!l.cast_shadows) {
-      for (const Light& sun : env.suns) add_unshadowed(sun.direction, sun.color.data());
-      for (int c = 0; c < 3; ++c)
-        for (int k = 0; k < basis.count(); ++k) unshadowed.w[c][k] += env.sky.w[c][k];
-      continue;
+    for (const Light& sun : env.suns) add_direction(sun.direction, sun.color.data(), l.cast_shadows);
+    // Traced: bands 1 (0 without ambient visibility) to the sky band at the nodes.
+    const int first = !l.cast_shadows ? sky_count_ : ambient_ ? 1 : 0;
+    const int last = !l.cast_shadows ? 0 : sky_count_;
+    for (int c = 0; c < 3; ++c) {
+      for (int k = last; k < basis_.count(); ++k) unshadowed_.w[c][k] += env.sky.w[c][k];
+      if (ambient_ && l.cast_shadows) ambient_[c] += env.sky.w[c][0];
     }
-    for (const Light& sun : env.suns)
-      out.push_back({sun.direction, {sun.color[0], sun.color[1], sun.color[2]}});
-    for (int c = 0; c < 3; ++c)
-      for (int k = sky_count; k < basis.count(); ++k) unshadowed.w[c][k] += env.sky.w[c][k];
-    const int first = ambient ? 1 : 0;
-    if (ambient)
-      for (int c = 0; c < 3; ++c) ambient[c] += env.sky.w[c][0];
-    for (int i = 0; i < grid.size(); ++i) {
-      const Vec3 d = grid.direction(i);
-      basis.eval(d, y.data());
+    if (first < last) add_sky_nodes(env.sky, first, last);
+  }
+
+  std::vector<DistantSample> out;
+
+ private:
+  // The sky's bands [first, last) as its SH radiance at the grid's nodes times their weights.
+  void add_sky_nodes(const ChannelWeights& sky, int first, int last) {
+    for (int i = 0; i < grid_.size(); ++i) {
+      const Vec3 d = grid_.direction(i);
+      basis_.eval(d, y_.data());
       DistantSample s{d, {0, 0, 0}};
       for (int c = 0; c < 3; ++c) {
-        for (int k = first; k < sky_count; ++k) s.rgb[c] += env.sky.w[c][k] * y[k];
-        s.rgb[c] *= grid.weight(i);
+        for (int k = first; k < last; ++k) s.rgb[c] += sky.w[c][k] * y_[k];
+        s.rgb[c] *= grid_.weight(i);
       }
       out.push_back(s);
     }
   }
-  return out;
+
+  const int sky_band_, sky_count_;
+  const SphereGrid grid_;
+  ShBasis basis_;
+  std::vector<double> y_;
+  ChannelWeights& unshadowed_;
+  float* ambient_;
+};
+
+std::vector<DistantSample> distant_samples(std::span<const Light> lights, int lmax,
+                                           ChannelWeights& unshadowed, float* ambient = nullptr) {
+  DistantGather gather(lmax, unshadowed, ambient);
+  for (const Light& l : lights) {
+    if (l.type == LightType::directional) {
+      const auto rad = l.radiance();
+      gather.add_direction(l.direction, rad.data(), l.cast_shadows);
+    }
+    if (l.type == LightType::environment) gather.add_environment(l, lmax);
+  }
+  return std::move(gather.out);
 }
 
 bool has_weight(const ChannelWeights& w) {
