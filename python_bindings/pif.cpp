@@ -37,13 +37,9 @@ void declare_pif(py::module_& m) {
             pif_write_options(args, maps.maps.count(), peak.is_none() ? 1.0 : peak.cast<double>());
         options.depth = maps.depth;  // a depth section when the maps carry one
         options.static_layer = maps.static_layer;  // and a static layer
-        if (!maps.shadows.empty()) {  // and the shadow layer: without it the traced pixels,
-          // which hold the unshadowed response, would relight with no shadows at all
-          options.visibility_hull = encode_hull(maps.shadows.hull);
-          options.shadow_selector = encode_selector(maps.shadows.traced);
-          if (maps.shadows.has_ambient())
-            options.ambient_visibility = encode_ambient(maps.shadows.ambient);
-        }
+        // and the shadow layer: without it the traced pixels, which hold the unshadowed
+        // response, would relight with no shadows at all
+        add_shadow_layer(options, maps.shadows);
         PifWriteReport report;
         {
           py::gil_scoped_release nogil;

@@ -87,9 +87,7 @@ LayerFile write_and_read(const fs::path& path, const ShadowEncoding& enc, const 
                          const Projector& projector, const CodecChoice& codec) {
   PifWriteOptions w = pif_write_options(codec, enc.maps.count(), capture_peak(f));
   w.depth = f.depth;
-  w.visibility_hull = encode_hull(enc.layer.hull);
-  w.shadow_selector = encode_selector(enc.layer.traced);
-  w.ambient_visibility = encode_ambient(enc.layer.ambient);
+  add_shadow_layer(w, enc.layer);
   const PifWriteReport rep = write_pif(path, enc.maps, pif_meta(f.manifest, projector), w);
   LayerFile out;
   out.pif = read_pif(path);

@@ -282,9 +282,7 @@ StreamEncodeReport encode_with_shadow_layer(const fs::path& dir, const fs::path&
   PifWriteOptions w = pif_write_options(o.codec, enc.maps.count(), peak);
   w.depth = f.depth;
   w.static_layer = f.static_layer;
-  w.visibility_hull = encode_hull(enc.layer.hull);
-  w.shadow_selector = encode_selector(enc.layer.traced);
-  w.ambient_visibility = encode_ambient(enc.layer.ambient);
+  add_shadow_layer(w, enc.layer);
   nlohmann::json meta = pif_meta(m, report.projector);
   meta["shadows"] = {{"method", "visibility_hull"},
                      {"traced_pixels", enc.report.traced_pixels},

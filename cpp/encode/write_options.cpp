@@ -26,6 +26,13 @@ PifWriteOptions pif_write_options(const CodecChoice& a, int count, double peak) 
   return o;
 }
 
+void add_shadow_layer(PifWriteOptions& options, const ShadowLayer& layer) {
+  if (layer.empty()) return;
+  options.visibility_hull = encode_hull(layer.hull);
+  options.shadow_selector = encode_selector(layer.traced);
+  if (layer.has_ambient()) options.ambient_visibility = encode_ambient(layer.ambient);
+}
+
 float capture_peak(const CaptureStack& capture) {
   SamplePeak peak;
   peak.add(capture.samples.data(), capture.samples.size());

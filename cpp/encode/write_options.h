@@ -8,6 +8,7 @@
 
 #include "capture/capture_stack.h"
 #include "container/pif.h"
+#include "shadow/shadow_layer.h"
 #include "sphere/world_frame.h"
 
 namespace plenillum {
@@ -27,6 +28,9 @@ struct CodecChoice {
 // `peak` scales the dct steps: the capture's brightest sample, fireflies excepted (capture_peak,
 // SamplePeak in sample_peak.h).
 PifWriteOptions pif_write_options(const CodecChoice& choice, int coefficient_count, double peak);
+// The layer's sections into `options`: hull, selector and, when it has one, its ambient
+// visibility (docs/format.md, "Shadow layer"); nothing for an empty layer.
+void add_shadow_layer(PifWriteOptions& options, const ShadowLayer& layer);
 float capture_peak(const CaptureStack& capture);
 
 }  // namespace plenillum

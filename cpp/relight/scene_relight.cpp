@@ -125,14 +125,16 @@ class DistantGather {
   void add_environment(const Light& l, int lmax) {
     const EnvironmentSplit env = split_environment(l, lmax);
     for (const Light& sun : env.suns) add_direction(sun.direction, sun.color.data(), l.cast_shadows);
-    // Traced: bands 1 (0 without ambient visibility) to the sky band at the nodes.
-    const int first = !l.cast_shadows ? sky_count_ : ambient_ ? 1 : 0;
-    const int last = !l.cast_shadows ? 0 : sky_count_;
+    // The sky's bands [traced_begin, traced_end) are traced at the nodes, from traced_end on it
+    // is unshadowed, and band 0 goes to the ambient visibility when there is one. A sky that
+    // casts no shadows is unshadowed from band 0.
+    const bool to_ambient = ambient_ && l.cast_shadows;
+    const int traced_end = l.cast_shadows ? sky_count_ : 0, traced_begin = to_ambient ? 1 : 0;
     for (int c = 0; c < 3; ++c) {
-      for (int k = last; k < basis_.count(); ++k) unshadowed_.w[c][k] += env.sky.w[c][k];
-      if (ambient_ && l.cast_shadows) ambient_[c] += env.sky.w[c][0];
+      for (int k = traced_end; k < basis_.count(); ++k) unshadowed_.w[c][k] += env.sky.w[c][k];
+      if (to_ambient) ambient_[c] += env.sky.w[c][0];
     }
-    if (first < last) add_sky_nodes(env.sky, first, last);
+    if (traced_begin < traced_end) add_sky_nodes(env.sky, traced_begin, traced_end);
   }
 
   std::vector<DistantSample> out;
